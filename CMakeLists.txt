@@ -1,0 +1,93 @@
+cmake_minimum_required(VERSION 3.25)
+project(nde5d VERSION 0.1.0 LANGUAGES CXX)
+
+set(NDE5D_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(NDE5D_TOP_LEVEL ON)
+endif()
+
+option(NDE5D_BUILD_TESTS "Build the GoogleTest suite" ${NDE5D_TOP_LEVEL})
+option(NDE5D_BUILD_BENCH "Build the Google Benchmark binaries" ${NDE5D_TOP_LEVEL})
+option(NDE5D_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(NDE5D_WERROR "Treat warnings as errors" ${NDE5D_TOP_LEVEL})
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(Open3D REQUIRED)  # Debian 12: 0.16.1 (its version file accepts exact matches only)
+find_package(TBB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(spdlog REQUIRED)
+
+add_library(nde5d_warnings INTERFACE)
+target_compile_options(nde5d_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${NDE5D_WERROR}>:-Werror>)
+if(NDE5D_SANITIZE)
+  target_compile_options(nde5d_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(nde5d_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# nde5d_module(NAME SOURCES... DEPS ...): one library per module (ARCHITECTURE.md).
+function(nde5d_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(nde5d_${name} ${ARG_SOURCES})
+  add_library(nde5d::${name} ALIAS nde5d_${name})
+  target_include_directories(nde5d_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  target_link_libraries(nde5d_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE} nde5d_warnings)
+endfunction()
+
+nde5d_module(core
+  SOURCES src/core/angles.cpp src/core/mesh.cpp src/core/toolpath.cpp src/core/units.cpp
+  PUBLIC Eigen3::Eigen)
+nde5d_module(io
+  SOURCES src/io/mesh_io.cpp src/io/staged_output.cpp src/io/toolpath_io.cpp
+  PUBLIC nde5d::core
+  PRIVATE Open3D::Open3D nlohmann_json::nlohmann_json TBB::tbb)
+nde5d_module(raycast
+  SOURCES src/raycast/scene.cpp src/raycast/triangle_queries.cpp
+  PUBLIC nde5d::core
+  PRIVATE embree TBB::tbb)
+nde5d_module(order
+  SOURCES src/order/raster_order.cpp
+  PUBLIC nde5d::core)
+nde5d_module(plan
+  SOURCES src/plan/frame.cpp src/plan/ray_grid.cpp src/plan/gantry_grid.cpp src/plan/surface_frame.cpp
+  PUBLIC nde5d::core nde5d::raycast
+  PRIVATE TBB::tbb)
+nde5d_module(pipeline
+  SOURCES src/pipeline/job.cpp src/pipeline/plan_stage.cpp src/pipeline/report.cpp
+  PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)
+
+add_library(nde5d_all INTERFACE)
+add_library(nde5d::nde5d ALIAS nde5d_all)
+target_link_libraries(nde5d_all INTERFACE nde5d::core nde5d::io nde5d::raycast nde5d::order
+                      nde5d::plan nde5d::pipeline)
+
+add_executable(nde5d apps/nde5d/main.cpp apps/nde5d/plan_command.cpp)
+target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog nde5d_warnings)
+
+if(NDE5D_BUILD_TESTS OR NDE5D_BUILD_BENCH)
+  # Shapes built in code, shared by the tests and the benchmarks.
+  add_library(nde5d_fixtures STATIC tests/fixtures/shapes.cpp)
+  target_include_directories(nde5d_fixtures PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(nde5d_fixtures PUBLIC nde5d::core PRIVATE nde5d_warnings)
+endif()
+if(NDE5D_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(NDE5D_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

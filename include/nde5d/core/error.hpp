@@ -1,0 +1,52 @@
+#pragma once
+// The error policy (ARCHITECTURE.md, "Errors"): bad input throws a typed
+// exception derived from nde5d::InputError naming the file, field, line or
+// index at fault; the CLI maps it to exit code 2. Anything else derived from
+// nde5d::Error is an internal failure (exit 1).
+
+#include <stdexcept>
+#include <string>
+
+namespace nde5d {
+
+/// Base of every exception nde5d throws on purpose.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Bad input from the user: a file, a job field or a flag. Exit code 2.
+class InputError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// A file that cannot be read, is malformed, or cannot be written.
+/// The message starts with the path.
+class FileError : public InputError {
+ public:
+  FileError(const std::string& path, const std::string& what) : InputError(path + ": " + what) {}
+};
+
+/// An option out of range or of the wrong type. The message starts with the
+/// option's dotted name as written in the job file (e.g. `plan.standoff`).
+class OptionError : public InputError {
+ public:
+  OptionError(const std::string& field, const std::string& what) : InputError(field + ": " + what) {}
+};
+
+/// A broken internal invariant: a bug in nde5d, never the user's input.
+class InternalError : public Error {
+ public:
+  using Error::Error;
+};
+
+}  // namespace nde5d
+
+/// Invariant check that stays on in release builds (ARCHITECTURE.md, rule 3).
+#define NDE5D_ASSERT(cond)                                                                    \
+  do {                                                                                        \
+    if (!(cond))                                                                              \
+      throw ::nde5d::InternalError(std::string("internal invariant failed: ") + #cond + " (" + \
+                                   __FILE__ + ":" + std::to_string(__LINE__) + ")");          \
+  } while (0)

@@ -1,0 +1,21 @@
+#pragma once
+// Units live at the file-format edge: the job file may say `standoff: 5 mm`,
+// the library only ever sees metres and radians.
+
+#include <string>
+#include <string_view>
+
+namespace nde5d::units {
+
+/// Metres per one of the named length unit: m, mm, cm, in (also inch, ft).
+/// Throws InputError naming the unit if unknown.
+double length_scale(std::string_view unit);
+
+/// Parses "0.005", "5 mm", "5mm", "0.2 in" into metres. `field` names the
+/// option in errors. Throws OptionError on a malformed number or unit.
+double parse_length(std::string_view text, const std::string& field);
+
+/// Parses "0.5", "30 deg", "0.5 rad" into radians (a bare number is radians).
+double parse_angle(std::string_view text, const std::string& field);
+
+}  // namespace nde5d::units

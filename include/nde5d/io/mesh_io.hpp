@@ -1,0 +1,56 @@
+#pragma once
+// Mesh files in, validated; mesh files out. Open3D does the parsing inside the
+// .cpp; everything Open3D lets through silently (REFERENCE.md §4: empty,
+// truncated, out-of-range, non-finite) is caught here.
+
+#include <cstddef>
+#include <filesystem>
+
+#include "nde5d/core/mesh.hpp"
+
+namespace nde5d::io {
+
+struct MeshReadOptions {
+  /// Metres per file unit: 1 for `units: m`, 1e-3 for `mm`, 0.0254 for `in`
+  /// (see units::length_scale).
+  double scale_to_m = 1.0;
+};
+
+/// What reading found and repaired, for report.json.
+struct MeshReport {
+  size_t vertices_in_file = 0;
+  size_t triangles_in_file = 0;
+  size_t vertices = 0;   ///< after welding and dropping unreferenced vertices
+  size_t triangles = 0;  ///< after removing degenerate and duplicate faces
+  size_t degenerate_faces_removed = 0;  ///< repeated index or zero area
+  size_t duplicate_faces_removed = 0;   ///< same three vertices as an earlier face
+  size_t vertices_welded = 0;           ///< exact duplicates merged (STL soups)
+  size_t faces_flipped = 0;             ///< to make the winding consistent (and outward)
+  size_t boundary_edges = 0;
+  size_t non_manifold_edges = 0;        ///< edges shared by more than two faces
+  size_t components = 0;                ///< edge-connected components
+  bool is_closed = false;               ///< no boundary and no non-manifold edge
+};
+
+/// Reads a PLY, OBJ, STL or OFF triangle mesh (chosen by extension, any case)
+/// and returns it in metres with consistent winding and angle-weighted vertex
+/// normals (compute_vertex_normals).
+///
+/// Repairs, each counted in `report`: exact duplicate vertices are welded;
+/// degenerate and duplicate faces are removed; within each edge-connected
+/// component the winding is made consistent, and a closed component is
+/// oriented outward (positive signed volume).
+///
+/// Throws FileError naming the file for: a missing, unreadable, zero-byte or
+/// unsupported file; a header whose declared counts do not fit the file size;
+/// a file that parses to no triangles; a non-finite vertex or an index out of
+/// range (the message names the vertex or face index); running out of memory.
+Mesh read_mesh(const std::filesystem::path& path, const MeshReadOptions& options = {},
+               MeshReport* report = nullptr);
+
+/// Writes a binary little-endian PLY with vertex normals when present. The
+/// file appears whole or not at all (temporary file, then rename).
+/// Throws FileError if it cannot be written.
+void write_mesh_ply(const Mesh& mesh, const std::filesystem::path& path);
+
+}  // namespace nde5d::io

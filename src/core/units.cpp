@@ -1,0 +1,59 @@
+#include "nde5d/core/units.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <numbers>
+
+#include "nde5d/core/error.hpp"
+
+namespace nde5d::units {
+
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+// Splits "5 mm" into 5 and "mm"; the unit may be empty.
+std::pair<double, std::string_view> split_number(std::string_view text, const std::string& field) {
+  text = trim(text);
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end == text.data())
+    throw OptionError(field, "expected a number, got '" + std::string(text) + "'");
+  if (!std::isfinite(value))
+    throw OptionError(field, "expected a finite number, got '" + std::string(text) + "'");
+  return {value, trim(text.substr(static_cast<size_t>(end - text.data())))};
+}
+
+}  // namespace
+
+double length_scale(std::string_view unit) {
+  if (unit == "m") return 1.0;
+  if (unit == "mm") return 1e-3;
+  if (unit == "cm") return 1e-2;
+  if (unit == "in" || unit == "inch") return 0.0254;
+  if (unit == "ft") return 0.3048;
+  throw InputError("unknown length unit '" + std::string(unit) + "' (expected m, mm, cm, in or ft)");
+}
+
+double parse_length(std::string_view text, const std::string& field) {
+  const auto [value, unit] = split_number(text, field);
+  if (unit.empty()) return value;
+  try {
+    return value * length_scale(unit);
+  } catch (const InputError& e) {
+    throw OptionError(field, e.what());
+  }
+}
+
+double parse_angle(std::string_view text, const std::string& field) {
+  const auto [value, unit] = split_number(text, field);
+  if (unit.empty() || unit == "rad") return value;
+  if (unit == "deg") return value * std::numbers::pi / 180.0;
+  throw OptionError(field, "unknown angle unit '" + std::string(unit) + "' (expected rad or deg)");
+}
+
+}  // namespace nde5d::units

@@ -1,0 +1,43 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Data shipped with the tests, and the optional shared data set beside the
+# checkout (tests that need it skip when it is absent).
+set(NDE5D_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
+set(NDE5D_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
+
+function(nde5d_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} nde5d_fixtures GTest::gtest GTest::gtest_main nde5d_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    NDE5D_TEST_DATA_DIR="${NDE5D_TEST_DATA_DIR}"
+    NDE5D_SHARED_DATA_DIR="${NDE5D_SHARED_DATA_DIR}"
+    NDE5D_CLI="$<TARGET_FILE:nde5d>"
+    NDE5D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+nde5d_test(core_tests
+  SOURCES core/angles_test.cpp core/mesh_test.cpp core/toolpath_test.cpp core/units_test.cpp
+  LIBS nde5d::core)
+nde5d_test(io_tests
+  SOURCES io/mesh_io_test.cpp io/toolpath_io_test.cpp io/staged_output_test.cpp
+  LIBS nde5d::io)
+nde5d_test(raycast_tests
+  SOURCES raycast/scene_test.cpp
+  LIBS nde5d::raycast)
+nde5d_test(order_tests
+  SOURCES order/raster_order_test.cpp
+  LIBS nde5d::order)
+nde5d_test(plan_tests
+  SOURCES plan/ray_grid_test.cpp plan/gantry_grid_test.cpp
+  LIBS nde5d::plan nde5d::order)
+nde5d_test(pipeline_tests
+  SOURCES pipeline/job_test.cpp
+  LIBS nde5d::pipeline)
+nde5d_test(cli_tests
+  SOURCES cli/cli_test.cpp
+  LIBS nde5d::io)
+add_dependencies(cli_tests nde5d)
