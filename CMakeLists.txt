@@ -62,7 +62,8 @@ nde5d_module(order
   SOURCES src/order/raster_order.cpp
   PUBLIC nde5d::core)
 nde5d_module(plan
-  SOURCES src/plan/frame.cpp src/plan/ray_grid.cpp src/plan/gantry_grid.cpp src/plan/surface_frame.cpp
+  SOURCES src/plan/frame.cpp src/plan/gantry_grid.cpp src/plan/planner.cpp src/plan/ray_grid.cpp
+          src/plan/shading_normals.cpp src/plan/surface_frame.cpp
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
 nde5d_module(pipeline

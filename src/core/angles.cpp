@@ -1,6 +1,8 @@
 #include "nde5d/core/angles.hpp"
 
 #include <cmath>
+#include <limits>
+#include <numbers>
 
 namespace nde5d::angles {
 
@@ -84,7 +86,12 @@ Eigen::Vector3d to_rotation_vector(const Eigen::Matrix3d& R) {
   const Eigen::Quaterniond q = to_quaternion(R);
   const double n = q.vec().norm();
   if (n == 0.0) return Eigen::Vector3d::Zero();
-  return q.vec() * (2.0 * std::atan2(n, q.w()) / n);
+  Eigen::Vector3d rv = q.vec() * (2.0 * std::atan2(n, q.w()) / n);
+  // Rounding can leave |rv| an ulp above pi at a half turn; the contract is
+  // |rv| <= pi. Bounded so a non-finite input cannot spin here.
+  for (int i = 0; i < 8 && rv.norm() > std::numbers::pi; ++i)
+    rv *= 1.0 - std::numeric_limits<double>::epsilon();
+  return rv;
 }
 
 Eigen::Matrix3d from_rotation_vector(const Eigen::Vector3d& rv) {

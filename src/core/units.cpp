@@ -36,7 +36,8 @@ double length_scale(std::string_view unit) {
   if (unit == "cm") return 1e-2;
   if (unit == "in" || unit == "inch") return 0.0254;
   if (unit == "ft") return 0.3048;
-  throw InputError("unknown length unit '" + std::string(unit) + "' (expected m, mm, cm, in or ft)");
+  throw InputError("unknown length unit '" + std::string(unit) +
+                   "' (expected m, mm, cm, in or ft)");
 }
 
 double parse_length(std::string_view text, const std::string& field) {

@@ -229,9 +229,8 @@ ClosestPoint Scene::closest_point(const Eigen::Vector3d& p, double max_distance_
   auto visit = [](RTCPointQueryFunctionArguments* args) -> bool {
     auto* st = static_cast<State*>(args->userPtr);
     const unsigned* tri = st->scene->indices + 3 * args->primID;
-    const Eigen::Vector3d q = closest_point_on_triangle(st->query, st->scene->vertex(tri[0]),
-                                                        st->scene->vertex(tri[1]),
-                                                        st->scene->vertex(tri[2]));
+    const Eigen::Vector3d q = closest_point_on_triangle(
+        st->query, st->scene->vertex(tri[0]), st->scene->vertex(tri[1]), st->scene->vertex(tri[2]));
     const double d = (q - st->query).norm();
     if (d >= st->best.distance && st->best.face >= 0) return false;
     if (d > args->query->radius) return false;

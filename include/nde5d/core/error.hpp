@@ -32,7 +32,8 @@ class FileError : public InputError {
 /// option's dotted name as written in the job file (e.g. `plan.standoff`).
 class OptionError : public InputError {
  public:
-  OptionError(const std::string& field, const std::string& what) : InputError(field + ": " + what) {}
+  OptionError(const std::string& field, const std::string& what)
+      : InputError(field + ": " + what) {}
 };
 
 /// A broken internal invariant: a bug in nde5d, never the user's input.
@@ -44,9 +45,9 @@ class InternalError : public Error {
 }  // namespace nde5d
 
 /// Invariant check that stays on in release builds (ARCHITECTURE.md, rule 3).
-#define NDE5D_ASSERT(cond)                                                                    \
-  do {                                                                                        \
-    if (!(cond))                                                                              \
+#define NDE5D_ASSERT(cond)                                                                     \
+  do {                                                                                         \
+    if (!(cond))                                                                               \
       throw ::nde5d::InternalError(std::string("internal invariant failed: ") + #cond + " (" + \
-                                   __FILE__ + ":" + std::to_string(__LINE__) + ")");          \
+                                   __FILE__ + ":" + std::to_string(__LINE__) + ")");           \
   } while (0)

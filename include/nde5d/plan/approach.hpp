@@ -1,0 +1,52 @@
+#pragma once
+// An approach: a rectangle in space, sampled on a grid, from which rays are
+// cast onto the part (the thesis' "ray plane", §4.1.2.1) or which is itself
+// the toolpath (a 2D gantry raster, Algorithms 4.1 and 4.2).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nde5d/core/toolpath.hpp"
+
+namespace nde5d::plan {
+
+enum class ApproachMode {
+  raycast,  ///< cast rays from the rectangle onto the mesh
+  gantry,   ///< the rectangle is the path itself (flat part, no mesh needed)
+};
+
+/// The rectangle's frame: origin at its centre, x and y along its sides.
+/// Rays leave along the frame's -z (so +z points back toward the probe's
+/// side). Rows run along y and follow one another along x.
+struct Approach {
+  Pose T_world_approach = Pose::Identity();
+  double width_m = 0.0;   ///< along approach x (across rows)
+  double height_m = 0.0;  ///< along approach y (along a row)
+  /// Exactly one of `resolution` or `step` is set.
+  /// resolution = {rows, points per row}; both edges are included, so rows
+  /// span the full width and the points of a row span the full height.
+  std::optional<std::array<int, 2>> resolution;
+  /// step = {between rows, between points} in metres; the grid has
+  /// floor(size / step) + 1 points per axis and is centred on the origin.
+  std::optional<std::array<double, 2>> step_m;
+  double max_distance_m = 10.0;  ///< ray length (raycast mode)
+  ApproachMode mode = ApproachMode::raycast;
+};
+
+/// The frame of an approach at `origin` looking toward `look_at`: z points
+/// from look_at back to origin (rays travel along -z), y is `up` made
+/// orthogonal to z, x = y × z. Throws OptionError (naming `field`) if
+/// origin == look_at or up is parallel to the viewing direction.
+Pose look_at_frame(const Eigen::Vector3d& origin, const Eigen::Vector3d& look_at,
+                   const Eigen::Vector3d& up, const std::string& field);
+
+/// Coordinates of the samples along one side of length `size_m`, centred on
+/// 0: `count` points with both ends at ±size/2, or a step.
+std::vector<double> axis_samples(double size_m, std::optional<int> count,
+                                 std::optional<double> step_m);
+
+/// Number of rows and points per row of an approach (no validation).
+std::array<double, 2> grid_counts(const Approach& a);
+
+}  // namespace nde5d::plan

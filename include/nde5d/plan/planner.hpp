@@ -1,0 +1,80 @@
+#pragma once
+// Surface waypoints from approaches: the ray-grid planner and 2D gantry grids.
+
+#include <vector>
+
+#include "nde5d/core/mesh.hpp"
+#include "nde5d/plan/approach.hpp"
+#include "nde5d/raycast/scene.hpp"
+
+namespace nde5d::plan {
+
+/// Which normal orients the tool (tool +z = -normal).
+enum class Orientation {
+  interpolated,  ///< blend of corner normals, smooth except across creases (ShadingNormals)
+  face,          ///< the hit triangle's normal
+  ray,           ///< along the ray, whatever the surface
+  fixed,         ///< one rotation for every waypoint (`fixed_R_world_tool`)
+};
+
+/// What to do with a hit on a triangle that faces away from the ray.
+enum class BackFaces {
+  skip,  ///< no waypoint; counted in `back_faces`
+  keep,  ///< a waypoint on the side the ray came from (normal flipped)
+};
+
+/// Hard cap on rays per job, so a mistyped resolution is refused before any
+/// memory is touched (each ray needs ~250 B of hit and waypoint).
+inline constexpr double kMaxRaysPerJob = 2e7;
+
+struct PlanOptions {
+  std::vector<Approach> approaches;
+  Orientation orientation = Orientation::interpolated;
+  Eigen::Matrix3d fixed_R_world_tool = Eigen::Matrix3d::Identity();
+  double standoff_m = 0.0;  ///< tool origin this far back from the surface along tool -z
+  /// Interpolated normals do not blend across edges sharper than this.
+  double crease_angle_rad = 30.0 * 3.14159265358979323846 / 180.0;
+  BackFaces back_faces = BackFaces::skip;
+};
+
+/// Throws OptionError naming the field (`<prefix>.approaches[2].resolution`)
+/// for: no approach, a non-finite or negative size, both or neither of
+/// resolution and step, a zero or negative resolution or step, more than
+/// kMaxRaysPerJob rays, a non-positive ray length, a negative or non-finite
+/// standoff, a crease angle outside [0, pi], a rotation that is not orthonormal, a raycast approach
+/// without a mesh (`has_mesh`).
+void validate(const PlanOptions& options, bool has_mesh, const std::string& prefix = "plan");
+
+/// Counts of one approach, for report.json.
+struct ApproachStats {
+  long rays = 0;
+  long hits = 0;          ///< rays that made a waypoint
+  long misses = 0;        ///< rays that hit nothing within max_distance
+  long back_faces = 0;    ///< hits on back faces that were skipped
+  long grazing_hits = 0;  ///< rays on a boundary edge recovered from a float-precision miss
+  std::vector<int> misses_per_row;
+};
+
+struct PlanResult {
+  /// Surface waypoints, segment = approach index, rows in order, each row
+  /// with ascending col (line by line); order::order_rows re-orders them.
+  Toolpath path;
+  std::vector<ApproachStats> approaches;
+};
+
+/// Plans every approach. `mesh` and `scene` (built from that mesh) may be
+/// null when all approaches are gantry grids. Validates first (throws
+/// OptionError); never throws on a miss or a back face: those are counted.
+PlanResult plan_toolpath(const Mesh* mesh, const raycast::Scene* scene, const PlanOptions& options);
+
+/// One raycast approach; appends its waypoints to `out` with `segment`.
+ApproachStats plan_ray_grid(const Mesh& mesh, const raycast::Scene& scene, const Approach& approach,
+                            const PlanOptions& options, int segment, std::vector<Waypoint>& out);
+
+/// One gantry approach: the rectangle lies on a flat part's surface (its +z
+/// the outward normal); waypoints sit `standoff` above its grid points with
+/// tool +z along the approach -z and x along the rows.
+ApproachStats plan_gantry_grid(const Approach& approach, const PlanOptions& options, int segment,
+                               std::vector<Waypoint>& out);
+
+}  // namespace nde5d::plan

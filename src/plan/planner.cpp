@@ -1,0 +1,85 @@
+#include "nde5d/plan/planner.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "nde5d/core/error.hpp"
+
+namespace nde5d::plan {
+
+namespace {
+
+bool is_rotation(const Eigen::Matrix3d& R) {
+  return R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         R.determinant() > 0.0;
+}
+
+std::string fmt_count(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+void validate(const PlanOptions& options, bool has_mesh, const std::string& prefix) {
+  if (options.approaches.empty())
+    throw OptionError(prefix + ".approaches", "at least one approach is needed");
+  if (!std::isfinite(options.standoff_m) || options.standoff_m < 0.0)
+    throw OptionError(prefix + ".standoff",
+                      "must be a finite length >= 0, got " + fmt_count(options.standoff_m));
+  if (!(options.crease_angle_rad >= 0.0 && options.crease_angle_rad <= std::numbers::pi))
+    throw OptionError(prefix + ".crease_angle", "must lie in [0, 180] degrees");
+  if (options.orientation == Orientation::fixed && !is_rotation(options.fixed_R_world_tool))
+    throw OptionError(prefix + ".fixed_rotation", "is not a rotation");
+  double total_rays = 0.0;
+  for (size_t i = 0; i < options.approaches.size(); ++i) {
+    const Approach& a = options.approaches[i];
+    const std::string field = prefix + ".approaches[" + std::to_string(i) + "]";
+    if (!a.T_world_approach.matrix().allFinite() || !is_rotation(a.T_world_approach.linear()))
+      throw OptionError(field, "the approach frame is not a finite rigid transform");
+    if (!std::isfinite(a.width_m) || !std::isfinite(a.height_m) || a.width_m < 0.0 ||
+        a.height_m < 0.0)
+      throw OptionError(field + ".size", "width and height must be finite and >= 0");
+    if (a.resolution.has_value() == a.step_m.has_value())
+      throw OptionError(field, "give exactly one of resolution and step");
+    if (a.resolution && ((*a.resolution)[0] < 1 || (*a.resolution)[1] < 1))
+      throw OptionError(field + ".resolution", "needs at least 1 x 1 points, got " +
+                                                   std::to_string((*a.resolution)[0]) + " x " +
+                                                   std::to_string((*a.resolution)[1]));
+    if (a.step_m && !((*a.step_m)[0] > 0.0 && (*a.step_m)[1] > 0.0 &&
+                      std::isfinite((*a.step_m)[0]) && std::isfinite((*a.step_m)[1])))
+      throw OptionError(field + ".step", "both steps must be finite and > 0");
+    if (a.mode == ApproachMode::raycast) {
+      if (!has_mesh) throw OptionError(field, "a raycast approach needs a mesh (mesh.path)");
+      if (!(a.max_distance_m > 0.0)) throw OptionError(field + ".max_distance", "must be > 0");
+    }
+    const auto [rows, cols] = grid_counts(a);
+    const double rays = rows * cols;
+    total_rays += rays;
+    if (total_rays > kMaxRaysPerJob)
+      throw OptionError(field + (a.resolution ? ".resolution" : ".step"),
+                        fmt_count(rows) + " x " + fmt_count(cols) + " = " + fmt_count(rays) +
+                            " rays; a job may cast at most " + fmt_count(kMaxRaysPerJob) +
+                            " (split it into several jobs)");
+  }
+}
+
+PlanResult plan_toolpath(const Mesh* mesh, const raycast::Scene* scene,
+                         const PlanOptions& options) {
+  validate(options, mesh != nullptr && scene != nullptr);
+  PlanResult result;
+  for (size_t i = 0; i < options.approaches.size(); ++i) {
+    const Approach& a = options.approaches[i];
+    const int segment = static_cast<int>(i);
+    result.approaches.push_back(
+        a.mode == ApproachMode::gantry
+            ? plan_gantry_grid(a, options, segment, result.path.waypoints)
+            : plan_ray_grid(*mesh, *scene, a, options, segment, result.path.waypoints));
+  }
+  return result;
+}
+
+}  // namespace nde5d::plan
