@@ -53,7 +53,7 @@ nde5d_module(core
 nde5d_module(io
   SOURCES src/io/mesh_io.cpp src/io/staged_output.cpp src/io/toolpath_io.cpp
   PUBLIC nde5d::core
-  PRIVATE Open3D::Open3D nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE Open3D::Open3D TBB::tbb)
 nde5d_module(raycast
   SOURCES src/raycast/scene.cpp src/raycast/triangle_queries.cpp
   PUBLIC nde5d::core
@@ -69,7 +69,8 @@ nde5d_module(plan
 nde5d_module(pipeline
   SOURCES src/pipeline/job.cpp src/pipeline/plan_stage.cpp src/pipeline/report.cpp
   PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
 
 add_library(nde5d_all INTERFACE)
 add_library(nde5d::nde5d ALIAS nde5d_all)

@@ -9,7 +9,7 @@ set(NDE5D_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
 function(nde5d_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} nde5d_fixtures GTest::gtest GTest::gtest_main nde5d_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} nlohmann_json::nlohmann_json nde5d_fixtures GTest::gtest GTest::gtest_main nde5d_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     NDE5D_TEST_DATA_DIR="${NDE5D_TEST_DATA_DIR}"

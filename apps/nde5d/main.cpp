@@ -1,1 +1,65 @@
-int main() { return 0; }
+// nde5d: robotic 5-axis NDE scanning from the command line.
+// Exit codes: 0 success, 2 bad input (file, field or flag), 1 internal failure.
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <new>
+
+#include "commands.hpp"
+#include "nde5d/core/error.hpp"
+
+namespace {
+
+// One line per cause, outermost first (std::throw_with_nested chains).
+void print_causes(const std::exception& e) {
+  std::cerr << "nde5d: error: " << e.what() << "\n";
+  try {
+    std::rethrow_if_nested(e);
+  } catch (const std::exception& inner) {
+    print_causes(inner);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_st("nde5d"));
+  spdlog::set_pattern("nde5d: %v");
+
+  CLI::App app{"nde5d: robotic 5-axis nondestructive-evaluation scanning"};
+  app.require_subcommand(1);
+  app.fallthrough();  // --quiet may follow the subcommand
+  bool quiet = false;
+  app.add_flag("-q,--quiet", quiet, "Print errors only");
+  nde5d::cli::Action action;
+  nde5d::cli::add_plan_command(app, action);
+  nde5d::cli::add_run_command(app, action);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "nde5d: error: " << e.what() << "\n";
+    return 2;
+  }
+  if (quiet) spdlog::set_level(spdlog::level::err);
+
+  try {
+    action();
+    return 0;
+  } catch (const nde5d::InputError& e) {
+    print_causes(e);
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "nde5d: error: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    print_causes(e);
+    return 1;
+  }
+}

@@ -1,0 +1,48 @@
+#include "nde5d/io/staged_output.hpp"
+
+#include <fstream>
+#include <random>
+#include <system_error>
+
+#include "nde5d/core/error.hpp"
+
+namespace nde5d::io {
+
+namespace fs = std::filesystem;
+
+StagedOutput::StagedOutput(fs::path dir) : dir_(std::move(dir)) {
+  std::random_device rd;
+  staging_ = dir_.parent_path() / (dir_.filename().string() + ".tmp-" + std::to_string(rd()));
+  if (dir_.filename().empty()) staging_ = dir_ / (".staging.tmp-" + std::to_string(rd()));
+}
+
+StagedOutput::~StagedOutput() {
+  std::error_code ec;
+  if (!committed_) fs::remove_all(staging_, ec);
+}
+
+void StagedOutput::stage(const std::string& name, const std::string& content) {
+  std::error_code ec;
+  fs::create_directories(staging_, ec);
+  if (ec) throw FileError(staging_.string(), "cannot create directory: " + ec.message());
+  const fs::path file = staging_ / name;
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out.write(content.data(), static_cast<std::streamsize>(content.size()));
+  out.close();
+  if (!out) throw FileError((dir_ / name).string(), "cannot write");
+  names_.push_back(name);
+}
+
+void StagedOutput::commit() {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw FileError(dir_.string(), "cannot create output directory: " + ec.message());
+  for (const std::string& name : names_) {
+    fs::rename(staging_ / name, dir_ / name, ec);
+    if (ec) throw FileError((dir_ / name).string(), "cannot move into place: " + ec.message());
+  }
+  fs::remove_all(staging_, ec);
+  committed_ = true;
+}
+
+}  // namespace nde5d::io

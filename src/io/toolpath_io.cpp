@@ -1,0 +1,186 @@
+#include "nde5d/io/toolpath_io.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "nde5d/core/error.hpp"
+
+namespace nde5d::io {
+
+namespace {
+
+constexpr const char* kCsvHeader = "index,kind,segment,row,col,x,y,z,qw,qx,qy,qz,nx,ny,nz,u,v,face";
+constexpr size_t kCsvFields = 18;
+
+void append_number(std::string& out, double v) {
+  std::array<char, 32> buf{};
+  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  out.append(buf.data(), end);
+}
+
+void append_number(std::string& out, long v) { out += std::to_string(v); }
+
+std::vector<std::string_view> split(std::string_view line) {
+  std::vector<std::string_view> fields;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = line.find(',', start);
+    fields.push_back(line.substr(start, comma == std::string_view::npos ? comma : comma - start));
+    if (comma == std::string_view::npos) return fields;
+    start = comma + 1;
+  }
+}
+
+template <typename T>
+T parse(std::string_view field, const std::string& where, const char* name) {
+  T value{};
+  const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
+  if (ec != std::errc() || end != field.data() + field.size())
+    throw InputError(where + ": field '" + name + "' is not a number: '" + std::string(field) +
+                     "'");
+  if constexpr (std::is_floating_point_v<T>)
+    if (!std::isfinite(value)) throw InputError(where + ": field '" + name + "' is not finite");
+  return value;
+}
+
+}  // namespace
+
+std::string toolpath_to_csv(const Toolpath& path) {
+  std::string out = kCsvHeader;
+  out += '\n';
+  out.reserve(path.waypoints.size() * 200);
+  long index = 0;
+  for (const Waypoint& w : path.waypoints) {
+    const Eigen::Quaterniond q(w.T_world_tool.linear());
+    const Eigen::Vector3d p = w.position();
+    append_number(out, index++);
+    out += ',';
+    out += to_string(w.kind);
+    for (long v : {long(w.segment), long(w.row), long(w.col)}) {
+      out += ',';
+      append_number(out, v);
+    }
+    for (double v : {p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), w.normal.x(), w.normal.y(),
+                     w.normal.z(), w.u, w.v}) {
+      out += ',';
+      append_number(out, v);
+    }
+    out += ',';
+    append_number(out, long(w.face));
+    out += '\n';
+  }
+  return out;
+}
+
+Toolpath toolpath_from_csv(const std::string& text, const std::string& source) {
+  Toolpath path;
+  std::istringstream in(text);
+  std::string line;
+  size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string where = source + ":" + std::to_string(line_no);
+    if (line_no == 1) {
+      if (line != kCsvHeader)
+        throw FileError(source, "line 1: expected the header '" + std::string(kCsvHeader) + "'");
+      continue;
+    }
+    if (line.empty()) continue;
+    const auto f = split(line);
+    if (f.size() != kCsvFields)
+      throw InputError(where + ": expected " + std::to_string(kCsvFields) + " fields, found " +
+                       std::to_string(f.size()));
+    try {
+      Waypoint w;
+      w.kind = waypoint_kind_from_string(f[1]);
+      w.segment = parse<int>(f[2], where, "segment");
+      w.row = parse<int>(f[3], where, "row");
+      w.col = parse<int>(f[4], where, "col");
+      const Eigen::Vector3d p(parse<double>(f[5], where, "x"), parse<double>(f[6], where, "y"),
+                              parse<double>(f[7], where, "z"));
+      const Eigen::Quaterniond q(parse<double>(f[8], where, "qw"), parse<double>(f[9], where, "qx"),
+                                 parse<double>(f[10], where, "qy"),
+                                 parse<double>(f[11], where, "qz"));
+      if (std::abs(q.norm() - 1.0) > 1e-6)
+        throw InputError(where + ": quaternion is not unit length");
+      w.T_world_tool.linear() = q.normalized().toRotationMatrix();
+      w.T_world_tool.translation() = p;
+      w.normal = {parse<double>(f[12], where, "nx"), parse<double>(f[13], where, "ny"),
+                  parse<double>(f[14], where, "nz")};
+      w.u = parse<double>(f[15], where, "u");
+      w.v = parse<double>(f[16], where, "v");
+      w.face = parse<int>(f[17], where, "face");
+      path.waypoints.push_back(w);
+    } catch (const FileError&) {
+      throw;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      throw InputError(what.rfind(where, 0) == 0 ? what : where + ": " + what);
+    }
+  }
+  if (line_no == 0) throw FileError(source, "empty file (no header)");
+  return path;
+}
+
+std::string toolpath_to_json(const Toolpath& path) {
+  // Written by hand, not through nlohmann::json: a million waypoints would
+  // otherwise build a million-node tree only to print it.
+  std::string out =
+      "{\"format\": \"nde5d.toolpath\", \"version\": 1, \"units\": {\"length\": \"m\"}, "
+      "\"frame\": \"world\",\n\"waypoints\": [";
+  out.reserve(out.size() + path.waypoints.size() * 260);
+  const auto list = [&out](std::initializer_list<double> values) {
+    out += '[';
+    bool first = true;
+    for (double v : values) {
+      if (!first) out += ", ";
+      first = false;
+      append_number(out, v);
+    }
+    out += ']';
+  };
+  for (size_t i = 0; i < path.waypoints.size(); ++i) {
+    const Waypoint& w = path.waypoints[i];
+    const Eigen::Quaterniond q(w.T_world_tool.linear());
+    const Eigen::Vector3d p = w.position();
+    out += i == 0 ? "\n{\"kind\": \"" : ",\n{\"kind\": \"";
+    out += to_string(w.kind);
+    out += "\", \"segment\": ";
+    append_number(out, long(w.segment));
+    out += ", \"row\": ";
+    append_number(out, long(w.row));
+    out += ", \"col\": ";
+    append_number(out, long(w.col));
+    out += ", \"position\": ";
+    list({p.x(), p.y(), p.z()});
+    out += ", \"quaternion\": ";
+    list({q.w(), q.x(), q.y(), q.z()});
+    out += ", \"normal\": ";
+    list({w.normal.x(), w.normal.y(), w.normal.z()});
+    out += ", \"u\": ";
+    append_number(out, w.u);
+    out += ", \"v\": ";
+    append_number(out, w.v);
+    out += ", \"face\": ";
+    append_number(out, long(w.face));
+    out += '}';
+  }
+  out += "\n]}\n";
+  return out;
+}
+
+std::string read_text_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path.string(), "cannot open for reading");
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (in.bad()) throw FileError(path.string(), "read failed");
+  return s.str();
+}
+
+}  // namespace nde5d::io

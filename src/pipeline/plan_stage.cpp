@@ -1,0 +1,101 @@
+#include "nde5d/pipeline/plan_stage.hpp"
+
+#include <optional>
+
+#include "nde5d/core/units.hpp"
+#include "nde5d/io/mesh_io.hpp"
+#include "nde5d/io/staged_output.hpp"
+#include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/order/raster_order.hpp"
+#include "nde5d/plan/planner.hpp"
+#include "nde5d/raycast/scene.hpp"
+#include "options_json.hpp"
+#include "report.hpp"
+
+namespace nde5d::pipeline {
+
+namespace {
+
+nlohmann::json mesh_json(const io::MeshReport& r, const Mesh& mesh) {
+  const auto [lo, hi] = bounding_box(mesh);
+  return {{"vertices", r.vertices},
+          {"triangles", r.triangles},
+          {"vertices_in_file", r.vertices_in_file},
+          {"triangles_in_file", r.triangles_in_file},
+          {"degenerate_faces_removed", r.degenerate_faces_removed},
+          {"duplicate_faces_removed", r.duplicate_faces_removed},
+          {"vertices_welded", r.vertices_welded},
+          {"faces_flipped", r.faces_flipped},
+          {"boundary_edges", r.boundary_edges},
+          {"non_manifold_edges", r.non_manifold_edges},
+          {"components", r.components},
+          {"is_closed", r.is_closed},
+          {"bounds_m", {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}}}};
+}
+
+}  // namespace
+
+PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir) {
+  Timings timings;
+  nlohmann::json report = {
+      {"command", "plan"}, {"software", software()}, {"options", to_json(job)}};
+
+  timings.start("load");
+  std::optional<Mesh> mesh;
+  std::optional<raycast::Scene> scene;
+  if (job.mesh) {
+    io::MeshReport mesh_report;
+    mesh = io::read_mesh(job.mesh->path, {units::length_scale(job.mesh->units)}, &mesh_report);
+    report["inputs"]["mesh"] = describe_input(job.mesh->path);
+    report["mesh"] = mesh_json(mesh_report, *mesh);
+    timings.start("bvh");
+    scene.emplace(*mesh);
+  }
+
+  timings.start("raycast");
+  plan::PlanResult planned =
+      plan::plan_toolpath(mesh ? &*mesh : nullptr, scene ? &*scene : nullptr, job.plan);
+
+  timings.start("order");
+  PlanSummary summary;
+  summary.path = order::order_rows(std::move(planned.path), job.order);
+  summary.length = path_length(summary.path);
+
+  timings.start("write");
+  io::StagedOutput out(out_dir);
+  out.stage("toolpath.csv", io::toolpath_to_csv(summary.path));
+  out.stage("toolpath.json", io::toolpath_to_json(summary.path));
+
+  nlohmann::json approaches = nlohmann::json::array();
+  for (const plan::ApproachStats& s : planned.approaches) {
+    summary.rays += s.rays;
+    summary.hits += s.hits;
+    summary.misses += s.misses;
+    summary.back_faces += s.back_faces;
+    approaches.push_back({{"rays", s.rays},
+                          {"hits", s.hits},
+                          {"misses", s.misses},
+                          {"back_faces", s.back_faces},
+                          {"grazing_hits", s.grazing_hits},
+                          {"misses_per_row", s.misses_per_row}});
+  }
+  report["rays"] = summary.rays;
+  report["hits"] = summary.hits;
+  report["misses"] = summary.misses;
+  report["back_faces"] = summary.back_faces;
+  report["waypoints"] = summary.path.waypoints.size();
+  report["path_length_m"] = {{"surface", summary.length.surface_m},
+                             {"transit", summary.length.transit_m},
+                             {"total", summary.length.total_m()}};
+  report["approaches"] = approaches;
+  if (summary.back_faces > 0 && summary.hits == 0)
+    report["warnings"].push_back(
+        "every hit was on a back face: the mesh's normals may face away from the approaches "
+        "(set plan.back_faces: keep, or check the winding)");
+  report["timings"] = timings.finish();
+  out.stage("report.json", report.dump(2) + "\n");
+  out.commit();
+  return summary;
+}
+
+}  // namespace nde5d::pipeline

@@ -1,0 +1,51 @@
+#include "report.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <vector>
+
+#include "nde5d/core/error.hpp"
+
+namespace nde5d::pipeline {
+
+void Timings::start(const std::string& stage) {
+  const auto now = Clock::now();
+  if (running_.empty() && seconds_.empty()) first_ = now;
+  if (!running_.empty())
+    seconds_[running_] =
+        seconds_.value(running_, 0.0) + std::chrono::duration<double>(now - since_).count();
+  running_ = stage;
+  since_ = now;
+}
+
+nlohmann::json Timings::finish() {
+  start("");
+  running_.clear();
+  nlohmann::json out = seconds_;
+  out["total"] = std::chrono::duration<double>(Clock::now() - first_).count();
+  return out;
+}
+
+nlohmann::json describe_input(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path.string(), "cannot open for reading");
+  std::uint64_t hash = 1469598103934665603ull;
+  std::uint64_t bytes = 0;
+  std::vector<char> buf(1 << 20);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const auto n = static_cast<size_t>(in.gcount());
+    for (size_t i = 0; i < n; ++i) {
+      hash ^= static_cast<unsigned char>(buf[i]);
+      hash *= 1099511628211ull;
+    }
+    bytes += n;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
+  return {{"path", path.string()}, {"bytes", bytes}, {"fnv1a64", hex}};
+}
+
+nlohmann::json software() { return {{"name", "nde5d"}, {"version", NDE5D_VERSION}}; }
+
+}  // namespace nde5d::pipeline

@@ -1,0 +1,237 @@
+// The CLI's contract: exit 0 with all outputs, or exit 2 with one clear line
+// naming the file, field or flag, and no output at all.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "fixtures/shapes.hpp"
+#include "nde5d/io/mesh_io.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string err;
+};
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("nde5d_cli_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+Result run(const std::string& args, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  const std::string cmd =
+      std::string(NDE5D_CLI) + " " + args + " 2>" + err.string() + " >/dev/null";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(err);
+  std::stringstream s;
+  s << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+void write(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string read(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A panel mesh in a temp folder and the flags of a good plan over it.
+struct Fixture {
+  fs::path dir, mesh, out;
+  std::string flags;
+};
+
+Fixture make_fixture(const std::string& name) {
+  Fixture f;
+  f.dir = scratch(name);
+  f.mesh = f.dir / "panel.ply";
+  f.out = f.dir / "out";
+  nde5d::io::write_mesh_ply(nde5d::fixtures::plane(2.0, 2.0, 4, 4), f.mesh);
+  f.flags = "plan --mesh " + f.mesh.string() + " --out " + f.out.string() +
+            " --origin 0,0,1 --look-at 0,0,0 --up 0,1,0 --size 2,2 --resolution 11,30";
+  return f;
+}
+
+void expect_bad_input(const Result& r, const std::string& needle, const fs::path& out) {
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
+  EXPECT_FALSE(fs::exists(out)) << "partial output left in " << out;
+  // No staging folder left behind either.
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+TEST(Cli, PlansTheThesisPanelAndWritesEveryOutput) {
+  const Fixture f = make_fixture("good");
+  const Result r = run(f.flags + " --standoff '5 mm'", f.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = nlohmann::json::parse(read(f.out / "report.json"));
+  EXPECT_EQ(report["rays"], 330);
+  EXPECT_EQ(report["hits"], 330);
+  EXPECT_EQ(report["misses"], 0);
+  EXPECT_EQ(report["back_faces"], 0);
+  EXPECT_EQ(report["waypoints"], 330);
+  EXPECT_NEAR(report["path_length_m"]["total"].get<double>(), 24.0, 24e-9);
+  for (const char* stage : {"load", "raycast", "order", "write"})
+    EXPECT_TRUE(report["timings"].contains(stage)) << stage;
+  EXPECT_DOUBLE_EQ(report["options"]["plan"]["standoff_m"].get<double>(), 0.005);
+  const std::string csv = read(f.out / "toolpath.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 331);
+  EXPECT_EQ(nlohmann::json::parse(read(f.out / "toolpath.json"))["waypoints"].size(), 330u);
+}
+
+TEST(Cli, JobFileAndFlagsMeanTheSame) {
+  const Fixture f = make_fixture("same");
+  write(f.dir / "job.yaml", R"(mesh: {path: panel.ply, units: m}
+plan:
+  approaches:
+    - origin: [0, 0, 1]
+      look_at: [0, 0, 0]
+      up: [0, 1, 0]
+      size: [2, 2]
+      resolution: [11, 30]
+  standoff: 5 mm
+  order: zigzag
+)");
+  ASSERT_EQ(run(f.flags + " --standoff 0.005", f.dir).exit_code, 0);
+  const std::string from_flags = read(f.out / "toolpath.csv");
+  const fs::path out2 = f.dir / "out2";
+  const Result r =
+      run("plan --job " + (f.dir / "job.yaml").string() + " --out " + out2.string(), f.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read(out2 / "toolpath.csv"), from_flags);
+  // A flag overrides the job: a step replaces the job's resolution.
+  const fs::path out3 = f.dir / "out3";
+  ASSERT_EQ(
+      run("plan --job " + (f.dir / "job.yaml").string() + " --step 0.5,0.5 --out " + out3.string(),
+          f.dir)
+          .exit_code,
+      0);
+  EXPECT_EQ(nlohmann::json::parse(read(out3 / "report.json"))["rays"], 25);
+}
+
+TEST(Cli, RunSubcommandRunsTheJob) {
+  const Fixture f = make_fixture("run");
+  write(f.dir / "job.yaml",
+        "mesh: {path: panel.ply}\nplan:\n  approaches:\n    - {origin: [0, 0, 1], "
+        "look_at: [0, 0, 0], size: [1, 1], resolution: [3, 3]}\n");
+  const Result r = run("run " + (f.dir / "job.yaml").string() + " --out " + f.out.string(), f.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(read(f.out / "report.json"))["waypoints"], 9);
+}
+
+TEST(CliBadInput, MissingMeshFile) {
+  const Fixture f = make_fixture("nomesh");
+  fs::remove(f.mesh);
+  expect_bad_input(run(f.flags, f.dir), f.mesh.string(), f.out);
+}
+
+TEST(CliBadInput, ZeroByteMesh) {
+  const Fixture f = make_fixture("zerobyte");
+  write(f.mesh, "");
+  expect_bad_input(run(f.flags, f.dir), f.mesh.string(), f.out);
+}
+
+TEST(CliBadInput, GarbageMesh) {
+  const Fixture f = make_fixture("garbage");
+  std::string junk(4096, '\0');
+  for (size_t i = 0; i < junk.size(); ++i) junk[i] = static_cast<char>((i * 2654435761u) >> 13);
+  write(f.mesh, junk);
+  expect_bad_input(run(f.flags, f.dir), f.mesh.string(), f.out);
+}
+
+TEST(CliBadInput, NegativeStandoff) {
+  const Fixture f = make_fixture("standoff");
+  expect_bad_input(run(f.flags + " --standoff -0.001", f.dir), "plan.standoff", f.out);
+}
+
+TEST(CliBadInput, ZeroResolution) {
+  const Fixture f = make_fixture("zerores");
+  expect_bad_input(run(f.flags + " --resolution 0,30", f.dir), "plan.approaches[0].resolution",
+                   f.out);
+}
+
+TEST(CliBadInput, BillionRaysRefusedBeforeWork) {
+  const Fixture f = make_fixture("billion");
+  expect_bad_input(run(f.flags + " --resolution 1000000000,1", f.dir), "at most", f.out);
+}
+
+TEST(CliBadInput, MalformedNumberAndUnit) {
+  const Fixture f = make_fixture("number");
+  expect_bad_input(run(f.flags + " --standoff 5furlongs", f.dir), "plan.standoff", f.out);
+  expect_bad_input(run(f.flags + " --units parsec", f.dir), "mesh.units", f.out);
+  expect_bad_input(run(f.flags + " --size 2", f.dir), "plan.approaches[0].size", f.out);
+}
+
+TEST(CliBadInput, UnknownChoice) {
+  const Fixture f = make_fixture("choice");
+  expect_bad_input(run(f.flags + " --orientation sideways", f.dir), "plan.orientation", f.out);
+  expect_bad_input(run(f.flags + " --order spiral", f.dir), "plan.order", f.out);
+}
+
+TEST(CliBadInput, UnknownJobKeyNamesFileAndField) {
+  const Fixture f = make_fixture("unknownkey");
+  const fs::path job = f.dir / "job.yaml";
+  write(job, "mesh: {path: panel.ply}\nplan:\n  standof: 0.005\n  approaches: []\n");
+  const Result r = run("plan --job " + job.string() + " --out " + f.out.string(), f.dir);
+  expect_bad_input(r, "plan.standof", f.out);
+  EXPECT_NE(r.err.find(job.string()), std::string::npos) << r.err;
+}
+
+TEST(CliBadInput, MalformedYamlNamesTheLine) {
+  const Fixture f = make_fixture("yaml");
+  const fs::path job = f.dir / "job.yaml";
+  write(job, "mesh: {path: panel.ply}\nplan:\n  approaches: [\n    {origin: [0, 0\n");
+  expect_bad_input(run("plan --job " + job.string() + " --out " + f.out.string(), f.dir), "line ",
+                   f.out);
+}
+
+TEST(CliBadInput, MissingJobFileAndMissingOut) {
+  const Fixture f = make_fixture("missing");
+  expect_bad_input(
+      run("plan --job " + (f.dir / "nope.yaml").string() + " --out " + f.out.string(), f.dir),
+      "nope.yaml", f.out);
+  expect_bad_input(run("plan --mesh " + f.mesh.string(), f.dir), "--out", f.out);
+}
+
+TEST(CliBadInput, RaycastWithoutMesh) {
+  const Fixture f = make_fixture("nomeshflag");
+  const std::string flags =
+      f.flags.substr(0, f.flags.find(" --mesh")) + f.flags.substr(f.flags.find(" --out"));
+  expect_bad_input(run(flags, f.dir), "needs a mesh", f.out);
+}
+
+TEST(Examples, EveryShippedJobRuns) {
+  const fs::path dir = scratch("examples");
+  int jobs = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(NDE5D_SOURCE_DIR) / "examples")) {
+    if (!fs::exists(e.path() / "job.yaml")) continue;
+    ++jobs;
+    const fs::path out = dir / e.path().filename();
+    const Result r =
+        run("plan --job " + (e.path() / "job.yaml").string() + " --out " + out.string(), dir);
+    ASSERT_EQ(r.exit_code, 0) << e.path() << ": " << r.err;
+    const auto report = nlohmann::json::parse(read(out / "report.json"));
+    EXPECT_GT(report["waypoints"].get<int>(), 0) << e.path();
+  }
+  EXPECT_GE(jobs, 1);
+}
+
+}  // namespace

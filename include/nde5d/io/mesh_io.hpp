@@ -20,16 +20,16 @@ struct MeshReadOptions {
 struct MeshReport {
   size_t vertices_in_file = 0;
   size_t triangles_in_file = 0;
-  size_t vertices = 0;   ///< after welding and dropping unreferenced vertices
-  size_t triangles = 0;  ///< after removing degenerate and duplicate faces
+  size_t vertices = 0;                  ///< after welding and dropping unreferenced vertices
+  size_t triangles = 0;                 ///< after removing degenerate and duplicate faces
   size_t degenerate_faces_removed = 0;  ///< repeated index or zero area
   size_t duplicate_faces_removed = 0;   ///< same three vertices as an earlier face
   size_t vertices_welded = 0;           ///< exact duplicates merged (STL soups)
   size_t faces_flipped = 0;             ///< to make the winding consistent (and outward)
   size_t boundary_edges = 0;
-  size_t non_manifold_edges = 0;        ///< edges shared by more than two faces
-  size_t components = 0;                ///< edge-connected components
-  bool is_closed = false;               ///< no boundary and no non-manifold edge
+  size_t non_manifold_edges = 0;  ///< edges shared by more than two faces
+  size_t components = 0;          ///< edge-connected components
+  bool is_closed = false;         ///< no boundary and no non-manifold edge
 };
 
 /// Reads a PLY, OBJ, STL or OFF triangle mesh (chosen by extension, any case)

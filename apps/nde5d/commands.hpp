@@ -1,0 +1,18 @@
+#pragma once
+// The CLI's subcommands: each registers its flags and returns the action to
+// run once CLI11 has parsed the command line.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace nde5d::cli {
+
+using Action = std::function<void()>;
+
+/// `nde5d plan`: flags that mirror the job file's `mesh:` and `plan:` sections.
+void add_plan_command(CLI::App& app, Action& action);
+
+/// `nde5d run JOB`: runs every stage the job file has sections for.
+void add_run_command(CLI::App& app, Action& action);
+
+}  // namespace nde5d::cli

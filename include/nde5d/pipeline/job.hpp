@@ -1,0 +1,45 @@
+#pragma once
+// The job file (ARCHITECTURE.md, "The job file"): YAML, one section per
+// stage. CLI flags are the same options written as dotted overrides
+// (`plan.standoff=5 mm`), applied to the YAML tree before the one decode, so
+// a flag and a job-file line can never mean different things.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nde5d/order/raster_order.hpp"
+#include "nde5d/plan/planner.hpp"
+
+namespace nde5d::pipeline {
+
+struct MeshSource {
+  std::filesystem::path path;  ///< resolved against the job file's folder
+  std::string units = "m";     ///< m | mm | cm | in | ft
+};
+
+/// Everything `nde5d plan` needs.
+struct PlanJob {
+  std::optional<MeshSource> mesh;  ///< absent for gantry-only jobs
+  plan::PlanOptions plan;
+  order::RowOrder order = order::RowOrder::zigzag;
+};
+
+/// One override: a dotted path into the job tree (`plan.approaches[0].size`)
+/// and a YAML value (`[2, 2]`, `5 mm`, `zigzag`).
+struct Override {
+  std::string path;
+  std::string value;
+};
+
+/// Reads the job file (if any), applies the overrides in order, and decodes.
+/// Setting `step` removes `resolution` from the same approach and vice
+/// versa; `look_at` and `rotation` likewise. Throws FileError for a missing
+/// or malformed job file (with its line), OptionError naming the dotted
+/// field for an unknown key, a wrong type or a value out of range.
+PlanJob load_plan_job(const std::optional<std::filesystem::path>& job_file,
+                      const std::vector<Override>& overrides);
+
+}  // namespace nde5d::pipeline

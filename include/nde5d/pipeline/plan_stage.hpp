@@ -1,0 +1,25 @@
+#pragma once
+// `nde5d plan`: mesh in, ordered surface toolpath and report out.
+
+#include <filesystem>
+
+#include "nde5d/core/toolpath.hpp"
+#include "nde5d/pipeline/job.hpp"
+
+namespace nde5d::pipeline {
+
+struct PlanSummary {
+  Toolpath path;
+  PathLength length;
+  long rays = 0;
+  long hits = 0;
+  long misses = 0;
+  long back_faces = 0;
+};
+
+/// Reads the mesh (if the job has one), plans, orders, and writes
+/// `toolpath.csv`, `toolpath.json` and `report.json` into `out_dir`, all or
+/// none (io::StagedOutput). Throws FileError / OptionError for bad input.
+PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir);
+
+}  // namespace nde5d::pipeline
