@@ -1,1 +1,13 @@
+find_package(benchmark REQUIRED)
 
+# The bare-Embree reference loops live here, beside the figures they check.
+add_library(nde5d_bench_reference STATIC bare_embree.cpp)
+target_link_libraries(nde5d_bench_reference PUBLIC nde5d::core PRIVATE embree TBB::tbb nde5d_warnings)
+
+add_executable(bench_ray_grid ray_grid_bench.cpp)
+target_link_libraries(bench_ray_grid PRIVATE nde5d::plan nde5d_bench_reference nde5d_fixtures
+                      benchmark::benchmark TBB::tbb nde5d_warnings)
+
+add_executable(bench_large_mesh large_mesh_bench.cpp)
+target_link_libraries(bench_large_mesh PRIVATE nde5d::plan nde5d::io nde5d::order
+                      nde5d_bench_reference nde5d_fixtures TBB::tbb nde5d_warnings)

@@ -13,7 +13,7 @@ Eigen::Vector3d face_normal_area(const Mesh& mesh, int face) {
       .cross(mesh.vertices[static_cast<size_t>(t[2])] - p0);
 }
 
-void compute_vertex_normals(Mesh& mesh) {
+std::vector<Eigen::Vector3d> angle_weighted_vertex_normals(const Mesh& mesh) {
   std::vector<Eigen::Vector3d> normals(mesh.vertices.size(), Eigen::Vector3d::Zero());
   for (const Eigen::Vector3i& t : mesh.triangles) {
     const Eigen::Vector3d p[3] = {mesh.vertices[static_cast<size_t>(t[0])],
@@ -34,7 +34,11 @@ void compute_vertex_normals(Mesh& mesh) {
     const double len = n.norm();
     if (len > 0.0) n /= len;
   }
-  mesh.vertex_normals = std::move(normals);
+  return normals;
+}
+
+void compute_vertex_normals(Mesh& mesh) {
+  mesh.vertex_normals = angle_weighted_vertex_normals(mesh);
 }
 
 std::pair<Eigen::Vector3d, Eigen::Vector3d> bounding_box(const Mesh& mesh) {

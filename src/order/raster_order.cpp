@@ -28,7 +28,9 @@ Toolpath order_rows(Toolpath path, RowOrder order) {
   const auto by_row = [](const Waypoint& a, const Waypoint& b) {
     return std::tie(a.segment, a.row, a.col) < std::tie(b.segment, b.row, b.col);
   };
-  std::stable_sort(w.begin(), w.end(), by_row);
+  // The planner emits rows in order already; sorting 200-byte waypoints
+  // that need no sorting would cost seconds at a million.
+  if (!std::is_sorted(w.begin(), w.end(), by_row)) std::stable_sort(w.begin(), w.end(), by_row);
   if (order == RowOrder::line_by_line) return path;
 
   int rows_in_segment = 0;

@@ -1,8 +1,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <sys/mman.h>
+
 #include <array>
 #include <atomic>
+#include <cstdint>
 #include <limits>
 
 #include "nde5d/plan/planner.hpp"
@@ -25,14 +28,20 @@ struct HitContext {
   Eigen::Vector3d across;     // approach x
 };
 
-Outcome make_waypoint(const HitContext& c, const raycast::Ray& ray, raycast::Hit hit, Waypoint& w) {
+// Hits on back faces are skipped unless the options keep them.
+Outcome classify(const HitContext& c, const raycast::Hit& hit) {
   if (!hit.is_hit()) return Outcome::miss;
+  const bool is_back = face_normal_area(c.mesh, hit.face).dot(c.direction) > 0.0;
+  return is_back && c.options.back_faces == BackFaces::skip ? Outcome::back_face
+                                                            : Outcome::waypoint;
+}
+
+// The tool pose of a hit that classify() accepted.
+void build_waypoint(const HitContext& c, const raycast::Ray& ray, raycast::Hit hit, Waypoint& w) {
   raycast::refine_hit(c.mesh, ray, hit);
   const Eigen::Vector3d p = ray.origin + hit.t * ray.direction;
   Eigen::Vector3d n_face = face_normal_area(c.mesh, hit.face).normalized();
-  const bool is_back = n_face.dot(c.direction) > 0.0;
-  if (is_back && c.options.back_faces == BackFaces::skip) return Outcome::back_face;
-  const double side = is_back ? -1.0 : 1.0;  // kept back faces: the normal faces the ray
+  const double side = n_face.dot(c.direction) > 0.0 ? -1.0 : 1.0;  // a kept back face faces the ray
   n_face *= side;
 
   Eigen::Vector3d n = n_face;
@@ -51,7 +60,6 @@ Outcome make_waypoint(const HitContext& c, const raycast::Ray& ray, raycast::Hit
   w.kind = WaypointKind::surface;
   w.face = hit.face;
   w.normal = n;
-  return Outcome::waypoint;
 }
 
 // A ray exactly on a mesh boundary edge (the thesis' full-panel grid puts
@@ -69,10 +77,14 @@ long recover_grazing_hits(const Mesh& mesh, const raycast::Scene& scene,
                        grid.step_col.norm() * grid.cols;
   // Well above float round-off at this distance from the origin, far below any scan step.
   const double nudge = 64.0 * std::numeric_limits<float>::epsilon() * std::max(scale, 1.0);
+  // Decisions read only the first pass's hits, so rows can be done in
+  // parallel and the result does not depend on thread timing.
+  std::vector<unsigned char> was_hit(hits.size());
+  for (size_t i = 0; i < hits.size(); ++i) was_hit[i] = hits[i].is_hit() ? 1 : 0;
   std::atomic<long> recovered{0};
   tbb::parallel_for(0, grid.rows, [&](int r) {
     for (int c = 0; c < grid.cols; ++c) {
-      if (hits[index(r, c)].is_hit()) continue;
+      if (was_hit[index(r, c)]) continue;
       // Edge neighbours first; a diagonal one frees a ray on a mesh corner.
       const std::array<std::pair<int, int>, 8> neighbours{{{r - 1, c},
                                                            {r + 1, c},
@@ -84,7 +96,7 @@ long recover_grazing_hits(const Mesh& mesh, const raycast::Scene& scene,
                                                            {r + 1, c + 1}}};
       for (const auto& [nr, nc] : neighbours) {
         if (nr < 0 || nc < 0 || nr >= grid.rows || nc >= grid.cols) continue;
-        if (!hits[index(nr, nc)].is_hit()) continue;
+        if (!was_hit[index(nr, nc)]) continue;
         const Eigen::Vector3d origin = grid.corner + r * grid.step_row + c * grid.step_col;
         const Eigen::Vector3d toward = (nr - r) * grid.step_row + (nc - c) * grid.step_col;
         if (toward.norm() == 0.0) continue;
@@ -102,6 +114,23 @@ long recover_grazing_hits(const Mesh& mesh, const raycast::Scene& scene,
     }
   });
   return recovered.load();
+}
+
+// A million waypoints are ~200 MB. Touched 4 KiB at a time that is 50,000
+// page faults, which cost more than the ray casting itself on a virtual
+// machine; asking for transparent huge pages (Linux's madvise mode) makes it
+// a hundred. Only fresh capacity is advised; nothing changes if the kernel
+// says no.
+template <typename T>
+void reserve_with_huge_pages(std::vector<T>& v, size_t count) {
+  if (count <= v.capacity()) return;
+  v.reserve(count);
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<uintptr_t>(v.data() + v.size());
+  const auto end = reinterpret_cast<uintptr_t>(v.data() + v.capacity());
+  const uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t last = end & ~(kHuge - 1);
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
 }
 
 }  // namespace
@@ -131,53 +160,64 @@ ApproachStats plan_ray_grid(const Mesh& mesh, const raycast::Scene& scene, const
   grid.t_max = approach.max_distance_m;
 
   const size_t n = static_cast<size_t>(rows) * static_cast<size_t>(cols);
-  std::vector<raycast::Hit> hits(n);
+  std::vector<raycast::Hit> hits;
+  reserve_with_huge_pages(hits, n);
+  hits.resize(n);
   scene.intersect_grid(grid, hits);
   const long grazing = recover_grazing_hits(mesh, scene, grid, hits);
 
   const ShadingNormals normals(mesh, options.crease_angle_rad);
   const HitContext context{mesh, normals, options, -z, y, x};
-  std::vector<Waypoint> waypoints(n);
-  std::vector<Outcome> outcome(n);
-  tbb::parallel_for(tbb::blocked_range<int>(0, rows), [&](const tbb::blocked_range<int>& range) {
-    for (int r = range.begin(); r != range.end(); ++r)
-      for (int col = 0; col < cols; ++col) {
-        const size_t i =
-            static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(col);
-        // The exact (double) ray origin, not the grid's float one.
-        const raycast::Ray ray{
-            T.translation() + us[static_cast<size_t>(r)] * x + vs[static_cast<size_t>(col)] * y, -z,
-            approach.max_distance_m};
-        Waypoint& w = waypoints[i];
-        outcome[i] = make_waypoint(context, ray, hits[i], w);
-        w.segment = segment;
-        w.row = r;
-        w.col = col;
-        w.u = us[static_cast<size_t>(r)];
-        w.v = vs[static_cast<size_t>(col)];
-      }
-  });
 
+  // Pass 1: what each ray makes, and where each row's waypoints start in `out`.
   ApproachStats stats;
   stats.rays = static_cast<long>(n);
   stats.grazing_hits = grazing;
   stats.misses_per_row.assign(static_cast<size_t>(rows), 0);
-  out.reserve(out.size() + n);
+  std::vector<Outcome> outcome(n);
+  std::vector<size_t> row_start(static_cast<size_t>(rows) + 1, 0);
+  tbb::parallel_for(0, rows, [&](int r) {
+    size_t made = 0;
+    for (int col = 0; col < cols; ++col) {
+      const size_t i =
+          static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(col);
+      outcome[i] = classify(context, hits[i]);
+      made += outcome[i] == Outcome::waypoint ? 1 : 0;
+    }
+    row_start[static_cast<size_t>(r) + 1] = made;
+  });
   for (size_t i = 0; i < n; ++i) {
-    switch (outcome[i]) {
-      case Outcome::waypoint:
-        ++stats.hits;
-        out.push_back(waypoints[i]);
-        break;
-      case Outcome::miss:
-        ++stats.misses;
-        ++stats.misses_per_row[i / static_cast<size_t>(cols)];
-        break;
-      case Outcome::back_face:
-        ++stats.back_faces;
-        break;
+    stats.hits += outcome[i] == Outcome::waypoint ? 1 : 0;
+    stats.back_faces += outcome[i] == Outcome::back_face ? 1 : 0;
+    if (outcome[i] == Outcome::miss) {
+      ++stats.misses;
+      ++stats.misses_per_row[i / static_cast<size_t>(cols)];
     }
   }
+  for (size_t r = 0; r < static_cast<size_t>(rows); ++r) row_start[r + 1] += row_start[r];
+
+  const size_t first = out.size();
+  reserve_with_huge_pages(out, first + row_start.back());
+  out.resize(first + row_start.back());
+  tbb::parallel_for(0, rows, [&](int r) {
+    size_t slot = first + row_start[static_cast<size_t>(r)];
+    for (int col = 0; col < cols; ++col) {
+      const size_t i =
+          static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(col);
+      if (outcome[i] != Outcome::waypoint) continue;
+      // The exact (double) ray origin, not the grid's float one.
+      const raycast::Ray ray{
+          T.translation() + us[static_cast<size_t>(r)] * x + vs[static_cast<size_t>(col)] * y, -z,
+          approach.max_distance_m};
+      Waypoint& w = out[slot++];
+      build_waypoint(context, ray, hits[i], w);
+      w.segment = segment;
+      w.row = r;
+      w.col = col;
+      w.u = us[static_cast<size_t>(r)];
+      w.v = vs[static_cast<size_t>(col)];
+    }
+  });
   return stats;
 }
 

@@ -28,9 +28,12 @@ struct PointCloud {
 /// Unnormalised face normal (p1 - p0) x (p2 - p0); its length is twice the area.
 Eigen::Vector3d face_normal_area(const Mesh& mesh, int face);
 
-/// Sets `mesh.vertex_normals` to the angle-weighted average of the incident
-/// face normals (Thürmer & Wüthrich), which does not depend on how a flat
-/// region happens to be triangulated. Vertices with no face get a zero normal.
+/// The angle-weighted average of the incident face normals at each vertex
+/// (Thürmer & Wüthrich), which does not depend on how a flat region happens
+/// to be triangulated. Vertices with no face get a zero normal.
+std::vector<Eigen::Vector3d> angle_weighted_vertex_normals(const Mesh& mesh);
+
+/// Sets `mesh.vertex_normals` to angle_weighted_vertex_normals(mesh).
 void compute_vertex_normals(Mesh& mesh);
 
 /// Axis-aligned bounds of the vertices; {min, max}. Throws InputError if empty.

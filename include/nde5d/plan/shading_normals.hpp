@@ -14,9 +14,12 @@ namespace nde5d::plan {
 
 class ShadingNormals {
  public:
-  /// Builds the vertex-to-face adjacency (linear time and memory). The mesh
-  /// must outlive this object. `crease_angle_rad` in [0, pi]: 0 gives face
-  /// normals, pi gives plain angle-weighted vertex normals.
+  /// Linear time and memory. The mesh must outlive this object. Uses the
+  /// mesh's vertex normals where every face around a vertex lies within half
+  /// the crease angle of it (the common, smooth case: no per-query work);
+  /// only vertices on a crease get the per-corner average, from a
+  /// vertex-to-face adjacency. `crease_angle_rad` in [0, pi]: 0 gives face
+  /// normals, pi gives plain vertex normals.
   ShadingNormals(const Mesh& mesh, double crease_angle_rad);
 
   /// Unit normal at barycentric (u, v) of `face`: the blend of its three
@@ -29,7 +32,10 @@ class ShadingNormals {
  private:
   const Mesh& mesh_;
   double cos_crease_;
-  std::vector<int> offsets_;  // faces of vertex i: faces_[offsets_[i] .. offsets_[i+1])
+  std::vector<Eigen::Vector3d> own_normals_;  // used when the mesh has none
+  const std::vector<Eigen::Vector3d>* vertex_normals_;
+  std::vector<unsigned char> is_sharp_;  // per vertex: a crease passes through it
+  std::vector<int> offsets_;             // faces of vertex i: faces_[offsets_[i] .. offsets_[i+1])
   std::vector<int> faces_;
 };
 

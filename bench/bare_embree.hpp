@@ -1,0 +1,28 @@
+#pragma once
+// The reference the ray-casting benchmarks compare against: the fastest known
+// way to cast a coherent grid on this machine (REFERENCE.md §3.4) written
+// directly against Embree: rtcIntersect16 over 4 x 4 tiles, COHERENT
+// context, TBB over tiles, hits counted and nothing else.
+
+#include <memory>
+
+#include "nde5d/core/mesh.hpp"
+
+namespace nde5d::bench {
+
+class BareEmbree {
+ public:
+  explicit BareEmbree(const Mesh& mesh);
+  ~BareEmbree();
+  /// Casts rows x cols rays from corner + r*step_row + c*step_col along dir;
+  /// returns the number of hits (and the sum of t, so no work is elided).
+  std::pair<long, double> cast_grid(const Eigen::Vector3d& corner, const Eigen::Vector3d& step_row,
+                                    const Eigen::Vector3d& step_col, const Eigen::Vector3d& dir,
+                                    int rows, int cols) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace nde5d::bench
