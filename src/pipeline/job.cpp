@@ -283,7 +283,16 @@ void apply(YAML::Node& root, const Override& o) {
     }
   }
   const PathToken& last = tokens.back();
-  if (last.key.empty()) throw OptionError(o.path, "must end in an option name");
+  if (last.key.empty()) {  // a whole list element: `plan.approaches[1]={...}`
+    if (!node.IsSequence() && !node.IsNull()) throw OptionError(o.path, "is not a list");
+    if (tokens.size() < 2 || tokens[tokens.size() - 2].key.empty() || last.index > node.size())
+      throw OptionError(o.path, "list index " + std::to_string(last.index) + " is past the end");
+    if (last.index == node.size())
+      node.push_back(value);
+    else
+      node[last.index] = value;
+    return;
+  }
   if (!node.IsMap() && !node.IsNull()) throw OptionError(o.path, "parent is not a mapping");
   for (const auto& [a, b] : kExclusive) {
     if (last.key == a) node.remove(b);

@@ -1,7 +1,10 @@
 #pragma once
-// Mesh files in, validated; mesh files out. Open3D does the parsing inside the
-// .cpp; everything Open3D lets through silently (REFERENCE.md §4: empty,
-// truncated, out-of-range, non-finite) is caught here.
+// Mesh files in, validated; mesh files out. PLY and OFF are parsed by Open3D
+// after the .cpp has checked the header and walked the body (REFERENCE.md §4:
+// Open3D lets empty, truncated, out-of-range and non-finite files through, and
+// crashes on some); STL and OBJ are parsed in the .cpp, because Open3D 0.16.1
+// hands STL to assimp (96 s and 14.5 GB for 10M triangles) and drops OBJ
+// polygons.
 
 #include <cstddef>
 #include <filesystem>
@@ -12,7 +15,7 @@ namespace nde5d::io {
 
 struct MeshReadOptions {
   /// Metres per file unit: 1 for `units: m`, 1e-3 for `mm`, 0.0254 for `in`
-  /// (see units::length_scale).
+  /// (see units::length_scale). Not finite and positive: OptionError.
   double scale_to_m = 1.0;
 };
 
