@@ -32,8 +32,8 @@ nde5d_test(order_tests
   SOURCES order/raster_order_test.cpp
   LIBS nde5d::order)
 nde5d_test(plan_tests
-  SOURCES plan/ray_grid_test.cpp plan/gantry_grid_test.cpp
-  LIBS nde5d::plan nde5d::order)
+  SOURCES plan/ray_grid_test.cpp plan/gantry_grid_test.cpp plan/real_mesh_test.cpp
+  LIBS nde5d::plan nde5d::order nde5d::io)
 nde5d_test(pipeline_tests
   SOURCES pipeline/job_test.cpp
   LIBS nde5d::pipeline)
