@@ -51,7 +51,7 @@ nde5d_module(core
   SOURCES src/core/angles.cpp src/core/mesh.cpp src/core/toolpath.cpp src/core/units.cpp
   PUBLIC Eigen3::Eigen)
 nde5d_module(io
-  SOURCES src/io/mesh_io.cpp src/io/staged_output.cpp src/io/toolpath_io.cpp
+  SOURCES src/io/mesh_io.cpp src/io/mesh_repair.cpp src/io/staged_output.cpp src/io/toolpath_io.cpp
   PUBLIC nde5d::core
   PRIVATE Open3D::Open3D TBB::tbb)
 nde5d_module(raycast
