@@ -18,8 +18,8 @@ fs::path shared(const std::string& rel) { return fs::path(NDE5D_SHARED_DATA_DIR)
 Approach around(const Eigen::Vector3d& centre, const Eigen::Vector3d& from, double size,
                 double step) {
   Approach a;
-  const Eigen::Vector3d up = std::abs(from.normalized().z()) > 0.9 ? Eigen::Vector3d::UnitY()
-                                                                   : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up =
+      std::abs(from.normalized().z()) > 0.9 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
   a.T_world_approach = look_at_frame(centre + from, centre, up, "test");
   a.width_m = a.height_m = size;
   a.step_m = std::array{step, step};
@@ -42,9 +42,9 @@ TEST(RealMesh, TurbineBladeWaypointsKeepTheStandoff) {
 
   PlanOptions options;
   options.standoff_m = 0.002;
-  for (const Eigen::Vector3d& d : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0),
-                                   Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, -1, 0),
-                                   Eigen::Vector3d(0, 0, 1)})
+  for (const Eigen::Vector3d& d :
+       {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(0, 1, 0),
+        Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 0, 1)})
     options.approaches.push_back(around(centre, 0.3 * d, size, 0.002));
   const PlanResult result = plan_toolpath(&blade, &scene, options);
   long within = 0;
