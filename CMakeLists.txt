@@ -59,7 +59,9 @@ nde5d_module(raycast
   PUBLIC nde5d::core
   PRIVATE embree TBB::tbb)
 nde5d_module(order
-  SOURCES src/order/raster_order.cpp
+  SOURCES src/order/cost.cpp src/order/greedy.cpp src/order/held_karp.cpp src/order/kd_tree.cpp
+          src/order/local_search.cpp src/order/organizer.cpp src/order/raster_order.cpp
+          src/order/segment_order.cpp src/order/solve.cpp src/order/tsplib.cpp
   PUBLIC nde5d::core)
 nde5d_module(plan
   SOURCES src/plan/frame.cpp src/plan/gantry_grid.cpp src/plan/planner.cpp src/plan/ray_grid.cpp
@@ -67,7 +69,8 @@ nde5d_module(plan
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
 nde5d_module(pipeline
-  SOURCES src/pipeline/job.cpp src/pipeline/plan_stage.cpp src/pipeline/report.cpp
+  SOURCES src/pipeline/job.cpp src/pipeline/order_stage.cpp src/pipeline/plan_stage.cpp
+          src/pipeline/report.cpp
   PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
@@ -77,8 +80,10 @@ add_library(nde5d::nde5d ALIAS nde5d_all)
 target_link_libraries(nde5d_all INTERFACE nde5d::core nde5d::io nde5d::raycast nde5d::order
                       nde5d::plan nde5d::pipeline)
 
-add_executable(nde5d apps/nde5d/main.cpp apps/nde5d/plan_command.cpp)
-target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog nde5d_warnings)
+add_executable(nde5d apps/nde5d/job_flags.cpp apps/nde5d/main.cpp apps/nde5d/order_command.cpp
+               apps/nde5d/plan_command.cpp apps/nde5d/tsp_command.cpp)
+target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog
+                      nlohmann_json::nlohmann_json nde5d_warnings)
 
 if(NDE5D_BUILD_TESTS OR NDE5D_BUILD_BENCH)
   # Shapes built in code, shared by the tests and the benchmarks.

@@ -11,3 +11,7 @@ target_link_libraries(bench_ray_grid PRIVATE nde5d::plan nde5d_bench_reference n
 add_executable(bench_large_mesh large_mesh_bench.cpp)
 target_link_libraries(bench_large_mesh PRIVATE nde5d::plan nde5d::io nde5d::order
                       nde5d_bench_reference nde5d_fixtures TBB::tbb nde5d_warnings)
+
+add_executable(bench_tsp tsp_bench.cpp)
+target_link_libraries(bench_tsp PRIVATE nde5d::order nde5d_warnings)
+target_compile_definitions(bench_tsp PRIVATE NDE5D_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

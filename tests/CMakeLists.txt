@@ -29,7 +29,8 @@ nde5d_test(raycast_tests
   SOURCES raycast/scene_test.cpp
   LIBS nde5d::raycast)
 nde5d_test(order_tests
-  SOURCES order/raster_order_test.cpp
+  SOURCES order/raster_order_test.cpp order/tour_test.cpp order/held_karp_test.cpp
+          order/segment_order_test.cpp order/tsplib_test.cpp order/organizer_test.cpp
   LIBS nde5d::order)
 nde5d_test(plan_tests
   SOURCES plan/ray_grid_test.cpp plan/gantry_grid_test.cpp plan/real_mesh_test.cpp

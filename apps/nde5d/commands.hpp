@@ -15,4 +15,10 @@ void add_plan_command(CLI::App& app, Action& action);
 /// `nde5d run JOB`: runs every stage the job file has sections for.
 void add_run_command(CLI::App& app, Action& action);
 
+/// `nde5d order`: flags that mirror the job file's `order:` section.
+void add_order_command(CLI::App& app, Action& action);
+
+/// `nde5d tsp FILE.tsp`: solves a TSPLIB instance, to check against published optima.
+void add_tsp_command(CLI::App& app, Action& action);
+
 }  // namespace nde5d::cli

@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   nde5d::cli::Action action;
   nde5d::cli::add_plan_command(app, action);
   nde5d::cli::add_run_command(app, action);
+  nde5d::cli::add_order_command(app, action);
+  nde5d::cli::add_tsp_command(app, action);
 
   try {
     app.parse(argc, argv);

@@ -57,4 +57,12 @@ double parse_angle(std::string_view text, const std::string& field) {
   throw OptionError(field, "unknown angle unit '" + std::string(unit) + "' (expected rad or deg)");
 }
 
+double parse_duration(std::string_view text, const std::string& field) {
+  const auto [value, unit] = split_number(text, field);
+  if (unit.empty() || unit == "s") return value;
+  if (unit == "ms") return value * 1e-3;
+  if (unit == "min") return value * 60.0;
+  throw OptionError(field, "unknown time unit '" + std::string(unit) + "' (expected s, ms or min)");
+}
+
 }  // namespace nde5d::units

@@ -43,6 +43,13 @@ long long integer(const YAML::Node& node, const std::string& field) {
   return value;
 }
 
+bool boolean(const YAML::Node& node, const std::string& field) {
+  const std::string text = scalar(node, field);
+  if (text == "true" || text == "yes" || text == "on") return true;
+  if (text == "false" || text == "no" || text == "off") return false;
+  throw OptionError(field, "expected true or false, got '" + text + "'");
+}
+
 template <size_t N, typename F>
 auto sequence(const YAML::Node& node, const std::string& field, F&& element) {
   if (!node.IsSequence() || node.size() != N)
@@ -163,10 +170,70 @@ plan::Approach decode_approach(const YAML::Node& node, const std::string& field)
   return a;
 }
 
+order::OrderOptions decode_order(const YAML::Node& o) {
+  check_keys(o, "order",
+             {"toolpath", "method", "weight", "lambda", "closed", "keep_start", "keep_end", "keep",
+              "time_limit", "seed", "max_kicks", "exact_max_n"});
+  order::OrderOptions opt;
+  if (o["method"]) {
+    try {
+      opt.method = order::method_from_string(scalar(o["method"], "order.method"));
+    } catch (const OptionError&) {
+      throw;
+    } catch (const InputError& e) {
+      throw OptionError("order.method", e.what());
+    }
+  }
+  if (o["weight"]) {
+    const std::string w = scalar(o["weight"], "order.weight");
+    if (w == "time")
+      throw OptionError(
+          "order.weight",
+          "time needs a robot model (kinematics), which this build does not have yet");
+    opt.weight = choice<order::Weight>(
+        o["weight"], "order.weight",
+        {{"distance", order::Weight::distance}, {"pose", order::Weight::pose}});
+  }
+  if (o["lambda"]) {
+    // metres per radian; a bare number, or e.g. "5 cm" (per radian).
+    opt.lambda_m_per_rad = length(o["lambda"], "order.lambda");
+    if (opt.lambda_m_per_rad < 0) throw OptionError("order.lambda", "must be >= 0 (m/rad)");
+  }
+  if (o["closed"]) opt.closed = boolean(o["closed"], "order.closed");
+  if (o["keep_start"]) opt.keep_start = boolean(o["keep_start"], "order.keep_start");
+  if (o["keep_end"]) opt.keep_end = boolean(o["keep_end"], "order.keep_end");
+  if (o["keep"])
+    opt.keep = choice<order::OrderOptions::Keep>(o["keep"], "order.keep",
+                                                 {{"nothing", order::OrderOptions::Keep::nothing},
+                                                  {"segments", order::OrderOptions::Keep::segments},
+                                                  {"rows", order::OrderOptions::Keep::rows}});
+  if (o["time_limit"]) {
+    const std::string text = scalar(o["time_limit"], "order.time_limit");
+    const double s = units::parse_duration(text, "order.time_limit");
+    if (!(s > 0)) throw OptionError("order.time_limit", "must be > 0 seconds, got '" + text + "'");
+    opt.solve.local_search.time_limit_s = s;
+  }
+  if (o["seed"]) {
+    const long long seed = integer(o["seed"], "order.seed");
+    if (seed < 0 || seed > 0xFFFFFFFFll) throw OptionError("order.seed", "must be 0 .. 2^32-1");
+    opt.solve.local_search.seed = static_cast<unsigned>(seed);
+  }
+  if (o["max_kicks"]) opt.solve.local_search.max_kicks = integer(o["max_kicks"], "order.max_kicks");
+  if (o["exact_max_n"]) {
+    const long long n = integer(o["exact_max_n"], "order.exact_max_n");
+    if (n < 1 || n > 24) throw OptionError("order.exact_max_n", "must be 1 .. 24");
+    opt.solve.exact_max_n = static_cast<int>(n);
+  }
+  if (opt.closed && opt.keep_end)
+    throw OptionError("order.keep_end", "a closed tour ends where it starts");
+  return opt;
+}
+
 PlanJob decode(const YAML::Node& root, const fs::path& base_dir) {
   PlanJob job;
   if (!root || root.IsNull()) throw OptionError("job", "is empty");
-  check_keys(root, "", {"mesh", "plan"});
+  check_keys(root, "", {"mesh", "plan", "order"});
+  if (root["order"]) job.organize = decode_order(root["order"]);
   if (root["mesh"]) {
     const YAML::Node m = root["mesh"];
     check_keys(m, "mesh", {"path", "units"});
@@ -303,8 +370,12 @@ void apply(YAML::Node& root, const Override& o) {
 
 }  // namespace
 
-PlanJob load_plan_job(const std::optional<fs::path>& job_file,
-                      const std::vector<Override>& overrides) {
+namespace {
+
+// The job file's tree with the overrides applied, and the folder relative
+// paths in it are resolved against.
+std::pair<YAML::Node, fs::path> load_tree(const std::optional<fs::path>& job_file,
+                                          const std::vector<Override>& overrides) {
   YAML::Node root(YAML::NodeType::Map);
   fs::path base_dir = fs::current_path();
   if (job_file) {
@@ -323,8 +394,14 @@ PlanJob load_plan_job(const std::optional<fs::path>& job_file,
     base_dir = fs::absolute(*job_file).parent_path();
   }
   for (const Override& o : overrides) apply(root, o);
+  return {root, base_dir};
+}
+
+// Runs a decoder, naming the job file in any error it raises.
+template <typename F>
+auto decode_naming_file(const std::optional<fs::path>& job_file, F&& decoder) {
   try {
-    return decode(root, base_dir);
+    return decoder();
   } catch (const OptionError& e) {
     if (!job_file) throw;
     throw OptionError(job_file->string(), e.what());
@@ -333,11 +410,51 @@ PlanJob load_plan_job(const std::optional<fs::path>& job_file,
   }
 }
 
+}  // namespace
+
+PlanJob load_plan_job(const std::optional<fs::path>& job_file,
+                      const std::vector<Override>& overrides) {
+  const auto [root, base_dir] = load_tree(job_file, overrides);
+  return decode_naming_file(job_file, [&] { return decode(root, base_dir); });
+}
+
+OrderJob load_order_job(const std::optional<fs::path>& job_file,
+                        const std::vector<Override>& overrides) {
+  const auto [root, base_dir] = load_tree(job_file, overrides);
+  return decode_naming_file(job_file, [&] {
+    if (!root.IsMap()) throw OptionError("job", "is not a mapping");
+    const YAML::Node o = root["order"];
+    if (!o || !o["toolpath"])
+      throw OptionError("order.toolpath", "is required (the toolpath.csv to order)");
+    OrderJob job;
+    job.options = decode_order(o);
+    job.toolpath = scalar(o["toolpath"], "order.toolpath");
+    if (job.toolpath.is_relative()) job.toolpath = base_dir / job.toolpath;
+    return job;
+  });
+}
+
 namespace {
 
 nlohmann::json to_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
+
+nlohmann::json to_json(const order::OrderOptions& o) {
+  static constexpr const char* kWeight[] = {"distance", "pose", "time"};
+  static constexpr const char* kKeep[] = {"nothing", "segments", "rows"};
+  return {{"method", order::to_string(o.method)},
+          {"weight", kWeight[static_cast<int>(o.weight)]},
+          {"lambda_m_per_rad", o.lambda_m_per_rad},
+          {"closed", o.closed},
+          {"keep_start", o.keep_start},
+          {"keep_end", o.keep_end},
+          {"keep", kKeep[static_cast<int>(o.keep)]},
+          {"time_limit_s", o.solve.local_search.time_limit_s},
+          {"seed", o.solve.local_search.seed},
+          {"max_kicks", o.solve.local_search.max_kicks},
+          {"exact_max_n", o.solve.exact_max_n}};
+}
 
 nlohmann::json to_json(const PlanJob& job) {
   nlohmann::json approaches = nlohmann::json::array();
@@ -369,6 +486,7 @@ nlohmann::json to_json(const PlanJob& job) {
     plan["fixed_rotation_wxyz"] = {q.w(), q.x(), q.y(), q.z()};
   }
   nlohmann::json out = {{"plan", plan}};
+  if (job.organize) out["order"] = to_json(*job.organize);
   if (job.mesh) out["mesh"] = {{"path", job.mesh->path.string()}, {"units", job.mesh->units}};
   return out;
 }

@@ -8,5 +8,6 @@
 namespace nde5d::pipeline {
 
 nlohmann::json to_json(const PlanJob& job);
+nlohmann::json to_json(const order::OrderOptions& options);
 
 }  // namespace nde5d::pipeline

@@ -6,6 +6,7 @@
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/staged_output.hpp"
 #include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/order/organizer.hpp"
 #include "nde5d/order/raster_order.hpp"
 #include "nde5d/plan/planner.hpp"
 #include "nde5d/raycast/scene.hpp"
@@ -59,6 +60,11 @@ PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir) {
   timings.start("order");
   PlanSummary summary;
   summary.path = order::order_rows(std::move(planned.path), job.order);
+  if (job.organize) {
+    order::OrderReport order_report;
+    summary.path = order::organize(std::move(summary.path), *job.organize, &order_report);
+    report["order"] = order_report_json(order_report);
+  }
   summary.length = path_length(summary.path);
 
   timings.start("write");

@@ -46,6 +46,16 @@ nlohmann::json describe_input(const std::filesystem::path& path) {
   return {{"path", path.string()}, {"bytes", bytes}, {"fnv1a64", hex}};
 }
 
+nlohmann::json order_report_json(const order::OrderReport& report) {
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const order::Candidate& c : report.candidates)
+    candidates.push_back(
+        {{"method", order::to_string(c.method)}, {"cost", c.cost}, {"seconds", c.seconds}});
+  return {{"chosen", order::to_string(report.chosen)},
+          {"cost", report.cost},
+          {"candidates", candidates}};
+}
+
 nlohmann::json software() { return {{"name", "nde5d"}, {"version", NDE5D_VERSION}}; }
 
 }  // namespace nde5d::pipeline

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "nde5d/order/organizer.hpp"
+
 namespace nde5d::pipeline {
 
 /// Wall-clock seconds per named stage, in the order they ran.
@@ -27,6 +29,9 @@ class Timings {
 /// Path, size and 64-bit FNV-1a hash of an input file, so a report says
 /// exactly which bytes it was made from.
 nlohmann::json describe_input(const std::filesystem::path& path);
+
+/// The organizer's choice and every candidate it weighed, in the weight's unit.
+nlohmann::json order_report_json(const order::OrderReport& report);
 
 /// The program and library version.
 nlohmann::json software();

@@ -26,6 +26,13 @@ TEST(CoreUnits, AnglesConvertToRadians) {
   EXPECT_DOUBLE_EQ(parse_angle("1 rad", "a"), 1.0);
 }
 
+TEST(CoreUnits, DurationsConvertToSeconds) {
+  EXPECT_DOUBLE_EQ(parse_duration("10", "t"), 10.0);
+  EXPECT_DOUBLE_EQ(parse_duration("500 ms", "t"), 0.5);
+  EXPECT_DOUBLE_EQ(parse_duration("2 min", "t"), 120.0);
+  EXPECT_THROW(parse_duration("3 h", "t"), OptionError);
+}
+
 TEST(CoreUnits, BadTextNamesTheField) {
   const auto message = [](auto f) -> std::string {
     try {

@@ -18,4 +18,7 @@ double parse_length(std::string_view text, const std::string& field);
 /// Parses "0.5", "30 deg", "0.5 rad" into radians (a bare number is radians).
 double parse_angle(std::string_view text, const std::string& field);
 
+/// Parses "10", "10 s", "500 ms", "2 min" into seconds (a bare number is seconds).
+double parse_duration(std::string_view text, const std::string& field);
+
 }  // namespace nde5d::units

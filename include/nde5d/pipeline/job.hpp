@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "nde5d/order/organizer.hpp"
 #include "nde5d/order/raster_order.hpp"
 #include "nde5d/plan/planner.hpp"
 
@@ -25,6 +26,14 @@ struct PlanJob {
   std::optional<MeshSource> mesh;  ///< absent for gantry-only jobs
   plan::PlanOptions plan;
   order::RowOrder order = order::RowOrder::zigzag;
+  /// The job's `order:` section, if any: the planned rows are then organized.
+  std::optional<order::OrderOptions> organize;
+};
+
+/// Everything `nde5d order` needs.
+struct OrderJob {
+  std::filesystem::path toolpath;  ///< toolpath.csv to reorder (order.toolpath)
+  order::OrderOptions options;
 };
 
 /// One override: a dotted path into the job tree (`plan.approaches[0].size`)
@@ -41,5 +50,10 @@ struct Override {
 /// field for an unknown key, a wrong type or a value out of range.
 PlanJob load_plan_job(const std::optional<std::filesystem::path>& job_file,
                       const std::vector<Override>& overrides);
+
+/// The same for `nde5d order`: reads the `order:` section (other sections
+/// are ignored). Throws like load_plan_job; `order.toolpath` is required.
+OrderJob load_order_job(const std::optional<std::filesystem::path>& job_file,
+                        const std::vector<Override>& overrides);
 
 }  // namespace nde5d::pipeline

@@ -1,0 +1,41 @@
+#include "nde5d/pipeline/order_stage.hpp"
+
+#include "nde5d/io/staged_output.hpp"
+#include "nde5d/io/toolpath_io.hpp"
+#include "options_json.hpp"
+#include "report.hpp"
+
+namespace nde5d::pipeline {
+
+OrderSummary run_order(const OrderJob& job, const std::filesystem::path& out_dir) {
+  Timings timings;
+  nlohmann::json report = {{"command", "order"},
+                           {"software", software()},
+                           {"options", {{"order", to_json(job.options)}}}};
+  timings.start("load");
+  Toolpath in = io::toolpath_from_csv(io::read_text_file(job.toolpath), job.toolpath.string());
+  report["inputs"]["toolpath"] = describe_input(job.toolpath);
+  const PathLength before = path_length(in);
+
+  timings.start("order");
+  OrderSummary summary;
+  summary.path = order::organize(std::move(in), job.options, &summary.report);
+
+  timings.start("write");
+  io::StagedOutput out(out_dir);
+  out.stage("toolpath.csv", io::toolpath_to_csv(summary.path));
+  out.stage("toolpath.json", io::toolpath_to_json(summary.path));
+  const PathLength after = path_length(summary.path);
+  report["waypoints"] = summary.path.waypoints.size();
+  report["order"] = order_report_json(summary.report);
+  report["path_length_m"] = {{"surface", after.surface_m},
+                             {"transit", after.transit_m},
+                             {"total", after.total_m()},
+                             {"input_total", before.total_m()}};
+  report["timings"] = timings.finish();
+  out.stage("report.json", report.dump(2) + "\n");
+  out.commit();
+  return summary;
+}
+
+}  // namespace nde5d::pipeline
