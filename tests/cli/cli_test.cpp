@@ -235,3 +235,45 @@ TEST(Examples, EveryShippedJobRuns) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliOrder, ReordersAPlannedToolpathAndReportsCandidates) {
+  const Fixture f = make_fixture("order");
+  ASSERT_EQ(run(f.flags, f.dir).exit_code, 0);
+  const fs::path out = f.dir / "ordered";
+  const Result r = run("order --toolpath " + (f.out / "toolpath.csv").string() +
+                           " --time 0.2 --out " + out.string(),
+                       f.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = nlohmann::json::parse(read(out / "report.json"));
+  EXPECT_EQ(report["waypoints"], 330);
+  ASSERT_GE(report["order"]["candidates"].size(), 2u);
+  EXPECT_EQ(report["order"]["candidates"][0]["method"], "zigzag");
+  // The flat panel's zig-zag is optimal among row paths; nothing may beat it by cheating.
+  EXPECT_LE(report["order"]["cost"].get<double>(), 24.0 + 1e-9);
+  EXPECT_GE(report["order"]["cost"].get<double>(), 22.0);
+}
+
+TEST(CliOrderBadInput, MalformedToolpathAndOptions) {
+  const Fixture f = make_fixture("orderbad");
+  const fs::path csv = f.dir / "bad.csv";
+  write(csv, "index,kind\n0,surface\n");
+  expect_bad_input(run("order --toolpath " + csv.string() + " --out " + f.out.string(), f.dir),
+                   "bad.csv", f.out);
+  ASSERT_EQ(run(f.flags, f.dir).exit_code, 0);
+  const std::string good = (f.out / "toolpath.csv").string();
+  const fs::path out = f.dir / "o";
+  expect_bad_input(run("order --toolpath " + good + " --method christofides --out " + out.string(),
+                       f.dir),
+                   "order.method", out);
+  expect_bad_input(run("order --toolpath " + good + " --method exact --out " + out.string(), f.dir),
+                   "exact", out);
+  expect_bad_input(run("order --toolpath " + good + " --time -1 --out " + out.string(), f.dir),
+                   "order.time_limit", out);
+  expect_bad_input(run("order --toolpath " + good + " --weight time --out " + out.string(), f.dir),
+                   "order.weight", out);
+  expect_bad_input(run("order --out " + out.string(), f.dir), "order.toolpath", out);
+}
+
+}  // namespace
