@@ -62,7 +62,8 @@ nde5d_module(order
   SOURCES src/order/cost.cpp src/order/greedy.cpp src/order/held_karp.cpp src/order/kd_tree.cpp
           src/order/local_search.cpp src/order/organizer.cpp src/order/raster_order.cpp
           src/order/segment_order.cpp src/order/solve.cpp src/order/tsplib.cpp
-  PUBLIC nde5d::core)
+  PUBLIC nde5d::core
+  PRIVATE TBB::tbb)
 nde5d_module(plan
   SOURCES src/plan/frame.cpp src/plan/gantry_grid.cpp src/plan/planner.cpp src/plan/ray_grid.cpp
           src/plan/shading_normals.cpp src/plan/surface_frame.cpp

@@ -30,16 +30,16 @@ struct TspFlags {
 };
 
 order::Method parse_method(const std::string& name) {
+  constexpr const char* kChoices = "use auto, greedy, local_search or exact";
   order::Method method{};
   try {
     method = order::method_from_string(name);
-  } catch (const InputError& e) {
-    throw OptionError("--method", e.what());
+  } catch (const InputError&) {
+    throw OptionError("--method", "unknown method '" + name + "'; " + kChoices);
   }
   if (method == order::Method::zigzag || method == order::Method::line_by_line)
-    throw OptionError("--method", "'" + name +
-                                      "' orders rows, it is not a tour method; use auto, greedy, "
-                                      "local_search or exact");
+    throw OptionError("--method",
+                      "'" + name + "' orders rows, it is not a tour method; " + kChoices);
   return method;
 }
 

@@ -1,8 +1,10 @@
 #include "nde5d/order/kd_tree.hpp"
 
 #include <algorithm>
+#include <array>
 #include <limits>
-#include <queue>
+
+#include <tbb/parallel_for.h>
 
 namespace nde5d::order {
 
@@ -26,6 +28,8 @@ KdTree::KdTree(const std::vector<Eigen::Vector3d>& points) : points_(points) {
   removed_.assign(static_cast<size_t>(n), 0);
   nodes_.reserve(static_cast<size_t>(2 * n / kLeafSize + 2));
   if (n > 0) build(0, n, 0);
+  sorted_.reserve(static_cast<size_t>(n));
+  for (int q : order_) sorted_.push_back(points_[static_cast<size_t>(q)]);
   parent_.assign(nodes_.size(), -1);
   remaining_.assign(nodes_.size(), 0);
   for (size_t k = 0; k < nodes_.size(); ++k) {
@@ -75,40 +79,42 @@ int KdTree::build(int begin, int end, int depth) {
 }
 
 std::vector<int> KdTree::nearest(int i, int k) const {
-  const Eigen::Vector3d& p = points_[static_cast<size_t>(i)];
-  // Max-heap of the best k so far: (distance², point).
-  std::priority_queue<std::pair<double, int>> best;
-  std::vector<int> stack = {0};
   if (nodes_.empty() || k <= 0) return {};
-  while (!stack.empty()) {
-    const Node& node = nodes_[static_cast<size_t>(stack.back())];
-    stack.pop_back();
-    if (static_cast<int>(best.size()) == k &&
-        box_distance2(p, node.lo, node.hi) >= best.top().first)
-      continue;
+  const Eigen::Vector3d& p = points_[static_cast<size_t>(i)];
+  // The best k so far, sorted by distance²: k is small (a candidate list),
+  // so insertion into a flat array beats a heap, and nothing is allocated
+  // but the answer.
+  std::vector<std::pair<double, int>> best;
+  best.reserve(static_cast<size_t>(k) + 1);
+  const auto worst = [&] {
+    return static_cast<int>(best.size()) < k ? std::numeric_limits<double>::infinity()
+                                             : best.back().first;
+  };
+  std::array<int, 160> stack;  // depth <= 65, two children a level
+  int top = 0;
+  stack[static_cast<size_t>(top++)] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[static_cast<size_t>(stack[static_cast<size_t>(--top)])];
+    if (box_distance2(p, node.lo, node.hi) >= worst()) continue;
     if (node.axis < 0) {
       for (int j = node.begin; j < node.end; ++j) {
         const int q = order_[static_cast<size_t>(j)];
         if (q == i) continue;
-        const double d2 = (points_[static_cast<size_t>(q)] - p).squaredNorm();
-        if (static_cast<int>(best.size()) < k) {
-          best.emplace(d2, q);
-        } else if (d2 < best.top().first) {
-          best.pop();
-          best.emplace(d2, q);
-        }
+        const double d2 = (sorted_[static_cast<size_t>(j)] - p).squaredNorm();
+        if (d2 >= worst()) continue;
+        const auto at = std::upper_bound(best.begin(), best.end(), std::pair{d2, q});
+        best.insert(at, {d2, q});
+        if (static_cast<int>(best.size()) > k) best.pop_back();
       }
       continue;
     }
     const bool go_left = p[node.axis] < node.split;
-    stack.push_back(go_left ? node.right : node.left);  // farther child later
-    stack.push_back(go_left ? node.left : node.right);
+    stack[static_cast<size_t>(top++)] = go_left ? node.right : node.left;  // farther child later
+    stack[static_cast<size_t>(top++)] = go_left ? node.left : node.right;
   }
-  std::vector<int> out(best.size());
-  for (size_t j = out.size(); j-- > 0;) {
-    out[j] = best.top().second;
-    best.pop();
-  }
+  std::vector<int> out;
+  out.reserve(best.size());
+  for (const auto& [d2, q] : best) out.push_back(q);
   return out;
 }
 
@@ -127,7 +133,7 @@ int KdTree::nearest_remaining(const Eigen::Vector3d& p) const {
       for (int j = node.begin; j < node.end; ++j) {
         const int q = order_[static_cast<size_t>(j)];
         if (removed_[static_cast<size_t>(q)]) continue;
-        const double d2 = (points_[static_cast<size_t>(q)] - p).squaredNorm();
+        const double d2 = (sorted_[static_cast<size_t>(j)] - p).squaredNorm();
         if (d2 < best_d2 || (d2 == best_d2 && q < best)) {
           best_d2 = d2;
           best = q;
@@ -155,7 +161,11 @@ std::vector<std::vector<int>> neighbour_lists(const std::vector<Eigen::Vector3d>
   const int n = static_cast<int>(points.size());
   k = std::min(k, n - 1);
   std::vector<std::vector<int>> lists(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) lists[static_cast<size_t>(i)] = tree.nearest(i, k);
+  const std::vector<int>& coherent = tree.leaf_order();  // neighbouring queries share cache
+  tbb::parallel_for(0, n, [&](int j) {
+    const int i = coherent[static_cast<size_t>(j)];
+    lists[static_cast<size_t>(i)] = tree.nearest(i, k);
+  });
   return lists;
 }
 

@@ -82,10 +82,13 @@ class LocalSearch {
         cand_(std::move(cand)),
         active_(static_cast<size_t>(n_), 0) {}
 
-  // Runs moves until no city's don't-look bit is off; returns the change in length.
-  double optimise() {
+  // Runs moves until no city's don't-look bit is off, or `out_of_time`
+  // says stop (checked every 256 cities); returns the change in length.
+  template <typename Deadline>
+  double optimise(const Deadline& out_of_time) {
     double change = 0.0;
-    while (!queue_.empty()) {
+    for (long visits = 0; !queue_.empty(); ++visits) {
+      if (visits % 256 == 255 && out_of_time()) break;
       const int a = queue_.front();
       queue_.pop_front();
       active_[static_cast<size_t>(a)] = 0;
@@ -250,20 +253,20 @@ LocalSearchStats improve_tour(const Cost& cost, std::vector<int>& tour,
     throw InputError("local search: " + std::to_string(candidates.size()) +
                      " candidate lists for " + std::to_string(n) + " stops");
 
-  LocalSearch search(cost, tour, std::move(candidates));
-  for (int c : tour) search.activate(c);
-  search.optimise();
-
-  std::mt19937 rng(options.seed);
   const auto out_of_time = [&] {
     return options.time_limit_s > 0 &&
            std::chrono::duration<double>(Clock::now() - t0).count() > options.time_limit_s;
   };
+  LocalSearch search(cost, tour, std::move(candidates));
+  for (int c : tour) search.activate(c);
+  search.optimise(out_of_time);  // on a million stops the budget may end here
+
+  std::mt19937 rng(options.seed);
   const bool has_budget = options.max_kicks >= 0 || options.time_limit_s > 0;
   for (long k = 0; has_budget && (options.max_kicks < 0 || k < options.max_kicks); ++k) {
     if (k % 64 == 0 && out_of_time()) break;
     search.start_journal();
-    const double change = search.kick(rng) + search.optimise();
+    const double change = search.kick(rng) + search.optimise(out_of_time);
     if (change < -1e-9) {
       search.commit_journal();
     } else {

@@ -1,5 +1,8 @@
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <numeric>
+#include <random>
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/order/tour.hpp"
@@ -9,6 +12,24 @@ namespace nde5d::order {
 namespace {
 constexpr std::array<std::string_view, 6> kMethodNames = {"zigzag",       "line_by_line", "greedy",
                                                           "local_search", "exact",        "auto"};
+// Where iterated local search starts. From a nearest-neighbour tour it
+// settles into deeper basins than from a random one: on pr439 the greedy
+// start stays 1.86 % above the optimum for any seed and budget, a random
+// start reaches it in 4 s (pcb442, pr2392, fnl4461 are 0.0-0.6 points
+// better too). Above ~20,000 stops the first descent from a random tour
+// costs more than the budget (array reversals are O(n)), so greedy it is.
+constexpr int kRandomStartMaxN = 20000;
+
+std::vector<int> local_search_start(const Cost& cost, int start, unsigned seed) {
+  const int n = cost.size();
+  if (n == 0 || n > kRandomStartMaxN) return greedy_tour(cost, start);
+  std::vector<int> tour(static_cast<size_t>(n));
+  std::iota(tour.begin(), tour.end(), 0);
+  std::swap(tour[0], tour[static_cast<size_t>(start)]);
+  std::shuffle(tour.begin() + 1, tour.end(), std::mt19937(seed));
+  return tour;
+}
+
 }  // namespace
 
 std::string_view to_string(Method method) { return kMethodNames.at(static_cast<size_t>(method)); }
@@ -38,7 +59,7 @@ TourResult solve_tour(const Cost& cost, Method method, const SolveOptions& optio
       result.tour = greedy_tour(cost, start);
       break;
     default:
-      result.tour = greedy_tour(cost, start);
+      result.tour = local_search_start(cost, start, options.local_search.seed);
       improve_tour(cost, result.tour, options.local_search);
       break;
   }

@@ -226,7 +226,9 @@ TsplibInstance read_tsplib(const std::filesystem::path& path) {
   while (const std::optional<std::string_view> line = in.next()) {
     if (line->empty()) continue;
     saw_content = true;
-    const auto [key, value] = split_keyword(*line);
+    const auto keyword = split_keyword(*line);
+    const std::string& key = keyword.first;
+    const std::string_view value = keyword.second;
     const auto once = [&](bool& seen) {
       if (seen) throw in.error("repeated " + key);
       seen = true;
@@ -234,8 +236,9 @@ TsplibInstance read_tsplib(const std::filesystem::path& path) {
     if (key == "NAME") {
       once(has_name);
       inst.name = std::string(value);
-    } else if (key == "COMMENT") {
-      // TSPLIB allows several COMMENT lines; they carry nothing we use.
+    } else if (key == "COMMENT" || key == "EDGE_WEIGHT_FORMAT" || key == "DISPLAY_DATA_TYPE") {
+      // Any number of COMMENT lines; the other two matter only for EXPLICIT
+      // weights or for drawing. Nothing we use.
     } else if (key == "TYPE") {
       once(has_type);
       const std::string type = upper(value);
@@ -257,8 +260,6 @@ TsplibInstance read_tsplib(const std::filesystem::path& path) {
       if (upper(value) != "TWOD_COORDS")
         throw in.error("NODE_COORD_TYPE " + std::string(value) +
                        " is not supported (TWOD_COORDS only)");
-    } else if (key == "EDGE_WEIGHT_FORMAT" || key == "DISPLAY_DATA_TYPE") {
-      // Meaningful only for EXPLICIT weights or for drawing: nothing to do.
     } else if (key == "NODE_COORD_SECTION") {
       if (!dimension) throw in.error("missing DIMENSION before NODE_COORD_SECTION");
       if (inst.edge_weight_type.empty())
@@ -341,7 +342,9 @@ std::vector<int> read_tsplib_tour(const std::filesystem::path& path) {
   while (const std::optional<std::string_view> line = in.next()) {
     if (line->empty()) continue;
     saw_content = true;
-    const auto [key, value] = split_keyword(*line);
+    const auto keyword = split_keyword(*line);
+    const std::string& key = keyword.first;
+    const std::string_view value = keyword.second;
     const auto once = [&](bool& seen) {
       if (seen) throw in.error("repeated " + key);
       seen = true;
@@ -349,6 +352,7 @@ std::vector<int> read_tsplib_tour(const std::filesystem::path& path) {
     if (key == "NAME") {
       once(has_name);
     } else if (key == "COMMENT") {
+      // Any number of them; nothing we use.
     } else if (key == "TYPE") {
       once(has_type);
       if (upper(value) != "TOUR")

@@ -242,9 +242,9 @@ TEST(CliOrder, ReordersAPlannedToolpathAndReportsCandidates) {
   const Fixture f = make_fixture("order");
   ASSERT_EQ(run(f.flags, f.dir).exit_code, 0);
   const fs::path out = f.dir / "ordered";
-  const Result r = run("order --toolpath " + (f.out / "toolpath.csv").string() +
-                           " --time 0.2 --out " + out.string(),
-                       f.dir);
+  const Result r = run(
+      "order --toolpath " + (f.out / "toolpath.csv").string() + " --time 0.2 --out " + out.string(),
+      f.dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto report = nlohmann::json::parse(read(out / "report.json"));
   EXPECT_EQ(report["waypoints"], 330);
@@ -264,9 +264,9 @@ TEST(CliOrderBadInput, MalformedToolpathAndOptions) {
   ASSERT_EQ(run(f.flags, f.dir).exit_code, 0);
   const std::string good = (f.out / "toolpath.csv").string();
   const fs::path out = f.dir / "o";
-  expect_bad_input(run("order --toolpath " + good + " --method christofides --out " + out.string(),
-                       f.dir),
-                   "order.method", out);
+  expect_bad_input(
+      run("order --toolpath " + good + " --method christofides --out " + out.string(), f.dir),
+      "order.method", out);
   expect_bad_input(run("order --toolpath " + good + " --method exact --out " + out.string(), f.dir),
                    "exact", out);
   expect_bad_input(run("order --toolpath " + good + " --time -1 --out " + out.string(), f.dir),

@@ -38,7 +38,7 @@ class TempDir {
   }
   /// Writes `text` to `name` in this directory and returns its path.
   fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path p = path_ / name;
+    fs::path p = path_ / name;
     std::ofstream out(p, std::ios::binary | std::ios::trunc);
     out << text;
     return p;
@@ -63,6 +63,7 @@ std::string instance_text(const std::string& type, const std::vector<std::string
 double att_reference(double xi, double yi, double xj, double yj) {
   const double xd = xi - xj, yd = yi - yj;
   const double rij = std::sqrt((xd * xd + yd * yd) / 10.0);
+  // NOLINTNEXTLINE(bugprone-incorrect-roundings): TSPLIB's own nint
   const int tij = static_cast<int>(rij + 0.5);
   return tij < rij ? tij + 1 : tij;
 }
@@ -206,6 +207,7 @@ TEST(TsplibRead, GeoBurma14OptimalTourHasPublishedLength) {
   const TsplibInstance inst = read_tsplib(dir.write("burma14.tsp", instance_text("GEO", nodes)));
   const std::vector<int> one_based = {1, 2, 14, 3, 4, 5, 6, 12, 7, 13, 8, 11, 9, 10};
   std::vector<int> tour;
+  tour.reserve(one_based.size());
   for (int id : one_based) tour.push_back(id - 1);
   EXPECT_EQ(tour_length(inst.cost, tour), 3323.0);
   EXPECT_EQ(inst.cost(0, 1), 153.0);

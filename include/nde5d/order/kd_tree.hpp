@@ -20,6 +20,9 @@ class KdTree {
   /// Marks point i removed (for nearest_remaining).
   void remove(int i);
 
+  /// The points in the tree's leaf order (spatially coherent), for queries in bulk.
+  [[nodiscard]] const std::vector<int>& leaf_order() const { return order_; }
+
  private:
   struct Node {
     int begin = 0, end = 0;  // range in order_
@@ -32,6 +35,7 @@ class KdTree {
   int build(int begin, int end, int depth);
   const std::vector<Eigen::Vector3d>& points_;
   std::vector<int> order_;
+  std::vector<Eigen::Vector3d> sorted_;  // points_ in order_'s order: leaves read contiguously
   std::vector<Node> nodes_;
   std::vector<int> remaining_;  // per node: points not removed below it
   std::vector<int> leaf_of_;    // per point: its leaf node
@@ -39,7 +43,7 @@ class KdTree {
   std::vector<unsigned char> removed_;
 };
 
-/// The k nearest neighbours of every point (k clamped to n - 1).
+/// The k nearest neighbours of every point (k clamped to n - 1), in parallel.
 std::vector<std::vector<int>> neighbour_lists(const std::vector<Eigen::Vector3d>& points, int k);
 
 }  // namespace nde5d::order

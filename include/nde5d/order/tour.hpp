@@ -21,7 +21,7 @@ Method method_from_string(std::string_view name);
 std::vector<int> greedy_tour(const Cost& cost, int start);
 
 struct LocalSearchOptions {
-  double time_limit_s = 1.0;  ///< wall-clock budget for the kicks (<= 0: none)
+  double time_limit_s = 1.0;  ///< wall-clock budget, first descent included (<= 0: none)
   long max_kicks = -1;        ///< kick budget (< 0: unlimited); a fixed count is deterministic
   unsigned seed = 1;
   int neighbours = 10;  ///< candidate-list length
@@ -65,7 +65,9 @@ struct TourResult {
 };
 
 /// A closed tour by `method` (zigzag and line_by_line are not tour methods
-/// here: InputError). `automatic`: exact up to auto_exact_n, else greedy +
+/// here: InputError). `local_search` starts from a seeded random tour up to
+/// 20,000 stops (it escapes deeper basins from there than from greedy) and
+/// from the greedy tour above. `automatic`: exact up to auto_exact_n, else
 /// local search.
 TourResult solve_tour(const Cost& cost, Method method, const SolveOptions& options);
 
