@@ -521,14 +521,18 @@ TEST(TsplibSolve, WithinTargetOfOptimum) {
   if (!fs::exists(kTsplibDir / "optimal.tsv")) GTEST_SKIP() << kTsplibDir << " absent";
   const auto rows = read_optimal_tsv(kTsplibDir / "optimal.tsv");
   int solved = 0;
-  for (const std::string name : {"berlin52", "kroA100", "eil101", "ch150", "a280"}) {
+  // pr439 is the one a greedy start never solved (1.86 % above, any seed).
+  for (const std::string name :
+       {"berlin52", "kroA100", "eil101", "ch150", "a280", "pr439", "pcb442"}) {
     SCOPED_TRACE(name);
     const fs::path file = kTsplibDir / (name + ".tsp");
     const auto row = rows.find(name);
     if (!fs::exists(file) || row == rows.end()) continue;
     const TsplibInstance inst = read_tsplib(file);
     SolveOptions opts;
-    opts.local_search.time_limit_s = 2.0;
+    // A kick budget, not a clock: the same tour on every machine, however loaded.
+    opts.local_search.time_limit_s = 0;
+    opts.local_search.max_kicks = 150000;
     opts.local_search.seed = 12345;
     const TourResult result = solve_tour(inst.cost, Method::automatic, opts);
     ASSERT_TRUE(is_permutation_of(result.tour, inst.cost.size()));
@@ -536,10 +540,10 @@ TEST(TsplibSolve, WithinTargetOfOptimum) {
     const double optimum = row->second.optimal_length;
     EXPECT_GE(result.length, optimum);  // nothing beats the optimum
     const double gap = (result.length - optimum) / optimum;
-    EXPECT_LE(gap, 0.02) << "length " << result.length << " optimum " << optimum;
+    EXPECT_LE(gap, 0.01) << "length " << result.length << " optimum " << optimum;
     ++solved;
   }
-  if (solved == 0) GTEST_SKIP() << "none of the five instances present";
+  if (solved == 0) GTEST_SKIP() << "none of the instances present";
 }
 
 }  // namespace
