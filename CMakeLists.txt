@@ -51,9 +51,11 @@ nde5d_module(core
   SOURCES src/core/angles.cpp src/core/mesh.cpp src/core/toolpath.cpp src/core/units.cpp
   PUBLIC Eigen3::Eigen)
 nde5d_module(io
-  SOURCES src/io/mesh_io.cpp src/io/mesh_repair.cpp src/io/staged_output.cpp src/io/toolpath_io.cpp
+  SOURCES src/io/depth_io.cpp src/io/mesh_io.cpp src/io/mesh_repair.cpp src/io/ply_writer.cpp
+          src/io/staged_output.cpp
+          src/io/toolpath_io.cpp
   PUBLIC nde5d::core
-  PRIVATE Open3D::Open3D TBB::tbb)
+  PRIVATE Open3D::Open3D TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
 nde5d_module(raycast
   SOURCES src/raycast/scene.cpp src/raycast/triangle_queries.cpp
   PUBLIC nde5d::core
@@ -64,25 +66,35 @@ nde5d_module(order
           src/order/segment_order.cpp src/order/solve.cpp src/order/tsplib.cpp
   PUBLIC nde5d::core
   PRIVATE TBB::tbb)
+nde5d_module(depth
+  SOURCES src/depth/deproject.cpp src/depth/filters.cpp src/depth/virtual_camera.cpp
+  PUBLIC nde5d::core nde5d::raycast
+  PRIVATE TBB::tbb)
 nde5d_module(plan
   SOURCES src/plan/frame.cpp src/plan/gantry_grid.cpp src/plan/planner.cpp src/plan/ray_grid.cpp
           src/plan/shading_normals.cpp src/plan/surface_frame.cpp
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
+nde5d_module(recon
+  SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/registration.cpp src/recon/surface.cpp
+  PUBLIC nde5d::core nde5d::depth nde5d::raycast
+  PRIVATE Open3D::Open3D TBB::tbb)
 nde5d_module(pipeline
   SOURCES src/pipeline/job.cpp src/pipeline/order_stage.cpp src/pipeline/plan_stage.cpp
+          src/pipeline/reconstruct_stage.cpp
           src/pipeline/report.cpp
-  PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan
+  PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan nde5d::depth nde5d::recon
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
 
 add_library(nde5d_all INTERFACE)
 add_library(nde5d::nde5d ALIAS nde5d_all)
-target_link_libraries(nde5d_all INTERFACE nde5d::core nde5d::io nde5d::raycast nde5d::order
-                      nde5d::plan nde5d::pipeline)
+target_link_libraries(nde5d_all INTERFACE nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::depth
+                      nde5d::plan nde5d::recon nde5d::pipeline)
 
 add_executable(nde5d apps/nde5d/job_flags.cpp apps/nde5d/main.cpp apps/nde5d/order_command.cpp
-               apps/nde5d/plan_command.cpp apps/nde5d/tsp_command.cpp)
+               apps/nde5d/plan_command.cpp apps/nde5d/reconstruct_command.cpp
+               apps/nde5d/tsp_command.cpp)
 target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog
                       nlohmann_json::nlohmann_json nde5d_warnings)
 

@@ -23,11 +23,19 @@ nde5d_test(core_tests
   SOURCES core/angles_test.cpp core/mesh_test.cpp core/toolpath_test.cpp core/units_test.cpp
   LIBS nde5d::core)
 nde5d_test(io_tests
-  SOURCES io/mesh_io_test.cpp io/toolpath_io_test.cpp io/staged_output_test.cpp
+  SOURCES io/depth_io_test.cpp io/mesh_io_test.cpp io/ply_writer_test.cpp io/toolpath_io_test.cpp
+          io/staged_output_test.cpp
   LIBS nde5d::io)
 nde5d_test(raycast_tests
   SOURCES raycast/scene_test.cpp
   LIBS nde5d::raycast)
+nde5d_test(depth_tests
+  SOURCES depth/filters_test.cpp depth/virtual_camera_test.cpp
+  LIBS nde5d::depth)
+nde5d_test(recon_tests
+  SOURCES recon/accuracy_test.cpp recon/clean_test.cpp recon/registration_test.cpp
+          recon/surface_test.cpp
+  LIBS nde5d::recon nde5d::plan nde5d::order)
 nde5d_test(order_tests
   SOURCES order/raster_order_test.cpp order/tour_test.cpp order/held_karp_test.cpp
           order/segment_order_test.cpp order/tsplib_test.cpp order/organizer_test.cpp

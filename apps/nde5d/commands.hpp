@@ -15,6 +15,9 @@ void add_plan_command(CLI::App& app, Action& action);
 /// `nde5d run JOB`: runs every stage the job file has sections for.
 void add_run_command(CLI::App& app, Action& action);
 
+/// `nde5d reconstruct`: flags that mirror the job file's `reconstruct:` section.
+void add_reconstruct_command(CLI::App& app, Action& action);
+
 /// `nde5d order`: flags that mirror the job file's `order:` section.
 void add_order_command(CLI::App& app, Action& action);
 

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "Print errors only");
   nde5d::cli::Action action;
+  nde5d::cli::add_reconstruct_command(app, action);
   nde5d::cli::add_plan_command(app, action);
   nde5d::cli::add_run_command(app, action);
   nde5d::cli::add_order_command(app, action);

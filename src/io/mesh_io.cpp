@@ -1023,67 +1023,27 @@ Mesh read_mesh(const std::filesystem::path& path, const MeshReadOptions& options
 
 void write_mesh_ply(const Mesh& mesh, const std::filesystem::path& path) {
   const std::string file = str(path);
-  const size_t nv = mesh.vertices.size();
-  NDE5D_ASSERT(mesh.vertex_normals.empty() || mesh.vertex_normals.size() == nv);
-  const bool normals = !mesh.vertex_normals.empty();
-
+  const std::string bytes = to_ply(mesh);
   static std::atomic<unsigned> counter{0};
   std::filesystem::path tmp = path;
   tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  try {
+  {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out)
       throw FileError(file, std::string("cannot create a temporary file: ") + std::strerror(errno));
-    std::string header =
-        "ply\nformat binary_little_endian 1.0\ncomment written by nde5d\nelement vertex " +
-        std::to_string(nv) + "\nproperty float x\nproperty float y\nproperty float z\n";
-    if (normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
-    header += "element face " + std::to_string(mesh.triangles.size()) +
-              "\nproperty list uchar int vertex_indices\nend_header\n";
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-
-    std::vector<char> buf;
-    buf.reserve(1 << 20);
-    auto flush = [&] {
-      out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-      buf.clear();
-    };
-    auto put = [&](const void* p, size_t n) {
-      const char* c = static_cast<const char*>(p);
-      if constexpr (std::endian::native == std::endian::big) {
-        for (size_t i = n; i-- > 0;) buf.push_back(c[i]);
-      } else {
-        buf.insert(buf.end(), c, c + n);
-      }
-    };
-    auto put_float = [&](double d) {
-      const auto f = static_cast<float>(d);
-      put(&f, 4);
-    };
-    for (size_t i = 0; i < nv; ++i) {
-      for (int k = 0; k < 3; ++k) put_float(mesh.vertices[i][k]);
-      if (normals)
-        for (int k = 0; k < 3; ++k) put_float(mesh.vertex_normals[i][k]);
-      if (buf.size() > (1 << 20) - 64) flush();
-    }
-    for (const Eigen::Vector3i& t : mesh.triangles) {
-      buf.push_back(3);
-      for (int k = 0; k < 3; ++k) {
-        const std::int32_t idx = t[k];
-        put(&idx, 4);
-      }
-      if (buf.size() > (1 << 20) - 64) flush();
-    }
-    flush();
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.close();
-    if (!out) throw FileError(file, "write failed (disk full?)");
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw FileError(file, "cannot move the temporary file into place: " + ec.message());
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw;
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw FileError(file, "write failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw FileError(file, "cannot move the temporary file into place: " + ec.message());
   }
 }
 

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <string>
 
 #include "nde5d/core/mesh.hpp"
 
@@ -55,5 +56,13 @@ Mesh read_mesh(const std::filesystem::path& path, const MeshReadOptions& options
 /// file appears whole or not at all (temporary file, then rename).
 /// Throws FileError if it cannot be written.
 void write_mesh_ply(const Mesh& mesh, const std::filesystem::path& path);
+
+/// The bytes of that PLY (float x y z, nx ny nz when present; int faces),
+/// for io::StagedOutput.
+std::string to_ply(const Mesh& mesh);
+
+/// A point cloud as binary PLY: float x y z, nx ny nz and uchar red green
+/// blue when present.
+std::string to_ply(const PointCloud& cloud);
 
 }  // namespace nde5d::io

@@ -1,0 +1,42 @@
+#pragma once
+// A virtual depth camera: renders what a D435-class stereo camera would see
+// of a mesh from a pose, with its noise, for tests, benchmarks and examples.
+
+#include <vector>
+
+#include "nde5d/core/depth_image.hpp"
+#include "nde5d/core/toolpath.hpp"
+#include "nde5d/raycast/scene.hpp"
+
+namespace nde5d::depth {
+
+/// Stereo noise model (REFERENCE.md §1.8): depth RMS = z^2 * subpixel /
+/// (fx * baseline); no depth below min_range or beyond max_range, nor where
+/// the surface is seen more obliquely than max_incidence.
+struct CameraModel {
+  CameraIntrinsics intrinsics;
+  double depth_scale = 1000.0;  ///< raw units per metre
+  double baseline_m = 0.050;
+  double subpixel = 0.08;  ///< RMS disparity error, pixels
+  double min_range_m = 0.105;
+  double max_range_m = 10.0;
+  double max_incidence_rad = 1.4;  ///< ~80 deg from the surface normal
+  bool is_noisy = true;
+};
+
+/// D435 at 848 x 480: fx = fy = 424.2, principal point at the centre.
+CameraModel d435_848x480();
+
+/// Renders one frame from `T_world_camera` (OpenCV axes). Deterministic for
+/// a seed. The mesh must be the one `scene` was built from.
+DepthImage render_depth(const raycast::Scene& scene, const Mesh& mesh, const CameraModel& camera,
+                        const Pose& T_world_camera, unsigned seed);
+
+/// `count` camera poses on the upper half of an ellipsoid with semi-axes
+/// `radii_m` about `centre`, each looking at the centre (the thesis'
+/// hemispheroid camera path), from `elevation_rad` above the equator, spread
+/// evenly in azimuth. Camera y points down the world -z as far as it can.
+std::vector<Pose> ellipsoid_views(const Eigen::Vector3d& centre, const Eigen::Vector3d& radii_m,
+                                  int count, double elevation_rad);
+
+}  // namespace nde5d::depth

@@ -1,0 +1,550 @@
+#include "nde5d/io/depth_io.hpp"
+
+#include <unistd.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <new>
+#include <set>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "nde5d/core/error.hpp"
+
+#include <open3d/geometry/Image.h>
+#include <open3d/io/ImageIO.h>
+#include <open3d/utility/Logging.h>
+
+// PNG: this file reads the signature and walks every chunk itself before
+// handing the bytes to Open3D (libpng's simplified API), for three reasons:
+//  - Open3D accepts any PNG and converts nothing, so an 8-bit or colour image
+//    would come back "successfully" with 1 byte or 3 channels per pixel; the
+//    IHDR check gives the precise message instead.
+//  - libpng's simplified API applies colour management: a 16-bit PNG carrying
+//    gAMA/sRGB/iCCP/cHRM is converted to linear light, and tRNS adds an alpha
+//    channel. Depth samples are numbers, not light, so those chunks are dropped
+//    and the bytes are decoded from memory.
+//  - A file cut short at a chunk boundary, or whose IDAT is far too small for
+//    its size, is rejected before Open3D allocates width * height pixels.
+//
+// Intrinsics and capture.yaml are parsed with yaml-cpp: JSON is YAML, and
+// yaml-cpp reads Open3D's tab-indented JSON. A quoted value ("525") is a
+// string, not a number, in both.
+
+namespace nde5d::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string str(const fs::path& p) { return p.string(); }
+
+class QuietOpen3D {
+ public:
+  QuietOpen3D() : ctx_(open3d::utility::VerbosityLevel::Error) { ctx_.Enter(); }
+  QuietOpen3D(const QuietOpen3D&) = delete;
+  QuietOpen3D& operator=(const QuietOpen3D&) = delete;
+  ~QuietOpen3D() { ctx_.Exit(); }
+
+ private:
+  open3d::utility::VerbosityContextManager ctx_;
+};
+
+/// Checks that `path` is an existing, non-empty regular file.
+void check_input_file(const fs::path& path) {
+  const std::string file = str(path);
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (status.type() == fs::file_type::not_found) throw FileError(file, "no such file");
+  if (ec) throw FileError(file, "cannot access: " + ec.message());
+  if (fs::is_directory(status)) throw FileError(file, "is a directory, not a file");
+  if (!fs::is_regular_file(status)) throw FileError(file, "not a regular file");
+}
+
+std::vector<unsigned char> read_bytes(const fs::path& path) {
+  check_input_file(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(str(path), std::string("cannot open: ") + std::strerror(errno));
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+  if (in.bad()) throw FileError(str(path), "read failed");
+  return bytes;
+}
+
+// ---------------------------------------------------------------------------
+// PNG structure.
+
+constexpr std::array<unsigned char, 8> kPngSignature = {0x89, 'P',  'N',  'G',
+                                                        '\r', '\n', 0x1a, '\n'};
+/// Deflate cannot expand data by more than 1032:1; a little slack on top.
+constexpr std::uint64_t kMaxInflateRatio = 1100;
+
+std::uint32_t be32(const unsigned char* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+         std::uint32_t{p[3]};
+}
+
+std::string colour_type_name(unsigned colour_type) {
+  switch (colour_type) {
+    case 0:
+      return "greyscale";
+    case 2:
+      return "RGB";
+    case 3:
+      return "palette (indexed-colour)";
+    case 4:
+      return "greyscale+alpha";
+    case 6:
+      return "RGBA";
+    default:
+      return "colour type " + std::to_string(colour_type);
+  }
+}
+
+/// "an 8-bit", "a 16-bit".
+std::string a_bits(unsigned bit_depth) {
+  return (bit_depth == 8 || bit_depth == 11 || bit_depth == 18 ? "an " : "a ") +
+         std::to_string(bit_depth) + "-bit";
+}
+
+bool is_dropped_chunk(std::string_view type) {
+  return type == "gAMA" || type == "sRGB" || type == "iCCP" || type == "cHRM" || type == "tRNS";
+}
+
+struct PngLayout {
+  int width = 0;
+  int height = 0;
+  std::vector<unsigned char> decodable;  ///< the file without the dropped chunks
+};
+
+/// Validates the structure of a PNG held in `bytes`; see the comment at the top.
+PngLayout check_png(const fs::path& path, std::vector<unsigned char> bytes) {
+  const std::string file = str(path);
+  const size_t size = bytes.size();
+  if (size == 0) throw FileError(file, "file is empty (0 bytes)");
+  const size_t sig = std::min(size, kPngSignature.size());
+  if (!std::equal(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(sig),
+                  kPngSignature.begin()))
+    throw FileError(file, "not a PNG file (bad signature)");
+  if (size < kPngSignature.size())
+    throw FileError(file, "truncated PNG (" + std::to_string(size) + " bytes, signature cut off)");
+
+  PngLayout out;
+  bool has_ihdr = false, has_iend = false, dropped = false;
+  std::uint64_t idat_bytes = 0;
+  std::vector<std::pair<size_t, size_t>> kept;  // [begin, end) byte ranges
+  kept.emplace_back(0, kPngSignature.size());
+  size_t p = kPngSignature.size();
+  while (!has_iend) {
+    if (size - p < 8)
+      throw FileError(file, "truncated PNG: " + std::string(p == size ? "ends" : "cut off") +
+                                " at byte " + std::to_string(p) + " before the IEND chunk");
+    const std::uint32_t length = be32(&bytes[p]);
+    const std::string type(reinterpret_cast<const char*>(&bytes[p + 4]), 4);
+    if (!std::all_of(type.begin(), type.end(),
+                     [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }))
+      throw FileError(file, "corrupt PNG: invalid chunk type at byte " + std::to_string(p));
+    if (length > 0x7fffffffU)
+      throw FileError(file, "corrupt PNG: chunk " + type + " at byte " + std::to_string(p) +
+                                " declares " + std::to_string(length) + " bytes");
+    if (size - p - 8 < std::uint64_t{length} + 4)
+      throw FileError(file, "truncated PNG: the " + type + " chunk at byte " + std::to_string(p) +
+                                " is cut off (" + std::to_string(length) +
+                                " data bytes declared, " + std::to_string(size - p - 8) +
+                                " left in the file)");
+    const unsigned char* data = &bytes[p + 8];
+    if (!has_ihdr) {
+      if (type != "IHDR" || length != 13)
+        throw FileError(file, "corrupt PNG: the first chunk is not a 13-byte IHDR");
+      has_ihdr = true;
+      const std::uint32_t w = be32(data), h = be32(data + 4);
+      const unsigned bit_depth = data[8], colour_type = data[9];
+      if (w == 0 || h == 0 || w > 0x7fffffffU || h > 0x7fffffffU)
+        throw FileError(file,
+                        "corrupt PNG: invalid size " + std::to_string(w) + "x" + std::to_string(h));
+      if (colour_type != 0)
+        throw FileError(file, "is " + a_bits(bit_depth) + " " + colour_type_name(colour_type) +
+                                  " PNG; a depth frame is 16-bit single-channel");
+      if (bit_depth != 16)
+        throw FileError(file,
+                        "is " + a_bits(bit_depth) + " PNG; a depth frame is 16-bit single-channel");
+      out.width = static_cast<int>(w);
+      out.height = static_cast<int>(h);
+    } else if (type == "IHDR") {
+      throw FileError(file, "corrupt PNG: a second IHDR chunk at byte " + std::to_string(p));
+    }
+    if (type == "IDAT") idat_bytes += length;
+    if (type == "IEND") has_iend = true;
+    const size_t next = p + 12 + length;
+    if (is_dropped_chunk(type))
+      dropped = true;
+    else if (kept.back().second == p)
+      kept.back().second = next;
+    else
+      kept.emplace_back(p, next);
+    p = next;
+  }
+  // Bytes after IEND are ignored, as libpng does.
+  if (idat_bytes == 0) throw FileError(file, "corrupt PNG: no image data (IDAT chunk)");
+  const auto w = static_cast<std::uint64_t>(out.width);
+  const auto h = static_cast<std::uint64_t>(out.height);
+  const std::uint64_t raw_bytes = h * (1 + 2 * w);  // a filter byte per row
+  if (raw_bytes > idat_bytes * kMaxInflateRatio + 1024)
+    throw FileError(file, "truncated or corrupt PNG: " + std::to_string(idat_bytes) +
+                              " bytes of image data cannot hold " + std::to_string(w) + "x" +
+                              std::to_string(h) + " 16-bit pixels");
+  if (raw_bytes > static_cast<std::uint64_t>(std::numeric_limits<std::ptrdiff_t>::max() / 2))
+    throw FileError(file, "PNG is too large to read");
+  if (!dropped) {
+    out.decodable = std::move(bytes);
+  } else {
+    for (const auto& [b, e] : kept)
+      out.decodable.insert(out.decodable.end(), bytes.begin() + static_cast<std::ptrdiff_t>(b),
+                           bytes.begin() + static_cast<std::ptrdiff_t>(e));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// YAML values. `where` is the dotted field name as the user wrote it.
+
+std::string at_line(const YAML::Node& node) {
+  const YAML::Mark m = node.Mark();
+  return m.is_null() || m.line < 0 ? std::string() : " (line " + std::to_string(m.line + 1) + ")";
+}
+
+[[noreturn]] void fail(const std::string& file, const std::string& where, const std::string& what,
+                       const YAML::Node& node) {
+  throw FileError(file, where + ": " + what + at_line(node));
+}
+
+/// The child `key` of `map`; throws naming the field when it is absent.
+YAML::Node required(const YAML::Node& map, const std::string& key, const std::string& file,
+                    const std::string& prefix) {
+  const YAML::Node child = map[key];
+  if (!child || child.IsNull()) fail(file, prefix + key, "missing", map);
+  return child;
+}
+
+double number(const YAML::Node& node, const std::string& file, const std::string& where) {
+  if (!node.IsScalar()) fail(file, where, "expected a number", node);
+  const std::string& text = node.Scalar();
+  if (node.Tag() == "!")
+    fail(file, where, "expected a number, got the string \"" + text + "\"", node);
+  const char* b = text.data();
+  const char* e = b + text.size();
+  if (b < e && *b == '+') ++b;
+  double value = 0.0;
+  const auto [ptr, ec] = std::from_chars(b, e, value);
+  if (ec != std::errc() || ptr != e || b == e)
+    fail(file, where, "expected a number, got '" + text + "'", node);
+  if (!std::isfinite(value)) fail(file, where, "must be finite, got '" + text + "'", node);
+  return value;
+}
+
+double positive(const YAML::Node& node, const std::string& file, const std::string& where) {
+  const double v = number(node, file, where);
+  if (!(v > 0.0)) fail(file, where, "must be positive, got '" + node.Scalar() + "'", node);
+  return v;
+}
+
+int positive_int(const YAML::Node& node, const std::string& file, const std::string& where) {
+  const double v = positive(node, file, where);
+  if (v != std::floor(v) || v > std::numeric_limits<int>::max())
+    fail(file, where, "must be a whole number of pixels, got '" + node.Scalar() + "'", node);
+  return static_cast<int>(v);
+}
+
+template <size_t N>
+std::array<double, N> numbers(const YAML::Node& node, const std::string& file,
+                              const std::string& where) {
+  if (!node.IsSequence() || node.size() != N)
+    fail(file, where, "expected a list of " + std::to_string(N) + " numbers", node);
+  std::array<double, N> out{};
+  for (size_t i = 0; i < N; ++i)
+    out[i] = number(node[i], file, where + "[" + std::to_string(i) + "]");
+  return out;
+}
+
+void check_keys(const YAML::Node& map, const std::string& file, const std::string& prefix,
+                const std::set<std::string>& allowed) {
+  for (const auto& kv : map) {
+    const std::string key = kv.first.Scalar();
+    if (allowed.count(key)) continue;
+    std::string names;
+    for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + a;
+    fail(file, prefix + key, "unknown field (known: " + names + ")", kv.first);
+  }
+}
+
+YAML::Node load_yaml(const fs::path& path) {
+  check_input_file(path);
+  try {
+    return YAML::LoadFile(str(path));
+  } catch (const YAML::ParserException& e) {
+    throw FileError(str(path), "line " + std::to_string(e.mark.line + 1) + ", column " +
+                                   std::to_string(e.mark.column + 1) + ": " + e.msg);
+  } catch (const YAML::BadFile&) {
+    throw FileError(str(path), std::string("cannot open: ") + std::strerror(errno));
+  } catch (const YAML::Exception& e) {
+    throw FileError(str(path), std::string("cannot be parsed: ") + e.what());
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Intrinsics.
+
+const std::set<std::string> kIntrinsicsKeys = {"width", "height",          "fx", "fy", "cx",
+                                               "cy",    "intrinsic_matrix"};
+
+/// Decodes {width, height, intrinsic_matrix} (Open3D, column-major 3x3) or
+/// {width, height, fx, fy, cx, cy}. With both, they must agree.
+CameraIntrinsics decode_intrinsics(const YAML::Node& map, const std::string& file,
+                                   const std::string& prefix) {
+  CameraIntrinsics K;
+  K.width = positive_int(required(map, "width", file, prefix), file, prefix + "width");
+  K.height = positive_int(required(map, "height", file, prefix), file, prefix + "height");
+  const YAML::Node matrix = map["intrinsic_matrix"];
+  if (matrix && !matrix.IsNull()) {
+    const std::string where = prefix + "intrinsic_matrix";
+    const auto m = numbers<9>(matrix, file, where);
+    // Column-major: [fx 0 0 | skew fy 0 | cx cy 1].
+    for (const size_t i : {1, 2, 5})
+      if (m[i] != 0.0)
+        fail(file, where + "[" + std::to_string(i) + "]",
+             "must be 0 (Open3D's column-major [fx,0,0, 0,fy,0, cx,cy,1])", matrix);
+    if (m[3] != 0.0) fail(file, where + "[3]", "skew must be 0 (not supported)", matrix);
+    if (m[8] != 1.0) fail(file, where + "[8]", "must be 1", matrix);
+    const std::array<std::pair<const char*, double>, 4> values = {
+        {{"fx", m[0]}, {"fy", m[4]}, {"cx", m[6]}, {"cy", m[7]}}};
+    const std::array<size_t, 4> index = {0, 4, 6, 7};
+    for (size_t k = 0; k < values.size(); ++k) {
+      const auto& [name, v] = values[k];
+      if (!(v > 0.0))
+        fail(file, where + "[" + std::to_string(index[k]) + "]",
+             std::string(name) + " must be positive, got " + std::to_string(v), matrix);
+      const YAML::Node also = map[name];
+      if (also && !also.IsNull() &&
+          std::abs(number(also, file, prefix + name) - v) > 1e-9 * std::max(1.0, std::abs(v)))
+        fail(file, prefix + name, "disagrees with intrinsic_matrix", also);
+    }
+    K.fx = m[0];
+    K.fy = m[4];
+    K.cx = m[6];
+    K.cy = m[7];
+    return K;
+  }
+  const auto get = [&](const char* key) {
+    return positive(required(map, key, file, prefix), file, prefix + key);
+  };
+  K.fx = get("fx");
+  K.fy = get("fy");
+  K.cx = get("cx");
+  K.cy = get("cy");
+  return K;
+}
+
+// ---------------------------------------------------------------------------
+// Poses.
+
+Pose decode_pose(const YAML::Node& node, const std::string& file, const std::string& where) {
+  Pose T = Pose::Identity();
+  if (node.IsMap()) {
+    check_keys(node, file, where + ".", {"xyz", "quat_wxyz"});
+    const auto t = numbers<3>(required(node, "xyz", file, where + "."), file, where + ".xyz");
+    const auto q =
+        numbers<4>(required(node, "quat_wxyz", file, where + "."), file, where + ".quat_wxyz");
+    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+    if (std::abs(quat.norm() - 1.0) > 1e-6)
+      fail(file, where + ".quat_wxyz",
+           "not a unit quaternion (norm " + std::to_string(quat.norm()) + ")", node["quat_wxyz"]);
+    T.linear() = quat.normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+    return T;
+  }
+  if (node.IsSequence()) {
+    const auto m = numbers<16>(node, file, where);
+    Eigen::Matrix4d M;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) M(r, c) = m[static_cast<size_t>(4 * r + c)];
+    if (M.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
+      fail(file, where, "not a rigid transform: the last row must be 0 0 0 1", node);
+    const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+    const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    if (err > 1e-6)
+      fail(file, where,
+           "not a rigid transform: the rotation is not orthonormal (|R^T R - I| = " +
+               std::to_string(err) + "; scale or shear?)",
+           node);
+    if (R.determinant() < 0)
+      fail(file, where, "not a rigid transform: the rotation is a reflection (det -1)", node);
+    T.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+    T.translation() = M.topRightCorner<3, 1>();
+    return T;
+  }
+  fail(file, where,
+       "expected {xyz: [x, y, z], quat_wxyz: [w, x, y, z]} or a list of 16 numbers (row-major 4x4)",
+       node);
+}
+
+fs::path relative_file(const YAML::Node& node, const fs::path& dir, const std::string& file,
+                       const std::string& where) {
+  if (!node.IsScalar() || node.Scalar().empty()) fail(file, where, "expected a file name", node);
+  fs::path p = node.Scalar();
+  if (p.is_relative()) p = dir / p;
+  p = fs::absolute(p).lexically_normal();
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) fail(file, where, "file not found: " + str(p), node);
+  return p;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+
+DepthImage read_depth_png(const fs::path& path, double depth_scale) {
+  if (!(std::isfinite(depth_scale) && depth_scale > 0.0))
+    throw OptionError("depth_scale", "must be a positive number of raw units per metre, got " +
+                                         std::to_string(depth_scale));
+  const std::string file = str(path);
+  try {
+    PngLayout png = check_png(path, read_bytes(path));
+    open3d::geometry::Image img;
+    bool ok = false;
+    try {
+      QuietOpen3D quiet;
+      ok = open3d::io::ReadImageFromMemory("png", png.decodable.data(), png.decodable.size(), img);
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw FileError(file, std::string("cannot be decoded: ") + e.what());
+    }
+    if (!ok) throw FileError(file, "cannot be decoded (corrupt or truncated image data)");
+    if (img.bytes_per_channel_ != 2 || img.num_of_channels_ != 1)
+      throw FileError(file, "decoded as " + std::to_string(img.num_of_channels_) +
+                                " channel(s) of " + std::to_string(8 * img.bytes_per_channel_) +
+                                " bits; a depth frame is 16-bit single-channel");
+    const size_t n = static_cast<size_t>(png.width) * static_cast<size_t>(png.height);
+    if (img.width_ != png.width || img.height_ != png.height || img.data_.size() != 2 * n)
+      throw FileError(file, "decoded as " + std::to_string(img.width_) + "x" +
+                                std::to_string(img.height_) + ", but IHDR says " +
+                                std::to_string(png.width) + "x" + std::to_string(png.height));
+    DepthImage out;
+    out.width = png.width;
+    out.height = png.height;
+    out.depth_scale = depth_scale;
+    out.data.resize(n);
+    std::memcpy(out.data.data(), img.data_.data(), 2 * n);  // libpng gives host order
+    return out;
+  } catch (const std::bad_alloc&) {
+    throw FileError(file, "out of memory while reading the image");
+  }
+}
+
+void write_depth_png(const DepthImage& image, const fs::path& path) {
+  const std::string file = str(path);
+  if (image.width <= 0 || image.height <= 0)
+    throw FileError(file, "cannot write an empty depth image (" + std::to_string(image.width) +
+                              "x" + std::to_string(image.height) + ")");
+  const size_t n = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
+  NDE5D_ASSERT(image.data.size() == n);
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw FileError(file, "directory does not exist: " + str(dir));
+
+  static std::atomic<unsigned> counter{0};
+  fs::path tmp = path;
+  tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  try {
+    open3d::geometry::Image img;
+    img.Prepare(image.width, image.height, 1, 2);
+    std::memcpy(img.data_.data(), image.data.data(), 2 * n);  // host order, as libpng expects
+    bool ok = false;
+    try {
+      QuietOpen3D quiet;
+      ok = open3d::io::WriteImageToPNG(str(tmp), img);
+    } catch (const std::exception& e) {
+      throw FileError(file, std::string("cannot write the PNG: ") + e.what());
+    }
+    if (!ok) throw FileError(file, "cannot write the PNG (permission denied or disk full?)");
+    fs::rename(tmp, path, ec);
+    if (ec) throw FileError(file, "cannot move the temporary file into place: " + ec.message());
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw;
+  }
+}
+
+CameraIntrinsics read_intrinsics(const fs::path& path) {
+  const std::string file = str(path);
+  const YAML::Node root = load_yaml(path);
+  if (!root.IsMap())
+    throw FileError(file,
+                    "expected a mapping {width, height, fx, fy, cx, cy} or Open3D's "
+                    "{width, height, intrinsic_matrix}");
+  // The shared data's derived intrinsics.json for frames without their own
+  // calibration nests the assumed values (/work/shared/data/README.md §2c).
+  const YAML::Node assumed = root["assumed_intrinsics"];
+  if (!root["width"] && assumed && assumed.IsMap())
+    return decode_intrinsics(assumed, file, "assumed_intrinsics.");
+  return decode_intrinsics(root, file, "");
+}
+
+Capture read_capture(const fs::path& dir) {
+  const fs::path yaml_path = dir / "capture.yaml";
+  const std::string file = str(yaml_path);
+  const YAML::Node root = load_yaml(yaml_path);
+  if (!root.IsMap()) throw FileError(file, "expected a mapping with intrinsics and frames");
+  check_keys(root, file, "", {"intrinsics", "depth_scale", "frames"});
+  const fs::path base = fs::absolute(dir);
+
+  Capture capture;
+  const YAML::Node intr = required(root, "intrinsics", file, "");
+  if (intr.IsMap()) {
+    check_keys(intr, file, "intrinsics.", kIntrinsicsKeys);
+    capture.intrinsics = decode_intrinsics(intr, file, "intrinsics.");
+  } else if (intr.IsScalar()) {
+    capture.intrinsics = read_intrinsics(relative_file(intr, base, file, "intrinsics"));
+  } else {
+    fail(file, "intrinsics", "expected a file name or {width, height, fx, fy, cx, cy}", intr);
+  }
+
+  // Optional: the default (1000, millimetres) is the RealSense and Kinect one.
+  if (const YAML::Node s = root["depth_scale"]; s && !s.IsNull())
+    capture.depth_scale = positive(s, file, "depth_scale");
+
+  const YAML::Node frames = required(root, "frames", file, "");
+  if (!frames.IsSequence()) fail(file, "frames", "expected a list of frames", frames);
+  if (frames.size() == 0) fail(file, "frames", "no frames (the list is empty)", frames);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const YAML::Node f = frames[i];
+    const std::string where = "frames[" + std::to_string(i) + "]";
+    if (!f.IsMap()) fail(file, where, "expected a mapping {depth, color, T_world_camera}", f);
+    check_keys(f, file, where + ".", {"depth", "color", "T_world_camera"});
+    CaptureFrame frame;
+    frame.depth =
+        relative_file(required(f, "depth", file, where + "."), base, file, where + ".depth");
+    if (const YAML::Node c = f["color"]; c && !c.IsNull())
+      frame.color = relative_file(c, base, file, where + ".color");
+    if (const YAML::Node t = f["T_world_camera"]; t && !t.IsNull())
+      frame.T_world_camera = decode_pose(t, file, where + ".T_world_camera");
+    capture.frames.push_back(std::move(frame));
+  }
+  return capture;
+}
+
+}  // namespace nde5d::io

@@ -1,0 +1,224 @@
+#include "nde5d/pipeline/reconstruct_stage.hpp"
+
+#include "nde5d/core/error.hpp"
+#include "nde5d/depth/deproject.hpp"
+#include "nde5d/io/depth_io.hpp"
+#include "nde5d/io/mesh_io.hpp"
+#include "nde5d/io/staged_output.hpp"
+#include "nde5d/recon/accuracy.hpp"
+#include "report.hpp"
+
+namespace nde5d::pipeline {
+
+namespace {
+
+struct LoadedView {
+  PointCloud cloud;  // world frame (or camera frame when the pose is unknown)
+  Pose T_world_camera = Pose::Identity();
+  bool has_pose = true;
+  std::string name;
+};
+
+// The filter chain on one burst of frames from one pose (the temporal filter
+// needs several; a single frame passes through it unchanged).
+DepthImage filter_burst(const ReconstructJob& job, const std::vector<DepthImage>& burst,
+                        CameraIntrinsics& K) {
+  std::optional<depth::TemporalFilter> temporal;
+  if (job.temporal) temporal.emplace(*job.temporal);
+  CameraIntrinsics out_K = K;
+  DepthImage last;
+  for (const DepthImage& raw : burst) {
+    DepthImage img = raw;
+    out_K = K;
+    if (job.decimation) {
+      img = depth::decimate(img, *job.decimation);
+      out_K = depth::decimate(K, *job.decimation);
+    }
+    if (job.threshold) img = depth::threshold(img, *job.threshold);
+    if (job.spatial || temporal) {
+      const depth::DisparityOptions d{job.baseline_m, out_K.fx};
+      DisparityImage disparity = depth::depth_to_disparity(img, d);
+      if (job.spatial) disparity = depth::spatial(disparity, *job.spatial);
+      if (temporal) disparity = temporal->apply(disparity);
+      img = depth::disparity_to_depth(disparity, d, img.depth_scale);
+    }
+    if (job.hole_fill) img = depth::hole_fill(img, *job.hole_fill);
+    last = std::move(img);
+  }
+  K = out_K;
+  return last;
+}
+
+std::vector<LoadedView> load_views(const ReconstructJob& job, const std::filesystem::path& dir) {
+  const io::Capture capture = io::read_capture(dir);
+  std::vector<LoadedView> views;
+  for (size_t i = 0; i < capture.frames.size();) {
+    // Consecutive frames from the same known pose form one burst.
+    size_t j = i + 1;
+    while (j < capture.frames.size() && capture.frames[i].T_world_camera &&
+           capture.frames[j].T_world_camera &&
+           capture.frames[j].T_world_camera->isApprox(*capture.frames[i].T_world_camera, 1e-12))
+      ++j;
+    std::vector<DepthImage> burst;
+    for (size_t k = i; k < j; ++k) {
+      DepthImage img = io::read_depth_png(capture.frames[k].depth, capture.depth_scale);
+      if (img.width != capture.intrinsics.width || img.height != capture.intrinsics.height)
+        throw FileError(capture.frames[k].depth.string(),
+                        "is " + std::to_string(img.width) + " x " + std::to_string(img.height) +
+                            " but the intrinsics say " + std::to_string(capture.intrinsics.width) +
+                            " x " + std::to_string(capture.intrinsics.height));
+      burst.push_back(std::move(img));
+    }
+    CameraIntrinsics K = capture.intrinsics;
+    const DepthImage filtered = filter_burst(job, burst, K);
+    LoadedView v;
+    v.has_pose = capture.frames[i].T_world_camera.has_value();
+    v.T_world_camera = capture.frames[i].T_world_camera.value_or(Pose::Identity());
+    v.cloud = depth::deproject(filtered, K, v.T_world_camera);
+    v.name = capture.frames[i].depth.filename().string();
+    views.push_back(std::move(v));
+    i = j;
+  }
+  return views;
+}
+
+PointCloud transformed(const PointCloud& c, const Pose& T) {
+  PointCloud out = c;
+  for (auto& p : out.points) p = T * p;
+  for (auto& n : out.normals) n = T.linear() * n;
+  return out;
+}
+
+nlohmann::json stats_json(const recon::DistanceStats& s) {
+  return {{"mean_m", s.mean_m}, {"p95_m", s.p95_m}, {"max_m", s.max_m}, {"samples", s.samples}};
+}
+
+}  // namespace
+
+ReconstructSummary run_reconstruct(const ReconstructJob& job,
+                                   const std::filesystem::path& out_dir) {
+  Timings timings;
+  nlohmann::json report = {{"command", "reconstruct"}, {"software", software()}};
+  ReconstructSummary summary;
+
+  timings.start("load_and_filter");
+  std::vector<LoadedView> views = load_views(job, job.capture);
+  PointCloud empty_scene;
+  if (job.empty_scene)
+    for (const LoadedView& v : load_views(job, *job.empty_scene))
+      empty_scene.points.insert(empty_scene.points.end(), v.cloud.points.begin(),
+                                v.cloud.points.end());
+
+  timings.start("clean");
+  nlohmann::json cleaning = nlohmann::json::array();
+  for (LoadedView& v : views) {
+    nlohmann::json kept = {{"view", v.name}, {"deprojected", v.cloud.points.size()}};
+    if (v.has_pose) {  // cleaning boxes and scenes are in the world frame
+      if (job.crop) {
+        v.cloud = recon::crop(v.cloud, job.crop->first, job.crop->second);
+        kept["crop"] = v.cloud.points.size();
+      }
+      if (!empty_scene.points.empty()) {
+        v.cloud = recon::subtract_scene(v.cloud, empty_scene, job.empty_scene_epsilon_m);
+        kept["empty_scene"] = v.cloud.points.size();
+      }
+    }
+    if (job.plane) {
+      v.cloud = recon::remove_plane(v.cloud, *job.plane);
+      kept["plane"] = v.cloud.points.size();
+    }
+    if (job.clusters) {
+      v.cloud = recon::keep_largest_clusters(v.cloud, *job.clusters);
+      kept["clusters"] = v.cloud.points.size();
+    }
+    if (job.outliers) {
+      v.cloud = recon::remove_outliers(v.cloud, *job.outliers);
+      kept["outliers"] = v.cloud.points.size();
+    }
+    cleaning.push_back(kept);
+  }
+  report["cleaning"] = cleaning;
+
+  timings.start("register");
+  nlohmann::json registration = nlohmann::json::array();
+  std::vector<recon::View> accepted;
+  PointCloud merged;
+  for (LoadedView& v : views) {
+    nlohmann::json entry = {{"view", v.name}, {"known_pose", v.has_pose}};
+    if (v.cloud.points.empty()) {
+      entry["refused"] = "no points left after cleaning";
+      registration.push_back(entry);
+      ++summary.views_refused;
+      continue;
+    }
+    Pose correction = Pose::Identity();
+    if (!merged.points.empty() && (!v.has_pose || job.refine)) {
+      const recon::RegistrationResult r =
+          v.has_pose ? recon::refine_icp(v.cloud, merged, Pose::Identity(), job.icp)
+                     : recon::register_global(v.cloud, merged, job.global, job.icp);
+      entry["fitness"] = r.fitness;
+      entry["inlier_rmse_m"] = r.inlier_rmse_m;
+      if (r.fitness < job.min_fitness) {
+        entry["refused"] =
+            "fitness " + std::to_string(r.fitness) + " below reconstruct.min_fitness";
+        registration.push_back(entry);
+        ++summary.views_refused;
+        continue;
+      }
+      correction = r.T_target_source;
+    } else if (!v.has_pose) {
+      entry["note"] = "first view with an unknown pose defines the frame";
+    }
+    recon::View view{transformed(v.cloud, correction),
+                     (correction * v.T_world_camera).translation()};
+    merged.points.insert(merged.points.end(), view.cloud.points.begin(), view.cloud.points.end());
+    accepted.push_back(std::move(view));
+    registration.push_back(entry);
+    ++summary.views_used;
+  }
+  report["registration"] = registration;
+  summary.points = merged.points.size();
+  if (merged.points.empty())
+    throw InputError(
+        "reconstruct: no points left in any view after cleaning (see the cleaning "
+        "steps in the job; the first to empty a view is its last count)");
+
+  timings.start("surface");
+  recon::SurfaceReport surface;
+  summary.mesh = recon::reconstruct_surface(accepted, job.surface, &surface);
+  report["surface"] = {{"input_points", surface.input_points},
+                       {"after_voxel", surface.after_voxel},
+                       {"after_outliers", surface.after_outliers},
+                       {"poisson_vertices", surface.poisson_vertices},
+                       {"trimmed_by_density", surface.trimmed_by_density},
+                       {"trimmed_by_distance", surface.trimmed_by_distance},
+                       {"triangles", surface.triangles}};
+
+  if (job.reference) {
+    timings.start("accuracy");
+    const Mesh truth = io::read_mesh(*job.reference);
+    const recon::Accuracy a = recon::compare(summary.mesh, truth, 100000, 0.01);
+    report["accuracy"] = {{"reference", describe_input(*job.reference)},
+                          {"accuracy", stats_json(a.accuracy)},
+                          {"completeness", stats_json(a.completeness)},
+                          {"chamfer_m", a.chamfer_m},
+                          {"hausdorff_m", a.hausdorff_m},
+                          {"area_fraction_beyond_10mm", a.area_fraction_far}};
+  }
+
+  timings.start("write");
+  io::StagedOutput out(out_dir);
+  out.stage("mesh.ply", io::to_ply(summary.mesh));
+  out.stage("cloud.ply", io::to_ply(merged));
+  report["views_used"] = summary.views_used;
+  report["views_refused"] = summary.views_refused;
+  report["points"] = summary.points;
+  report["mesh"] = {{"vertices", summary.mesh.vertices.size()},
+                    {"triangles", summary.mesh.triangles.size()}};
+  report["timings"] = timings.finish();
+  out.stage("report.json", report.dump(2) + "\n");
+  out.commit();
+  return summary;
+}
+
+}  // namespace nde5d::pipeline

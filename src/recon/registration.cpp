@@ -1,0 +1,161 @@
+#include "nde5d/recon/registration.hpp"
+
+#include <open3d/geometry/KDTreeSearchParam.h>
+#include <open3d/geometry/PointCloud.h>
+#include <open3d/pipelines/registration/CorrespondenceChecker.h>
+#include <open3d/pipelines/registration/Feature.h>
+#include <open3d/pipelines/registration/Registration.h>
+#include <open3d/pipelines/registration/TransformationEstimation.h>
+#include <open3d/utility/Logging.h>
+#include <open3d/utility/Random.h>
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "nde5d/core/error.hpp"
+
+namespace nde5d::recon {
+
+namespace {
+
+namespace o3d = open3d::geometry;
+namespace reg = open3d::pipelines::registration;
+
+void require_points(const PointCloud& cloud, const char* function, const char* which) {
+  if (cloud.points.empty())
+    throw InputError(std::string(function) + ": the " + which + " cloud has no points");
+}
+
+// Normals are copied only when there is one per point; anything else is
+// treated as "no normals" so that they get estimated.
+o3d::PointCloud to_open3d(const PointCloud& cloud) {
+  o3d::PointCloud out;
+  out.points_ = cloud.points;
+  if (cloud.normals.size() == cloud.points.size()) out.normals_ = cloud.normals;
+  return out;
+}
+
+// Open3D's estimators return a 4x4 whose rotation block is orthonormal only
+// up to rounding; Pose is an isometry, so project onto SO(3) (nearest
+// rotation in the Frobenius norm).
+Pose to_pose(const Eigen::Matrix4d& T) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(T.topLeftCorner<3, 3>(),
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1.0;
+  Pose pose = Pose::Identity();
+  pose.linear() = svd.matrixU() * D * svd.matrixV().transpose();
+  pose.translation() = T.topRightCorner<3, 1>();
+  return pose;
+}
+
+void check_icp_options(const IcpOptions& o) {
+  if (o.max_correspondence_m.empty())
+    throw OptionError("icp.max_correspondence", "needs at least one distance");
+  for (double d : o.max_correspondence_m)
+    if (!(d > 0) || !std::isfinite(d))
+      throw OptionError("icp.max_correspondence",
+                        "distances must be positive, got " + std::to_string(d));
+  if (o.max_iterations < 1)
+    throw OptionError("icp.max_iterations",
+                      "must be at least 1, got " + std::to_string(o.max_iterations));
+  if (!(o.normal_radius_m > 0))
+    throw OptionError("icp.normal_radius",
+                      "must be positive, got " + std::to_string(o.normal_radius_m));
+}
+
+RegistrationResult icp(const o3d::PointCloud& source, o3d::PointCloud& target,
+                       const Eigen::Matrix4d& initial, const IcpOptions& o) {
+  // Point-to-plane without target normals silently returns the initial pose
+  // (REFERENCE.md §2.4), so make sure they exist.
+  if (!target.HasNormals())
+    target.EstimateNormals(o3d::KDTreeSearchParamHybrid(o.normal_radius_m, 30));
+  Eigen::Matrix4d T = initial;
+  reg::RegistrationResult last;
+  for (double distance : o.max_correspondence_m) {
+    last = reg::RegistrationICP(source, target, distance, T,
+                                reg::TransformationEstimationPointToPlane(),
+                                reg::ICPConvergenceCriteria(1e-6, 1e-6, o.max_iterations));
+    T = last.transformation_;
+  }
+  RegistrationResult r;
+  r.T_target_source = to_pose(T);
+  r.fitness = last.fitness_;
+  r.inlier_rmse_m = last.inlier_rmse_;
+  return r;
+}
+
+}  // namespace
+
+RegistrationResult refine_icp(const PointCloud& source, const PointCloud& target,
+                              const Pose& initial, const IcpOptions& options) {
+  require_points(source, "refine_icp", "source");
+  require_points(target, "refine_icp", "target");
+  check_icp_options(options);
+  open3d::utility::VerbosityContextManager quiet(open3d::utility::VerbosityLevel::Error);
+  quiet.Enter();
+  const o3d::PointCloud src = to_open3d(source);
+  o3d::PointCloud tgt = to_open3d(target);
+  RegistrationResult r = icp(src, tgt, initial.matrix(), options);
+  quiet.Exit();
+  return r;
+}
+
+RegistrationResult register_global(const PointCloud& source, const PointCloud& target,
+                                   const GlobalOptions& global, const IcpOptions& icp_options) {
+  require_points(source, "register_global", "source");
+  require_points(target, "register_global", "target");
+  check_icp_options(icp_options);
+  const double voxel = global.voxel_m;
+  if (!(voxel > 0) || !std::isfinite(voxel))
+    throw OptionError("global.voxel", "must be positive, got " + std::to_string(voxel));
+  if (global.ransac_iterations < 1)
+    throw OptionError("global.ransac_iterations",
+                      "must be at least 1, got " + std::to_string(global.ransac_iterations));
+  if (!(global.ransac_confidence > 0 && global.ransac_confidence < 1))
+    throw OptionError("global.ransac_confidence",
+                      "must be in (0, 1), got " + std::to_string(global.ransac_confidence));
+
+  open3d::utility::VerbosityContextManager quiet(open3d::utility::VerbosityLevel::Error);
+  quiet.Enter();
+  const o3d::PointCloud src = to_open3d(source);
+  o3d::PointCloud tgt = to_open3d(target);
+
+  // Features on a coarse grid: FPFH needs normals and a neighbourhood several
+  // voxels wide (REFERENCE.md §2.4), not the default 30 nearest neighbours.
+  std::shared_ptr<o3d::PointCloud> src_down = src.VoxelDownSample(voxel);
+  std::shared_ptr<o3d::PointCloud> tgt_down = tgt.VoxelDownSample(voxel);
+  if (src_down->points_.size() < 3 || tgt_down->points_.size() < 3)
+    throw InputError("register_global: fewer than 3 points after downsampling at " +
+                     std::to_string(voxel) + " m");
+  const o3d::KDTreeSearchParamHybrid normal_param(2.0 * voxel, 30);
+  src_down->EstimateNormals(normal_param);
+  tgt_down->EstimateNormals(normal_param);
+  const o3d::KDTreeSearchParamHybrid feature_param(5.0 * voxel, 100);
+  const std::shared_ptr<reg::Feature> src_fpfh = reg::ComputeFPFHFeature(*src_down, feature_param);
+  const std::shared_ptr<reg::Feature> tgt_fpfh = reg::ComputeFPFHFeature(*tgt_down, feature_param);
+
+  const double max_distance = 1.5 * voxel;
+  const reg::CorrespondenceCheckerBasedOnEdgeLength edge_check(0.9);
+  const reg::CorrespondenceCheckerBasedOnDistance distance_check(max_distance);
+  const std::vector<std::reference_wrapper<const reg::CorrespondenceChecker>> checkers = {
+      edge_check, distance_check};
+  open3d::utility::random::Seed(static_cast<int>(global.seed));
+  // No mutual filter: it keeps only matches that agree both ways, which
+  // thins the candidates most where overlap is partial. Both settings
+  // registered every case in tests/recon/registration_test.cpp; the
+  // checkers prune the wrong matches either way.
+  const reg::RegistrationResult coarse = reg::RegistrationRANSACBasedOnFeatureMatching(
+      *src_down, *tgt_down, *src_fpfh, *tgt_fpfh, false, max_distance,
+      reg::TransformationEstimationPointToPoint(false), 3, checkers,
+      reg::RANSACConvergenceCriteria(global.ransac_iterations, global.ransac_confidence));
+
+  RegistrationResult r = icp(src, tgt, coarse.transformation_, icp_options);
+  quiet.Exit();
+  return r;
+}
+
+}  // namespace nde5d::recon

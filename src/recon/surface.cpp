@@ -1,0 +1,97 @@
+#include "nde5d/recon/surface.hpp"
+
+#include <open3d/geometry/KDTreeFlann.h>
+#include <open3d/geometry/KDTreeSearchParam.h>
+#include <open3d/geometry/PointCloud.h>
+#include <open3d/geometry/TriangleMesh.h>
+#include <open3d/utility/Logging.h>
+
+#include <algorithm>
+
+#include "nde5d/core/error.hpp"
+
+namespace nde5d::recon {
+
+namespace o3d = open3d::geometry;
+
+Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o,
+                         SurfaceReport* report) {
+  SurfaceReport local;
+  SurfaceReport& r = report ? *report : local;
+  r = {};
+  open3d::utility::VerbosityContextManager quiet(open3d::utility::VerbosityLevel::Error);
+  quiet.Enter();
+
+  // Normals per view, oriented toward the camera that saw the points: the
+  // only place where "outside" is known for sure.
+  o3d::PointCloud merged;
+  for (const View& v : views) {
+    o3d::PointCloud pcd;
+    pcd.points_ = v.cloud.points;
+    if (pcd.points_.empty()) continue;
+    r.input_points += pcd.points_.size();
+    std::shared_ptr<o3d::PointCloud> down =
+        o.voxel_m > 0 ? pcd.VoxelDownSample(o.voxel_m) : std::make_shared<o3d::PointCloud>(pcd);
+    down->EstimateNormals(o3d::KDTreeSearchParamHybrid(o.normal_radius_m, 30));
+    down->OrientNormalsTowardsCameraLocation(v.camera_position);
+    merged += *down;
+  }
+  if (merged.points_.size() < 100)
+    throw InputError("reconstruct: " + std::to_string(merged.points_.size()) +
+                     " points in all views; a surface needs at least 100");
+  std::shared_ptr<o3d::PointCloud> cloud =
+      o.voxel_m > 0 ? merged.VoxelDownSample(o.voxel_m) : std::make_shared<o3d::PointCloud>(merged);
+  r.after_voxel = cloud->points_.size();
+  if (o.outlier_neighbours > 0) {
+    cloud = std::get<0>(cloud->RemoveStatisticalOutliers(static_cast<size_t>(o.outlier_neighbours),
+                                                         o.outlier_std_ratio));
+  }
+  r.after_outliers = cloud->points_.size();
+  if (cloud->points_.size() < 100) throw InputError("reconstruct: nothing left after cleaning");
+  for (auto& n : cloud->normals_) n.normalize();
+
+  auto [poisson, density] = o3d::TriangleMesh::CreateFromPointCloudPoisson(
+      *cloud, static_cast<size_t>(o.poisson_depth), 0.0f, 1.1f, false, 2);
+  r.poisson_vertices = poisson->vertices_.size();
+
+  // Trim where Poisson extrapolated: low density, or far from any input point.
+  std::vector<bool> remove(poisson->vertices_.size(), false);
+  if (o.density_quantile > 0 && !density.empty()) {
+    std::vector<double> sorted = density;
+    const auto k = static_cast<size_t>(o.density_quantile * static_cast<double>(sorted.size() - 1));
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(k), sorted.end());
+    const double cut = sorted[k];
+    for (size_t i = 0; i < density.size(); ++i)
+      if (density[i] < cut) {
+        remove[i] = true;
+        ++r.trimmed_by_density;
+      }
+  }
+  if (o.max_distance_m > 0) {
+    const o3d::KDTreeFlann tree(*cloud);
+    std::vector<int> idx(1);
+    std::vector<double> d2(1);
+    for (size_t i = 0; i < poisson->vertices_.size(); ++i) {
+      if (remove[i]) continue;
+      if (tree.SearchKNN(poisson->vertices_[i], 1, idx, d2) < 1 ||
+          d2[0] > o.max_distance_m * o.max_distance_m) {
+        remove[i] = true;
+        ++r.trimmed_by_distance;
+      }
+    }
+  }
+  poisson->RemoveVerticesByMask(remove);
+  poisson->RemoveUnreferencedVertices();
+  if (o.taubin_iterations > 0) poisson = poisson->FilterSmoothTaubin(o.taubin_iterations);
+  quiet.Exit();
+
+  Mesh mesh;
+  mesh.vertices = poisson->vertices_;
+  mesh.triangles = poisson->triangles_;
+  if (mesh.triangles.empty()) throw InputError("reconstruct: trimming left no surface");
+  compute_vertex_normals(mesh);
+  r.triangles = mesh.triangles.size();
+  return mesh;
+}
+
+}  // namespace nde5d::recon
