@@ -48,5 +48,5 @@ nde5d_test(pipeline_tests
   LIBS nde5d::pipeline)
 nde5d_test(cli_tests
   SOURCES cli/cli_test.cpp
-  LIBS nde5d::io)
+  LIBS nde5d::io nde5d::depth)
 add_dependencies(cli_tests nde5d)

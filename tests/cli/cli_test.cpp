@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "fixtures/shapes.hpp"
+#include "nde5d/depth/virtual_camera.hpp"
+#include "nde5d/io/depth_io.hpp"
 #include "nde5d/io/mesh_io.hpp"
 
 namespace {
@@ -274,6 +276,116 @@ TEST(CliOrderBadInput, MalformedToolpathAndOptions) {
   expect_bad_input(run("order --toolpath " + good + " --weight time --out " + out.string(), f.dir),
                    "order.weight", out);
   expect_bad_input(run("order --out " + out.string(), f.dir), "order.toolpath", out);
+}
+
+}  // namespace
+
+namespace {
+
+// A box-shaped part on a table, seen by a virtual D435 from three poses;
+// written out as a capture folder the way a real cell would.
+nde5d::Mesh part_on_table(bool with_part) {
+  nde5d::Mesh scene = nde5d::fixtures::plane(1.2, 1.2, 6, 6);
+  if (!with_part) return scene;
+  const nde5d::Mesh box = nde5d::fixtures::box({-0.15, -0.1, 0.0}, {0.15, 0.1, 0.05});
+  const int offset = static_cast<int>(scene.vertices.size());
+  scene.vertices.insert(scene.vertices.end(), box.vertices.begin(), box.vertices.end());
+  for (const auto& t : box.triangles)
+    scene.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+  nde5d::compute_vertex_normals(scene);
+  return scene;
+}
+
+void write_capture(const fs::path& dir, const nde5d::Mesh& scene) {
+  fs::create_directories(dir);
+  const nde5d::raycast::Scene rays(scene);
+  const nde5d::depth::CameraModel camera = nde5d::depth::d435_848x480();
+  std::string yaml =
+      "intrinsics: {width: 848, height: 480, fx: 424.2, fy: 424.2, cx: 423.4, cy: 240}\n"
+      "depth_scale: 1000\nframes:\n";
+  const auto views = nde5d::depth::ellipsoid_views({0, 0, 0.02}, {0.45, 0.45, 0.6}, 3, 1.0);
+  for (size_t i = 0; i < views.size(); ++i) {
+    const std::string name = "depth_" + std::to_string(i) + ".png";
+    nde5d::io::write_depth_png(
+        nde5d::depth::render_depth(rays, scene, camera, views[i], static_cast<unsigned>(i + 11)),
+        dir / name);
+    const Eigen::Quaterniond q(views[i].linear());
+    const Eigen::Vector3d t = views[i].translation();
+    yaml += "  - depth: " + name + "\n    T_world_camera: {xyz: [" + std::to_string(t.x()) + ", " +
+            std::to_string(t.y()) + ", " + std::to_string(t.z()) + "], quat_wxyz: [" +
+            std::to_string(q.w()) + ", " + std::to_string(q.x()) + ", " + std::to_string(q.y()) +
+            ", " + std::to_string(q.z()) + "]}\n";
+  }
+  write(dir / "capture.yaml", yaml);
+}
+
+TEST(CliReconstruct, PartOnATableBecomesAMeshThatPlans) {
+  const fs::path dir = scratch("reconstruct");
+  write_capture(dir / "capture", part_on_table(true));
+  write_capture(dir / "empty", part_on_table(false));
+  nde5d::io::write_mesh_ply(nde5d::fixtures::box({-0.15, -0.1, 0.0}, {0.15, 0.1, 0.05}),
+                            dir / "truth.ply");
+  write(dir / "job.yaml", R"(reconstruct:
+  capture: capture
+  reference: truth.ply
+  filters: {threshold: [0.2, 2.0], spatial: {alpha: 0.5, delta: 20, iterations: 2}}
+  clean:
+    empty_scene: empty
+    empty_scene_epsilon: 8 mm
+    clusters: {eps: 1 cm, min_points: 20, keep: 1}
+    outliers: {neighbours: 20, std_ratio: 2.0}
+  surface: {voxel: 4 mm, normal_radius: 15 mm, poisson_depth: 8, max_distance: 8 mm}
+)");
+  const fs::path out = dir / "out";
+  const Result r =
+      run("reconstruct --job " + (dir / "job.yaml").string() + " --out " + out.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = nlohmann::json::parse(read(out / "report.json"));
+  EXPECT_EQ(report["views_used"], 3);
+  EXPECT_GT(report["mesh"]["triangles"].get<int>(), 500);
+  // Table and vice-like background gone: the mesh is the part, within a few mm.
+  EXPECT_LT(report["accuracy"]["accuracy"]["p95_m"].get<double>(), 0.005);
+  EXPECT_LT(report["accuracy"]["accuracy"]["mean_m"].get<double>(), 0.002);
+  EXPECT_TRUE(fs::exists(out / "cloud.ply"));
+  // The reconstruction is a mesh the planner takes as it is.
+  const Result p = run("plan --mesh " + (out / "mesh.ply").string() +
+                           " --origin 0,0,0.5 --look-at 0,0,0 --size 0.25,0.15 --step 0.01,0.01 "
+                           "--standoff 0.003 --out " +
+                           (dir / "plan").string(),
+                       dir);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const auto plan = nlohmann::json::parse(read(dir / "plan" / "report.json"));
+  EXPECT_GT(plan["hits"].get<int>(), 0.95 * plan["rays"].get<int>());
+}
+
+TEST(CliReconstructBadInput, MissingFieldsAndFiles) {
+  const fs::path dir = scratch("reconstructbad");
+  const fs::path out = dir / "out";
+  expect_bad_input(run("reconstruct --out " + out.string(), dir), "reconstruct.capture", out);
+  fs::create_directories(dir / "cap");
+  write(dir / "cap" / "capture.yaml",
+        "intrinsics: {width: 848, height: 480, fx: 424.2, cx: 423.4, cy: 240}\nframes:\n  - depth: "
+        "d.png\n");
+  expect_bad_input(
+      run("reconstruct --capture " + (dir / "cap").string() + " --out " + out.string(), dir), "fy",
+      out);
+  write(dir / "cap" / "capture.yaml",
+        "intrinsics: {width: 848, height: 480, fx: 424.2, fy: 424.2, cx: 423.4, cy: 240}\n"
+        "frames:\n  - depth: missing.png\n");
+  expect_bad_input(
+      run("reconstruct --capture " + (dir / "cap").string() + " --out " + out.string(), dir),
+      "missing.png", out);
+  write(dir / "cap" / "d.png", "not a png at all");
+  write(dir / "cap" / "capture.yaml",
+        "intrinsics: {width: 848, height: 480, fx: 424.2, fy: 424.2, cx: 423.4, cy: 240}\n"
+        "frames:\n  - depth: d.png\n");
+  expect_bad_input(
+      run("reconstruct --capture " + (dir / "cap").string() + " --out " + out.string(), dir),
+      "d.png", out);
+  expect_bad_input(run("reconstruct --capture " + (dir / "cap").string() +
+                           " --poisson-depth 40 --out " + out.string(),
+                       dir),
+                   "poisson_depth", out);
 }
 
 }  // namespace
