@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "nde5d/core/error.hpp"
+#include "quiet_open3d.hpp"
 
 #include <open3d/geometry/Image.h>
 #include <open3d/io/ImageIO.h>
@@ -51,17 +52,6 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string str(const fs::path& p) { return p.string(); }
-
-class QuietOpen3D {
- public:
-  QuietOpen3D() : ctx_(open3d::utility::VerbosityLevel::Error) { ctx_.Enter(); }
-  QuietOpen3D(const QuietOpen3D&) = delete;
-  QuietOpen3D& operator=(const QuietOpen3D&) = delete;
-  ~QuietOpen3D() { ctx_.Exit(); }
-
- private:
-  open3d::utility::VerbosityContextManager ctx_;
-};
 
 /// Checks that `path` is an existing, non-empty regular file.
 void check_input_file(const fs::path& path) {

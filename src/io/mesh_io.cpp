@@ -29,6 +29,7 @@
 
 #include "mesh_repair.hpp"
 #include "nde5d/core/error.hpp"
+#include "quiet_open3d.hpp"
 
 #include <open3d/geometry/TriangleMesh.h>
 #include <open3d/io/TriangleMeshIO.h>
@@ -199,17 +200,6 @@ std::uint64_t sat_add(std::uint64_t a, std::uint64_t b) {
 
 // ---------------------------------------------------------------------------
 // Open3D wrapper: quiet, and every failure becomes a FileError.
-
-class QuietOpen3D {
- public:
-  QuietOpen3D() : ctx_(open3d::utility::VerbosityLevel::Error) { ctx_.Enter(); }
-  QuietOpen3D(const QuietOpen3D&) = delete;
-  QuietOpen3D& operator=(const QuietOpen3D&) = delete;
-  ~QuietOpen3D() { ctx_.Exit(); }
-
- private:
-  open3d::utility::VerbosityContextManager ctx_;
-};
 
 enum class Open3DFormat { Ply, Off };
 
