@@ -15,3 +15,7 @@ target_link_libraries(bench_large_mesh PRIVATE nde5d::plan nde5d::io nde5d::orde
 add_executable(bench_tsp tsp_bench.cpp)
 target_link_libraries(bench_tsp PRIVATE nde5d::order nde5d_warnings)
 target_compile_definitions(bench_tsp PRIVATE NDE5D_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_reconstruct reconstruct_bench.cpp)
+target_link_libraries(bench_reconstruct PRIVATE nde5d::recon nde5d::depth nde5d_fixtures
+                      Open3D::Open3D TBB::tbb nde5d_warnings)

@@ -153,9 +153,14 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job,
     }
     Pose correction = Pose::Identity();
     if (!merged.points.empty() && (!v.has_pose || job.refine)) {
+      // ICP against every merged point would grow with each view; a grid at
+      // the finest correspondence distance keeps it linear.
+      const double grid = job.icp.max_correspondence_m.back();
+      const PointCloud source = recon::voxel_downsample(v.cloud, grid);
+      const PointCloud target = recon::voxel_downsample(merged, grid);
       const recon::RegistrationResult r =
-          v.has_pose ? recon::refine_icp(v.cloud, merged, Pose::Identity(), job.icp)
-                     : recon::register_global(v.cloud, merged, job.global, job.icp);
+          v.has_pose ? recon::refine_icp(source, target, Pose::Identity(), job.icp)
+                     : recon::register_global(source, target, job.global, job.icp);
       entry["fitness"] = r.fitness;
       entry["inlier_rmse_m"] = r.inlier_rmse_m;
       if (r.fitness < job.min_fitness) {

@@ -1,0 +1,239 @@
+// A curved car-body-like panel (ramps, a 19 mm honeycomb step like the
+// thesis' car pieces) lying on a table beside a vice, captured from three
+// views at about 0.6 m with D435 noise (~1.4 mm RMS per point there). The
+// table and vice are removed automatically by subtracting an empty-scene
+// capture, and the reconstruction must beat the single-point noise.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "fixtures/shapes.hpp"
+#include "nde5d/depth/deproject.hpp"
+#include "nde5d/depth/virtual_camera.hpp"
+#include "nde5d/recon/accuracy.hpp"
+#include "nde5d/recon/clean.hpp"
+#include "nde5d/recon/surface.hpp"
+
+namespace nde5d::recon {
+namespace {
+
+constexpr double kHalfX = 0.20;  // panel 0.4 m x 0.3 m
+constexpr double kHalfY = 0.15;
+constexpr double kLift = 0.010;  // lowest point of the top sheet above the table
+constexpr double kStep = 0.019;  // honeycomb step
+constexpr double kStepY = 0.05;  // the step runs along x at this y
+
+// Height of the panel's top surface.
+double panel_height(double x, double y) {
+  const double u = x / kHalfX;
+  const double v = y / kHalfY;
+  double z = kLift + 0.015 * (1.0 - u * u) + 0.005 * (1.0 - v * v);  // gentle crown
+  // A ramp rising 10 mm from x = -0.10 to x = -0.03.
+  z += 0.010 * std::clamp((x + 0.10) / 0.07, 0.0, 1.0);
+  if (y > kStepY) z += kStep;
+  return z;
+}
+
+// Heightfield top sheet plus vertical skirts down to the table (a solid
+// piece resting on it). The step is a vertical wall: its grid line carries
+// two rows of vertices, one at each level.
+Mesh make_panel(int nx, int ny) {
+  Mesh m;
+  // Row coordinates; the step line is duplicated (lower then upper level).
+  std::vector<double> ys;
+  std::vector<bool> upper;
+  for (int j = 0; j <= ny; ++j) {
+    const double y = -kHalfY + 2.0 * kHalfY * j / ny;
+    ys.push_back(y);
+    upper.push_back(y > kStepY);
+  }
+  // Insert the step line exactly.
+  std::vector<double> rows;
+  std::vector<int> level;  // 0: lower, 1: upper
+  for (size_t j = 0; j < ys.size(); ++j) {
+    if (j > 0 && ys[j - 1] <= kStepY && ys[j] > kStepY) {
+      rows.push_back(kStepY);
+      level.push_back(0);
+      rows.push_back(kStepY);
+      level.push_back(1);
+    }
+    if (std::abs(ys[j] - kStepY) < 1e-12) continue;
+    rows.push_back(ys[j]);
+    level.push_back(upper[j] ? 1 : 0);
+  }
+  const int nr = static_cast<int>(rows.size());
+  const int cols = nx + 1;
+  auto top = [&](double x, int r) {
+    const double base = panel_height(x, kStepY - 1e-9);
+    if (std::abs(rows[r] - kStepY) < 1e-12) return level[r] ? base + kStep : base;
+    return panel_height(x, rows[r]);
+  };
+  for (int r = 0; r < nr; ++r)
+    for (int i = 0; i < cols; ++i) {
+      const double x = -kHalfX + 2.0 * kHalfX * i / nx;
+      m.vertices.emplace_back(x, rows[r], top(x, r));
+    }
+  auto id = [&](int i, int r) { return r * cols + i; };
+  for (int r = 0; r + 1 < nr; ++r)
+    for (int i = 0; i < nx; ++i) {
+      // CCW seen from above (+z); for the step wall (same y) the quad is
+      // vertical, facing -y, which this winding also gives.
+      m.triangles.emplace_back(id(i, r), id(i + 1, r), id(i + 1, r + 1));
+      m.triangles.emplace_back(id(i, r), id(i + 1, r + 1), id(i, r + 1));
+    }
+  // Skirts: each boundary vertex gets a copy at z = 0.
+  auto skirt = [&](const std::vector<int>& loop) {
+    // `loop` runs counter-clockwise seen from above, so outward is to its right.
+    const int base = static_cast<int>(m.vertices.size());
+    for (const int v : loop) m.vertices.emplace_back(m.vertices[v].x(), m.vertices[v].y(), 0.0);
+    for (size_t k = 0; k + 1 < loop.size(); ++k) {
+      const int a = loop[k], b = loop[k + 1];
+      const int a0 = base + static_cast<int>(k), b0 = base + static_cast<int>(k + 1);
+      m.triangles.emplace_back(a, a0, b0);
+      m.triangles.emplace_back(a, b0, b);
+    }
+  };
+  std::vector<int> loop;
+  for (int i = 0; i < cols; ++i) loop.push_back(id(i, 0));  // front, -y
+  skirt(loop);
+  loop.clear();
+  for (int r = 0; r < nr; ++r) loop.push_back(id(nx, r));  // right, +x
+  skirt(loop);
+  loop.clear();
+  for (int i = nx; i >= 0; --i) loop.push_back(id(i, nr - 1));  // back, +y
+  skirt(loop);
+  loop.clear();
+  for (int r = nr - 1; r >= 0; --r) loop.push_back(id(0, r));  // left, -x
+  skirt(loop);
+  compute_vertex_normals(m);
+  return m;
+}
+
+void append(Mesh& to, const Mesh& from) {
+  const int offset = static_cast<int>(to.vertices.size());
+  to.vertices.insert(to.vertices.end(), from.vertices.begin(), from.vertices.end());
+  for (const auto& t : from.triangles)
+    to.triangles.emplace_back(t + Eigen::Vector3i::Constant(offset));
+}
+
+double area(const Mesh& m, int f) { return 0.5 * face_normal_area(m, f).norm(); }
+
+const Eigen::Vector3d kViceLo(0.25, -0.075, 0.0);
+const Eigen::Vector3d kViceHi(0.35, 0.075, 0.10);
+
+Mesh make_table() {
+  Mesh t = fixtures::plane(1.4, 1.2, 14, 12);
+  for (auto& v : t.vertices) v.x() += 0.05;
+  return t;
+}
+
+std::vector<PointCloud> capture(const Mesh& scene_mesh, const std::vector<Pose>& poses,
+                                unsigned seed0) {
+  const raycast::Scene scene(scene_mesh);
+  const depth::CameraModel camera = depth::d435_848x480();
+  std::vector<PointCloud> clouds;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const DepthImage frame =
+        depth::render_depth(scene, scene_mesh, camera, poses[i], seed0 + static_cast<unsigned>(i));
+    clouds.push_back(depth::deproject(frame, camera.intrinsics, poses[i]));
+  }
+  return clouds;
+}
+
+TEST(ReconCarPanel, TableAndViceRemovedAndAveragingBeatsTheNoise) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Mesh panel = make_panel(200, 150);
+  Mesh empty = make_table();
+  append(empty, fixtures::box(kViceLo, kViceHi));
+  compute_vertex_normals(empty);
+  Mesh full = empty;
+  append(full, panel);
+  compute_vertex_normals(full);
+
+  // Three views 0.6 m from the panel centre, 1 rad above the table.
+  const std::vector<Pose> poses =
+      depth::ellipsoid_views(Eigen::Vector3d(0, 0, 0.03), Eigen::Vector3d(0.6, 0.6, 0.6), 3, 1.0);
+  const std::vector<PointCloud> with_part = capture(full, poses, 11);
+  const std::vector<PointCloud> without = capture(empty, poses, 101);
+
+  std::vector<View> views;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    PointCloud c = subtract_scene(with_part[i], without[i], 0.004);
+    ClusterOptions cl;
+    cl.eps_m = 0.008;
+    cl.min_points = 10;
+    cl.keep = 1;
+    c = keep_largest_clusters(c, cl);
+    c = remove_outliers(c, OutlierOptions{});
+    ASSERT_GT(c.points.size(), 10000u) << "view " << i;
+    views.push_back({c, poses[i].translation()});
+  }
+
+  SurfaceOptions options;
+  options.voxel_m = 0.002;
+  options.normal_radius_m = 0.01;
+  options.poisson_depth = 9;
+  options.max_distance_m = 0.004;
+  options.taubin_iterations = 0;
+  SurfaceReport report;
+  const Mesh mesh = reconstruct_surface(views, options, &report);
+  ASSERT_FALSE(mesh.empty());
+
+  // Accuracy and the far-area fraction against the panel only.
+  const Accuracy acc = compare(mesh, panel, 100000, 0.010);
+  // Completeness over the truth's upward-facing surface.
+  Mesh up;
+  up.vertices = panel.vertices;
+  for (int f = 0; f < static_cast<int>(panel.triangles.size()); ++f) {
+    const Eigen::Vector3d n = face_normal_area(panel, f).normalized();
+    if (n.z() > 0.5) up.triangles.push_back(panel.triangles[f]);
+  }
+  const DistanceStats complete = distances_to(sample_surface(up, 100000, 7), mesh);
+
+  // Nothing of the table away from the panel, nothing on the vice.
+  double total = 0, table_area = 0, vice_area = 0;
+  for (int f = 0; f < static_cast<int>(mesh.triangles.size()); ++f) {
+    const auto& t = mesh.triangles[f];
+    const Eigen::Vector3d c =
+        (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0;
+    const double a = area(mesh, f);
+    total += a;
+    const bool off_panel = std::abs(c.x()) > kHalfX + 0.01 || std::abs(c.y()) > kHalfY + 0.01;
+    if (off_panel && c.z() < 0.006) table_area += a;
+    if ((c.array() > (kViceLo.array() - 0.005)).all() &&
+        (c.array() < (kViceHi.array() + 0.005)).all())
+      vice_area += a;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::printf(
+      "car panel: points %zu -> %zu voxel, triangles %zu\n"
+      "  accuracy mean %.3f mm p95 %.3f mm max %.2f mm\n"
+      "  completeness(up) mean %.3f mm p95 %.3f mm max %.2f mm\n"
+      "  far(>10mm) area %.4f %%  table area %.4f %%  vice area %.4f %%  runtime %.1f s\n",
+      report.input_points, report.after_voxel, report.triangles, acc.accuracy.mean_m * 1e3,
+      acc.accuracy.p95_m * 1e3, acc.accuracy.max_m * 1e3, complete.mean_m * 1e3,
+      complete.p95_m * 1e3, complete.max_m * 1e3, acc.area_fraction_far * 100,
+      table_area / total * 100, vice_area / total * 100, seconds);
+  RecordProperty("accuracy_mean_mm", std::to_string(acc.accuracy.mean_m * 1e3));
+  RecordProperty("accuracy_p95_mm", std::to_string(acc.accuracy.p95_m * 1e3));
+  RecordProperty("completeness_p95_mm", std::to_string(complete.p95_m * 1e3));
+  RecordProperty("far_area_fraction", std::to_string(acc.area_fraction_far));
+
+  EXPECT_LE(acc.accuracy.mean_m, 0.0003);
+  EXPECT_LE(acc.accuracy.p95_m, 0.001);
+  EXPECT_LE(complete.p95_m, 0.001);
+  EXPECT_LT(acc.area_fraction_far, 0.005);
+  EXPECT_LT(table_area / total, 0.005);
+  EXPECT_EQ(vice_area, 0.0);
+}
+
+}  // namespace
+}  // namespace nde5d::recon
