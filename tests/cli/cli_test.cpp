@@ -386,6 +386,14 @@ TEST(CliReconstructBadInput, MissingFieldsAndFiles) {
                            " --poisson-depth 40 --out " + out.string(),
                        dir),
                    "poisson_depth", out);
+  // A workspace box that holds none of the part: an empty cloud, said clearly.
+  write_capture(dir / "real", part_on_table(true));
+  expect_bad_input(
+      run("reconstruct --capture " + (dir / "real").string() +
+              " --set 'reconstruct.clean.crop={min: [5, 5, 5], max: [6, 6, 6]}' --out " +
+              out.string(),
+          dir),
+      "no points left", out);
 }
 
 }  // namespace
