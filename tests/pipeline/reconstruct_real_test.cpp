@@ -1,0 +1,81 @@
+// Real depth frames from the shared data set (skipped when ../shared is
+// absent) go through `nde5d reconstruct`'s chain without error, and the
+// report says what each step kept.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "nde5d/pipeline/reconstruct_stage.hpp"
+
+namespace nde5d::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kDepth = fs::path(NDE5D_SHARED_DATA_DIR) / "depth";
+
+nlohmann::json reconstruct(const std::string& name, const std::string& capture_yaml) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("nde5d_real_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir / "capture");
+  std::ofstream(dir / "capture" / "capture.yaml") << capture_yaml;
+  ReconstructJob job;
+  job.capture = dir / "capture";
+  job.threshold = depth::ThresholdOptions{0.2, 4.0};
+  job.spatial = depth::SpatialOptions{};
+  job.outliers = recon::OutlierOptions{};
+  job.surface.voxel_m = 0.01;
+  job.surface.normal_radius_m = 0.04;
+  job.surface.poisson_depth = 8;
+  job.surface.max_distance_m = 0.03;
+  const ReconstructSummary s = run_reconstruct(job, dir / "out");
+  EXPECT_GT(s.mesh.triangles.size(), 1000u) << name;
+  std::ifstream in(dir / "out" / "report.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  return nlohmann::json::parse(text.str());
+}
+
+TEST(ReconstructRealData, RealSenseD435Frame) {
+  const fs::path d = kDepth / "realsense_d435_graspnet";
+  if (!fs::exists(d / "depth.png")) GTEST_SKIP() << d << " absent";
+  const auto report = reconstruct(
+      "d435", "intrinsics: " + (d / "intrinsics.json").string() +
+                  "\ndepth_scale: 1000\nframes:\n  - depth: " + (d / "depth.png").string() + "\n");
+  EXPECT_EQ(report["views_used"], 1);
+  EXPECT_GT(report["cleaning"][0]["deprojected"].get<int>(), 500000);  // of 921,600 pixels
+  EXPECT_GT(report["surface"]["triangles"].get<int>(), 1000);
+}
+
+// Two of the Redwood frames with their poses from trajectory.log (camera to
+// world), registered by ICP on top.
+TEST(ReconstructRealData, RedwoodFramesWithTrajectory) {
+  const fs::path d = kDepth / "redwood_livingroom1_synthetic";
+  if (!fs::exists(d / "trajectory.log")) GTEST_SKIP() << d << " absent";
+  std::ifstream log(d / "trajectory.log");
+  std::string yaml =
+      "intrinsics: " + (d / "intrinsics.json").string() + "\ndepth_scale: 1000\nframes:\n";
+  for (int frame = 0; frame < 2; ++frame) {
+    int a = 0, b = 0, c = 0;
+    log >> a >> b >> c;
+    std::ostringstream m;
+    m.precision(17);  // the pose check wants a rotation orthonormal to 1e-6
+    for (int k = 0; k < 16; ++k) {
+      double x = 0;
+      log >> x;
+      m << (k ? ", " : "") << x;
+    }
+    yaml += "  - depth: " + (d / "depth" / ("0000" + std::to_string(frame) + ".png")).string() +
+            "\n    T_world_camera: [" + m.str() + "]\n";
+  }
+  const auto report = reconstruct("redwood", yaml);
+  EXPECT_EQ(report["views_used"], 2);
+  EXPECT_GT(report["registration"][1]["fitness"].get<double>(), 0.5);
+}
+
+}  // namespace
+}  // namespace nde5d::pipeline
