@@ -23,6 +23,7 @@
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/order/raster_order.hpp"
 #include "nde5d/plan/planner.hpp"
+#include "peak_memory.hpp"
 
 namespace {
 
@@ -53,17 +54,6 @@ Mesh wavy_sheet(int n) {
   return m;
 }
 
-// Peak resident memory since the last reset, in GiB.
-double peak_rss_gib() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / (1024.0 * 1024.0);
-  return -1.0;
-}
-
-void reset_peak_rss() { std::ofstream("/proc/self/clear_refs") << "5"; }
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -88,7 +78,7 @@ int main(int argc, char** argv) {
     io::MeshReport report;
     mesh = io::read_mesh(path, {}, &report);
     std::printf("load      %7.2f s  (binary PLY, %.0f MB, validated and repaired; peak %.2f GiB)\n",
-                seconds_since(t), std::filesystem::file_size(path) / 1e6, peak_rss_gib());
+                seconds_since(t), std::filesystem::file_size(path) / 1e6, bench::peak_rss_gib());
     std::filesystem::remove(path);
   }
 
@@ -101,7 +91,7 @@ int main(int argc, char** argv) {
   a.max_distance_m = 2.0;
   options.approaches = {a};
 
-  reset_peak_rss();
+  bench::reset_peak_rss();
   const auto t0 = Clock::now();
   const raycast::Scene scene(mesh);
   const double t_bvh = seconds_since(t0);
@@ -112,7 +102,7 @@ int main(int argc, char** argv) {
   const Toolpath path = order::order_rows(std::move(planned.path), order::RowOrder::zigzag);
   const double t_order = seconds_since(t2);
   const double plan_total = seconds_since(t0);
-  const double peak = peak_rss_gib();
+  const double peak = bench::peak_rss_gib();
 
   std::printf("bvh       %7.2f s\n", t_bvh);
   std::printf("raycast   %7.2f s  (%ld rays, %ld waypoints, incl. shading-normal adjacency)\n",

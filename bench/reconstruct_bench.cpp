@@ -24,6 +24,7 @@
 #include "nde5d/recon/clean.hpp"
 #include "nde5d/recon/registration.hpp"
 #include "nde5d/recon/surface.hpp"
+#include "peak_memory.hpp"
 
 namespace {
 
@@ -32,14 +33,6 @@ using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-double peak_rss_gib() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / (1024.0 * 1024.0);
-  return -1.0;
 }
 
 // A 0.6 m x 0.4 m doubly curved sheet 2 cm above a 1.5 m table.
@@ -115,7 +108,7 @@ int main(int argc, char** argv) {
   const Mesh mesh = recon::reconstruct_surface(views, so, &sr);
   const double t_surface = since(t3);
   const double total = since(t0);
-  const double peak = peak_rss_gib();
+  const double peak = bench::peak_rss_gib();
 
   std::printf("filters + deprojection %7.2f s\n", t_filter);
   std::printf("cleaning               %7.2f s\n", t_clean);

@@ -141,6 +141,30 @@ void random_table(const Args& args) {
   }
 }
 
+// Held-Karp on 16, 18 and 20 random points, beside local search on the same
+// points (the exact length may never exceed it).
+void exact_table() {
+  std::printf("Held-Karp exact vs local search (0.5 s), random points in the unit cube\n");
+  std::printf("  %4s %10s %12s %12s\n", "n", "exact s", "exact len", "ls len");
+  for (const int n : {16, 18, 20}) {
+    std::mt19937 rng(static_cast<unsigned>(n));
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i < n; ++i) points.emplace_back(u(rng), u(rng), u(rng));
+    const nde5d::order::Cost cost = nde5d::order::Cost::euclidean(points);
+    const auto t = std::chrono::steady_clock::now();
+    const std::vector<int> tour = nde5d::order::exact_tour(cost, 20);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    nde5d::order::SolveOptions o;
+    o.local_search.time_limit_s = 0.5;
+    const double ls = nde5d::order::solve_tour(cost, nde5d::order::Method::local_search, o).length;
+    std::printf("  %4d %10.3f %12.6f %12.6f\n", n, seconds, nde5d::order::tour_length(cost, tour),
+                ls);
+  }
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -152,6 +176,7 @@ int main(int argc, char** argv) {
   std::printf("bench_tsp: hardware_concurrency %u\n\n", std::thread::hardware_concurrency());
   try {
     tsplib_table(args);
+    exact_table();
     random_table(args);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_tsp: %s\n", e.what());
