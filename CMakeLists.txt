@@ -37,6 +37,10 @@ if(NDE5D_SANITIZE)
   target_link_options(nde5d_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+# The umbrella nde5d::nde5d: every module adds itself.
+add_library(nde5d_all INTERFACE)
+add_library(nde5d::nde5d ALIAS nde5d_all)
+
 # nde5d_module(NAME SOURCES... DEPS ...): one library per module (ARCHITECTURE.md).
 function(nde5d_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
@@ -45,6 +49,7 @@ function(nde5d_module name)
   target_include_directories(nde5d_${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
   target_link_libraries(nde5d_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE} nde5d_warnings)
+  target_link_libraries(nde5d_all INTERFACE nde5d_${name})
 endfunction()
 
 nde5d_module(core
@@ -87,14 +92,15 @@ nde5d_module(pipeline
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
 
-add_library(nde5d_all INTERFACE)
-add_library(nde5d::nde5d ALIAS nde5d_all)
-target_link_libraries(nde5d_all INTERFACE nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::depth
-                      nde5d::plan nde5d::recon nde5d::pipeline)
-
-add_executable(nde5d apps/nde5d/job_flags.cpp apps/nde5d/main.cpp apps/nde5d/order_command.cpp
-               apps/nde5d/plan_command.cpp apps/nde5d/reconstruct_command.cpp
-               apps/nde5d/tsp_command.cpp)
+# The CLI: one source per subcommand.
+add_executable(nde5d
+  apps/nde5d/job_flags.cpp
+  apps/nde5d/main.cpp
+  apps/nde5d/order_command.cpp
+  apps/nde5d/plan_command.cpp
+  apps/nde5d/reconstruct_command.cpp
+  apps/nde5d/tsp_command.cpp
+)
 target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog
                       nlohmann_json::nlohmann_json nde5d_warnings)
 
