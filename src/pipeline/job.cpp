@@ -6,122 +6,20 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <set>
 
-#include "nde5d/core/angles.hpp"
+#include "job_sections.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/core/units.hpp"
 #include "nde5d/pipeline/reconstruct_stage.hpp"
 #include "options_json.hpp"
+#include "yaml_fields.hpp"
 
 namespace nde5d::pipeline {
 
 namespace {
 
 namespace fs = std::filesystem;
-
-// ---- reading YAML values ---------------------------------------------------
-
-std::string scalar(const YAML::Node& node, const std::string& field) {
-  if (!node.IsScalar()) throw OptionError(field, "expected a single value");
-  return node.Scalar();
-}
-
-double length(const YAML::Node& node, const std::string& field) {
-  return units::parse_length(scalar(node, field), field);
-}
-
-double angle(const YAML::Node& node, const std::string& field) {
-  return units::parse_angle(scalar(node, field), field);
-}
-
-long long integer(const YAML::Node& node, const std::string& field) {
-  const std::string text = scalar(node, field);
-  long long value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || end != text.data() + text.size())
-    throw OptionError(field, "expected a whole number, got '" + text + "'");
-  return value;
-}
-
-bool boolean(const YAML::Node& node, const std::string& field) {
-  const std::string text = scalar(node, field);
-  if (text == "true" || text == "yes" || text == "on") return true;
-  if (text == "false" || text == "no" || text == "off") return false;
-  throw OptionError(field, "expected true or false, got '" + text + "'");
-}
-
-template <size_t N, typename F>
-auto sequence(const YAML::Node& node, const std::string& field, F&& element) {
-  if (!node.IsSequence() || node.size() != N)
-    throw OptionError(field, "expected a list of " + std::to_string(N) + " values");
-  std::array<decltype(element(node[0], field)), N> out{};
-  for (size_t i = 0; i < N; ++i) out[i] = element(node[i], field + "[" + std::to_string(i) + "]");
-  return out;
-}
-
-Eigen::Vector3d point(const YAML::Node& node, const std::string& field) {
-  const auto a = sequence<3>(node, field, length);
-  return {a[0], a[1], a[2]};
-}
-
-Eigen::Vector3d direction(const YAML::Node& node, const std::string& field) {
-  const auto a = sequence<3>(node, field, [](const YAML::Node& n, const std::string& f) {
-    return units::parse_length(scalar(n, f), f);  // a plain number; units are harmless
-  });
-  const Eigen::Vector3d v(a[0], a[1], a[2]);
-  if (v.norm() < 1e-12) throw OptionError(field, "must not be the zero vector");
-  return v;
-}
-
-template <typename Enum>
-Enum choice(const YAML::Node& node, const std::string& field,
-            const std::vector<std::pair<const char*, Enum>>& options) {
-  const std::string text = scalar(node, field);
-  std::string names;
-  for (const auto& [name, value] : options) {
-    if (text == name) return value;
-    names += (names.empty() ? "" : " | ") + std::string(name);
-  }
-  throw OptionError(field, "unknown value '" + text + "' (expected " + names + ")");
-}
-
-void check_keys(const YAML::Node& map, const std::string& field,
-                const std::set<std::string>& allowed) {
-  if (!map.IsMap()) throw OptionError(field, "expected a mapping of options");
-  for (const auto& kv : map) {
-    const std::string key = kv.first.Scalar();
-    if (allowed.count(key)) continue;
-    std::string names;
-    for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + a;
-    throw OptionError(field.empty() ? key : field + "." + key,
-                      "unknown option (known: " + names + ")");
-  }
-}
-
-// A rotation given as {quaternion: [w, x, y, z]}, {rxyz: [...]} (the thesis'
-// convention), {wpr: [...]} (Fanuc) or {abc: [...]} (KUKA); angles accept "deg".
-Eigen::Matrix3d rotation(const YAML::Node& node, const std::string& field) {
-  check_keys(node, field, {"quaternion", "rxyz", "wpr", "abc"});
-  if (node.size() != 1) throw OptionError(field, "give exactly one of quaternion, rxyz, wpr, abc");
-  const auto euler = [&](const char* key) {
-    const auto a = sequence<3>(node[key], field + "." + key, angle);
-    return Eigen::Vector3d(a[0], a[1], a[2]);
-  };
-  if (node["quaternion"]) {
-    const auto q = sequence<4>(node["quaternion"], field + ".quaternion",
-                               [](const YAML::Node& n, const std::string& f) {
-                                 return units::parse_length(scalar(n, f), f);
-                               });
-    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-    if (std::abs(quat.norm() - 1.0) > 1e-6)
-      throw OptionError(field + ".quaternion", "must be a unit quaternion [w, x, y, z]");
-    return quat.normalized().toRotationMatrix();
-  }
-  if (node["rxyz"]) return angles::from_thesis_rxyz(euler("rxyz"));
-  if (node["wpr"]) return angles::from_fanuc_wpr(euler("wpr"));
-  return angles::from_kuka_abc(euler("abc"));
-}
+using namespace yaml;
 
 plan::Approach decode_approach(const YAML::Node& node, const std::string& field) {
   check_keys(node, field,
@@ -228,151 +126,6 @@ order::OrderOptions decode_order(const YAML::Node& o) {
   if (opt.closed && opt.keep_end)
     throw OptionError("order.keep_end", "a closed tour ends where it starts");
   return opt;
-}
-
-double number(const YAML::Node& node, const std::string& field) {
-  return units::parse_length(scalar(node, field), field);  // a plain number
-}
-
-fs::path path_in(const YAML::Node& node, const std::string& field, const fs::path& base_dir) {
-  fs::path p = scalar(node, field);
-  return p.is_relative() ? base_dir / p : p;
-}
-
-ReconstructJob decode_reconstruct(const YAML::Node& r, const fs::path& base_dir) {
-  const std::string f = "reconstruct";
-  check_keys(r, f, {"capture", "filters", "registration", "clean", "surface", "reference"});
-  ReconstructJob job;
-  if (!r["capture"]) throw OptionError(f + ".capture", "is required (a folder with capture.yaml)");
-  job.capture = path_in(r["capture"], f + ".capture", base_dir);
-  if (r["reference"]) job.reference = path_in(r["reference"], f + ".reference", base_dir);
-  if (const YAML::Node x = r["filters"]) {
-    const std::string g = f + ".filters";
-    check_keys(x, g, {"decimation", "threshold", "spatial", "temporal", "hole_fill", "baseline"});
-    if (x["decimation"])
-      job.decimation =
-          depth::DecimationOptions{static_cast<int>(integer(x["decimation"], g + ".decimation"))};
-    if (x["threshold"]) {
-      const auto t = sequence<2>(x["threshold"], g + ".threshold", length);
-      job.threshold = depth::ThresholdOptions{t[0], t[1]};
-    }
-    if (const YAML::Node s = x["spatial"]) {
-      check_keys(s, g + ".spatial", {"alpha", "delta", "iterations", "hole_fill"});
-      depth::SpatialOptions o;
-      if (s["alpha"]) o.alpha = number(s["alpha"], g + ".spatial.alpha");
-      if (s["delta"]) o.delta = number(s["delta"], g + ".spatial.delta");
-      if (s["iterations"])
-        o.iterations = static_cast<int>(integer(s["iterations"], g + ".spatial.iterations"));
-      if (s["hole_fill"])
-        o.hole_fill = static_cast<int>(integer(s["hole_fill"], g + ".spatial.hole_fill"));
-      job.spatial = o;
-    }
-    if (const YAML::Node t = x["temporal"]) {
-      check_keys(t, g + ".temporal", {"alpha", "delta", "persistence"});
-      depth::TemporalOptions o;
-      if (t["alpha"]) o.alpha = number(t["alpha"], g + ".temporal.alpha");
-      if (t["delta"]) o.delta = number(t["delta"], g + ".temporal.delta");
-      if (t["persistence"])
-        o.persistence = static_cast<int>(integer(t["persistence"], g + ".temporal.persistence"));
-      job.temporal = o;
-    }
-    if (x["hole_fill"])
-      job.hole_fill =
-          choice<depth::HoleFill>(x["hole_fill"], g + ".hole_fill",
-                                  {{"fill_from_left", depth::HoleFill::fill_from_left},
-                                   {"farthest_from_around", depth::HoleFill::farthest_from_around},
-                                   {"nearest_from_around", depth::HoleFill::nearest_from_around}});
-    if (x["baseline"]) job.baseline_m = length(x["baseline"], g + ".baseline");
-  }
-  if (const YAML::Node x = r["registration"]) {
-    const std::string g = f + ".registration";
-    check_keys(x, g, {"refine", "min_fitness", "icp_distances", "voxel", "seed"});
-    if (x["refine"]) job.refine = boolean(x["refine"], g + ".refine");
-    if (x["min_fitness"]) job.min_fitness = number(x["min_fitness"], g + ".min_fitness");
-    if (x["icp_distances"]) {
-      job.icp.max_correspondence_m.clear();
-      if (!x["icp_distances"].IsSequence() || x["icp_distances"].size() == 0)
-        throw OptionError(g + ".icp_distances", "expected a list of distances, coarse to fine");
-      for (size_t i = 0; i < x["icp_distances"].size(); ++i)
-        job.icp.max_correspondence_m.push_back(
-            length(x["icp_distances"][i], g + ".icp_distances[" + std::to_string(i) + "]"));
-    }
-    if (x["voxel"]) job.global.voxel_m = length(x["voxel"], g + ".voxel");
-    if (x["seed"]) job.global.seed = static_cast<unsigned>(integer(x["seed"], g + ".seed"));
-  }
-  if (const YAML::Node x = r["clean"]) {
-    const std::string g = f + ".clean";
-    check_keys(x, g,
-               {"crop", "empty_scene", "empty_scene_epsilon", "plane", "clusters", "outliers"});
-    if (const YAML::Node c = x["crop"]) {
-      check_keys(c, g + ".crop", {"min", "max"});
-      if (!c["min"] || !c["max"]) throw OptionError(g + ".crop", "needs min and max corners");
-      job.crop = std::pair{point(c["min"], g + ".crop.min"), point(c["max"], g + ".crop.max")};
-    }
-    if (x["empty_scene"]) job.empty_scene = path_in(x["empty_scene"], g + ".empty_scene", base_dir);
-    if (x["empty_scene_epsilon"])
-      job.empty_scene_epsilon_m = length(x["empty_scene_epsilon"], g + ".empty_scene_epsilon");
-    if (const YAML::Node p = x["plane"]) {
-      check_keys(p, g + ".plane", {"distance", "min_fraction", "iterations"});
-      recon::PlaneOptions o;
-      if (p["distance"]) o.distance_m = length(p["distance"], g + ".plane.distance");
-      if (p["min_fraction"]) o.min_fraction = number(p["min_fraction"], g + ".plane.min_fraction");
-      if (p["iterations"])
-        o.iterations = static_cast<int>(integer(p["iterations"], g + ".plane.iterations"));
-      job.plane = o;
-    }
-    if (const YAML::Node c = x["clusters"]) {
-      check_keys(c, g + ".clusters", {"eps", "min_points", "keep"});
-      recon::ClusterOptions o;
-      if (c["eps"]) o.eps_m = length(c["eps"], g + ".clusters.eps");
-      if (c["min_points"])
-        o.min_points = static_cast<int>(integer(c["min_points"], g + ".clusters.min_points"));
-      if (c["keep"]) o.keep = static_cast<int>(integer(c["keep"], g + ".clusters.keep"));
-      job.clusters = o;
-    }
-    if (const YAML::Node o = x["outliers"]) {
-      check_keys(o, g + ".outliers", {"neighbours", "std_ratio", "radius", "min_in_radius"});
-      recon::OutlierOptions opt;
-      if (o["neighbours"])
-        opt.neighbours = static_cast<int>(integer(o["neighbours"], g + ".outliers.neighbours"));
-      if (o["std_ratio"]) opt.std_ratio = number(o["std_ratio"], g + ".outliers.std_ratio");
-      if (o["radius"]) opt.radius_m = length(o["radius"], g + ".outliers.radius");
-      if (o["min_in_radius"])
-        opt.min_in_radius =
-            static_cast<int>(integer(o["min_in_radius"], g + ".outliers.min_in_radius"));
-      job.outliers = opt;
-    }
-  }
-  if (const YAML::Node x = r["surface"]) {
-    const std::string g = f + ".surface";
-    check_keys(x, g,
-               {"voxel", "normal_radius", "poisson_depth", "density_quantile", "max_distance",
-                "taubin_iterations", "outlier_neighbours", "outlier_std_ratio"});
-    recon::SurfaceOptions& o = job.surface;
-    if (x["voxel"]) o.voxel_m = length(x["voxel"], g + ".voxel");
-    if (x["normal_radius"]) o.normal_radius_m = length(x["normal_radius"], g + ".normal_radius");
-    if (x["poisson_depth"])
-      o.poisson_depth = static_cast<int>(integer(x["poisson_depth"], g + ".poisson_depth"));
-    if (x["density_quantile"])
-      o.density_quantile = number(x["density_quantile"], g + ".density_quantile");
-    if (x["max_distance"]) o.max_distance_m = length(x["max_distance"], g + ".max_distance");
-    if (x["taubin_iterations"])
-      o.taubin_iterations =
-          static_cast<int>(integer(x["taubin_iterations"], g + ".taubin_iterations"));
-    if (x["outlier_neighbours"])
-      o.outlier_neighbours =
-          static_cast<int>(integer(x["outlier_neighbours"], g + ".outlier_neighbours"));
-    if (x["outlier_std_ratio"])
-      o.outlier_std_ratio = number(x["outlier_std_ratio"], g + ".outlier_std_ratio");
-    if (o.poisson_depth < 4 || o.poisson_depth > 12)
-      throw OptionError(g + ".poisson_depth", "must be 4 .. 12");
-    if (!(o.density_quantile >= 0 && o.density_quantile < 1))
-      throw OptionError(g + ".density_quantile", "must be in [0, 1)");
-    if (!(o.normal_radius_m > 0)) throw OptionError(g + ".normal_radius", "must be > 0");
-  }
-  if (!(job.min_fitness >= 0 && job.min_fitness <= 1))
-    throw OptionError(f + ".registration.min_fitness", "must be in [0, 1]");
-  return job;
 }
 
 PlanJob decode(const YAML::Node& root, const fs::path& base_dir) {
