@@ -71,6 +71,11 @@ nde5d_module(order
           src/order/segment_order.cpp src/order/solve.cpp src/order/tsplib.cpp
   PUBLIC nde5d::core
   PRIVATE TBB::tbb)
+find_package(urdfdom REQUIRED)  # liburdfdom-dev: URDF chains for the FK cross-check
+nde5d_module(kin
+  SOURCES src/kin/opw.cpp
+  PUBLIC nde5d::core
+  PRIVATE urdfdom::urdfdom_model yaml-cpp TBB::tbb)
 nde5d_module(depth
   SOURCES src/depth/deproject.cpp src/depth/filters.cpp src/depth/virtual_camera.cpp
   PUBLIC nde5d::core nde5d::raycast
