@@ -116,9 +116,11 @@ ReconstructJob decode_reconstruct(const YAML::Node& r, const fs::path& base_dir)
   }
   if (const YAML::Node x = r["surface"]) {
     const std::string g = f + ".surface";
-    check_keys(x, g,
-               {"voxel", "normal_radius", "poisson_depth", "density_quantile", "max_distance",
-                "taubin_iterations", "outlier_neighbours", "outlier_std_ratio"});
+    check_keys(
+        x, g,
+        {"voxel", "normal_radius", "poisson_depth", "density_quantile", "max_distance",
+         "outlier_neighbours", "outlier_std_ratio", "min_component_fraction", "smoothing",
+         "smoothing_iterations", "laplacian_lambda", "subdivide_iterations", "max_triangles"});
     recon::SurfaceOptions& o = job.surface;
     if (x["voxel"]) o.voxel_m = length(x["voxel"], g + ".voxel");
     if (x["normal_radius"]) o.normal_radius_m = length(x["normal_radius"], g + ".normal_radius");
@@ -127,9 +129,27 @@ ReconstructJob decode_reconstruct(const YAML::Node& r, const fs::path& base_dir)
     if (x["density_quantile"])
       o.density_quantile = number(x["density_quantile"], g + ".density_quantile");
     if (x["max_distance"]) o.max_distance_m = length(x["max_distance"], g + ".max_distance");
-    if (x["taubin_iterations"])
-      o.taubin_iterations =
-          static_cast<int>(integer(x["taubin_iterations"], g + ".taubin_iterations"));
+    if (x["min_component_fraction"])
+      o.min_component_fraction = number(x["min_component_fraction"], g + ".min_component_fraction");
+    if (x["smoothing"])
+      o.smoothing = choice<recon::Smoothing>(x["smoothing"], g + ".smoothing",
+                                             {{"none", recon::Smoothing::none},
+                                              {"laplacian", recon::Smoothing::laplacian},
+                                              {"taubin", recon::Smoothing::taubin}});
+    if (x["smoothing_iterations"])
+      o.smoothing_iterations =
+          static_cast<int>(integer(x["smoothing_iterations"], g + ".smoothing_iterations"));
+    if (x["laplacian_lambda"])
+      o.laplacian_lambda = number(x["laplacian_lambda"], g + ".laplacian_lambda");
+    if (x["subdivide_iterations"])
+      o.subdivide_iterations =
+          static_cast<int>(integer(x["subdivide_iterations"], g + ".subdivide_iterations"));
+    if (x["max_triangles"]) {
+      const long long n = integer(x["max_triangles"], g + ".max_triangles");
+      if (n < 0 || n > 1'000'000'000)
+        throw OptionError(g + ".max_triangles", "must be 0 (no decimation) .. 1e9");
+      o.max_triangles = static_cast<size_t>(n);
+    }
     if (x["outlier_neighbours"])
       o.outlier_neighbours =
           static_cast<int>(integer(x["outlier_neighbours"], g + ".outlier_neighbours"));
@@ -140,6 +160,14 @@ ReconstructJob decode_reconstruct(const YAML::Node& r, const fs::path& base_dir)
     if (!(o.density_quantile >= 0 && o.density_quantile < 1))
       throw OptionError(g + ".density_quantile", "must be in [0, 1)");
     if (!(o.normal_radius_m > 0)) throw OptionError(g + ".normal_radius", "must be > 0");
+    if (!(o.min_component_fraction >= 0 && o.min_component_fraction < 1))
+      throw OptionError(g + ".min_component_fraction", "must be in [0, 1)");
+    if (o.smoothing_iterations < 0 || o.smoothing_iterations > 1000)
+      throw OptionError(g + ".smoothing_iterations", "must be 0 .. 1000");
+    if (!(o.laplacian_lambda > 0 && o.laplacian_lambda <= 1))
+      throw OptionError(g + ".laplacian_lambda", "must be in (0, 1]");
+    if (o.subdivide_iterations < 0 || o.subdivide_iterations > 4)
+      throw OptionError(g + ".subdivide_iterations", "must be 0 .. 4 (each one x4 triangles)");
   }
   if (!(job.min_fitness >= 0 && job.min_fitness <= 1))
     throw OptionError(f + ".registration.min_fitness", "must be in [0, 1]");

@@ -7,12 +7,32 @@
 #include <open3d/utility/Logging.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "nde5d/core/error.hpp"
 
 namespace nde5d::recon {
 
 namespace o3d = open3d::geometry;
+
+namespace {
+
+// Removes connected pieces smaller than `fraction` of the total area.
+void remove_small_components(o3d::TriangleMesh& mesh, double fraction, SurfaceReport& r) {
+  if (fraction <= 0 || mesh.triangles_.empty()) return;
+  const auto [cluster_of, sizes, areas] = mesh.ClusterConnectedTriangles();
+  double total = 0;
+  for (double a : areas) total += a;
+  std::vector<bool> remove(mesh.triangles_.size(), false);
+  for (size_t t = 0; t < cluster_of.size(); ++t)
+    remove[t] = areas[static_cast<size_t>(cluster_of[t])] < fraction * total;
+  for (double a : areas) r.components_removed += a < fraction * total ? 1 : 0;
+  for (bool b : remove) r.component_triangles_removed += b ? 1 : 0;
+  mesh.RemoveTrianglesByMask(remove);
+  mesh.RemoveUnreferencedVertices();
+}
+
+}  // namespace
 
 Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o,
                          SurfaceReport* report) {
@@ -82,7 +102,18 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   }
   poisson->RemoveVerticesByMask(remove);
   poisson->RemoveUnreferencedVertices();
-  if (o.taubin_iterations > 0) poisson = poisson->FilterSmoothTaubin(o.taubin_iterations);
+  remove_small_components(*poisson, o.min_component_fraction, r);
+  if (o.smoothing == Smoothing::taubin && o.smoothing_iterations > 0)
+    poisson = poisson->FilterSmoothTaubin(o.smoothing_iterations);
+  if (o.smoothing == Smoothing::laplacian && o.smoothing_iterations > 0)
+    poisson = poisson->FilterSmoothLaplacian(o.smoothing_iterations, o.laplacian_lambda);
+  if (o.subdivide_iterations > 0) poisson = poisson->SubdivideMidpoint(o.subdivide_iterations);
+  r.triangles_before_decimation = poisson->triangles_.size();
+  if (o.max_triangles > 0 && poisson->triangles_.size() > o.max_triangles) {
+    poisson = poisson->SimplifyQuadricDecimation(static_cast<int>(o.max_triangles),
+                                                 std::numeric_limits<double>::infinity(), 1.0);
+    poisson->RemoveUnreferencedVertices();
+  }
   quiet.Exit();
 
   Mesh mesh;

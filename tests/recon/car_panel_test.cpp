@@ -180,7 +180,7 @@ TEST(ReconCarPanel, TableAndViceRemovedAndAveragingBeatsTheNoise) {
   options.normal_radius_m = 0.01;
   options.poisson_depth = 9;
   options.max_distance_m = 0.004;
-  options.taubin_iterations = 0;
+  options.smoothing = recon::Smoothing::none;
   SurfaceReport report;
   const Mesh mesh = reconstruct_surface(views, options, &report);
   ASSERT_FALSE(mesh.empty());

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <random>
 
 #include "fixtures/shapes.hpp"
 #include "nde5d/core/error.hpp"
@@ -75,6 +77,137 @@ TEST(ReconSurface, ReconstructedFlatPanelPlansThe22Point8MetrePath) {
       path_length(order::order_rows(result.path, order::RowOrder::zigzag)).total_m();
   EXPECT_NEAR(length, 22.8, 0.005 * 22.8) << "path " << length << " m";
   RecordProperty("path_m", std::to_string(length));
+}
+
+// A noisy ball of radius 0.1 m seen from six sides, plus a small blob
+// 0.3 m away: the clean-up steps after Poisson, each checked by what it must do.
+std::vector<View> ball_with_island(int ball_points = 60000) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.001);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const auto sample = [&](double radius, const Eigen::Vector3d& centre, int n) {
+    std::vector<Eigen::Vector3d> points;
+    while (static_cast<int>(points.size()) < n) {
+      const Eigen::Vector3d d(u(rng), u(rng), u(rng));
+      if (d.norm() < 0.1 || d.norm() > 1) continue;
+      points.push_back(centre + d.normalized() * (radius + noise(rng)));
+    }
+    return points;
+  };
+  const std::vector<Eigen::Vector3d> ball = sample(0.1, Eigen::Vector3d::Zero(), ball_points);
+  std::vector<View> views;
+  for (int axis = 0; axis < 3; ++axis)
+    for (const double sign : {-1.0, 1.0}) {
+      const Eigen::Vector3d dir = sign * Eigen::Vector3d::Unit(axis);
+      View v;
+      v.camera_position = 0.5 * dir;
+      for (const auto& p : ball)
+        if (p.normalized().dot(dir) > 0.4) v.cloud.points.push_back(p);
+      views.push_back(v);
+    }
+  View island;
+  island.camera_position = {0.8, 0, 0};
+  island.cloud.points = sample(0.006, {0.3, 0, 0}, 400);
+  views.push_back(island);
+  return views;
+}
+
+SurfaceOptions ball_options() {
+  SurfaceOptions o;
+  o.voxel_m = 0.003;
+  o.normal_radius_m = 0.012;
+  o.poisson_depth = 7;
+  o.max_distance_m = 0.006;
+  o.density_quantile = 0.0;
+  o.min_component_fraction = 0.0;
+  return o;
+}
+
+double radius_rms(const Mesh& mesh) {
+  double sum = 0;
+  for (const auto& v : mesh.vertices) sum += (v.norm() - 0.1) * (v.norm() - 0.1);
+  return std::sqrt(sum / static_cast<double>(mesh.vertices.size()));
+}
+
+TEST(ReconSurface, SmallComponentsAreRemoved) {
+  const std::vector<View> views = ball_with_island();
+  SurfaceReport kept, removed;
+  SurfaceOptions o = ball_options();
+  const Mesh with_island = reconstruct_surface(views, o, &kept);
+  o.min_component_fraction = 0.05;
+  const Mesh without = reconstruct_surface(views, o, &removed);
+  const auto far = [](const Mesh& m) {
+    return std::count_if(m.vertices.begin(), m.vertices.end(),
+                         [](const Eigen::Vector3d& v) { return v.norm() > 0.2; });
+  };
+  EXPECT_GT(far(with_island), 0);
+  EXPECT_EQ(far(without), 0);
+  EXPECT_GE(removed.components_removed, 1u);
+  EXPECT_EQ(kept.components_removed, 0u);
+  EXPECT_EQ(removed.triangles + removed.component_triangles_removed, kept.triangles);
+}
+
+// Mean distance of a vertex from the centroid of its neighbours: the
+// high-frequency roughness smoothing must remove.
+double roughness(const Mesh& mesh) {
+  std::vector<Eigen::Vector3d> sum(mesh.vertices.size(), Eigen::Vector3d::Zero());
+  std::vector<int> count(mesh.vertices.size(), 0);
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      sum[t[k]] += mesh.vertices[t[(k + 1) % 3]] + mesh.vertices[t[(k + 2) % 3]];
+      count[t[k]] += 2;
+    }
+  double total = 0;
+  for (size_t i = 0; i < sum.size(); ++i)
+    total += (mesh.vertices[i] - sum[i] / std::max(count[i], 1)).norm();
+  return total / static_cast<double>(sum.size());
+}
+
+double mean_radius(const Mesh& mesh) {
+  double sum = 0;
+  for (const auto& v : mesh.vertices) sum += v.norm();
+  return sum / static_cast<double>(mesh.vertices.size());
+}
+
+TEST(ReconSurface, SmoothingRemovesRoughnessTaubinKeepsTheSize) {
+  std::vector<View> views = ball_with_island(20000);
+  views.pop_back();  // no island: a tight octree, fine enough to follow the noise
+  SurfaceOptions o = ball_options();
+  o.voxel_m = 0.0;
+  o.poisson_depth = 8;
+  const Mesh raw = reconstruct_surface(views, o);
+  o.smoothing_iterations = 10;
+  o.smoothing = Smoothing::taubin;
+  const Mesh taubin = reconstruct_surface(views, o);
+  o.smoothing = Smoothing::laplacian;
+  const Mesh laplacian = reconstruct_surface(views, o);
+  // Measured: Taubin 0.81x, Laplacian 0.44x the raw roughness (0.52 mm).
+  EXPECT_LT(roughness(taubin), 0.9 * roughness(raw));
+  EXPECT_LT(roughness(laplacian), 0.6 * roughness(raw));
+  // Taubin's negative step undoes the shrinking; Laplacian's does not.
+  EXPECT_NEAR(mean_radius(taubin), mean_radius(raw), 1e-4);
+  EXPECT_LT(mean_radius(laplacian), mean_radius(taubin));
+  EXPECT_LT(radius_rms(taubin), 0.001);
+}
+
+TEST(ReconSurface, SubdivisionAndDecimationMeetTheirCounts) {
+  const std::vector<View> views = ball_with_island();
+  SurfaceOptions o = ball_options();
+  o.min_component_fraction = 0.05;
+  SurfaceReport base, fine, budget;
+  reconstruct_surface(views, o, &base);
+  o.subdivide_iterations = 1;
+  const Mesh subdivided = reconstruct_surface(views, o, &fine);
+  EXPECT_EQ(fine.triangles, 4 * base.triangles);
+  EXPECT_LT(radius_rms(subdivided), 0.002);
+  o.subdivide_iterations = 0;
+  o.max_triangles = base.triangles / 4;
+  const Mesh decimated = reconstruct_surface(views, o, &budget);
+  EXPECT_LE(budget.triangles, o.max_triangles);
+  EXPECT_GT(budget.triangles, o.max_triangles * 9 / 10);
+  EXPECT_EQ(budget.triangles_before_decimation, base.triangles);
+  // Quadric decimation keeps the shape: every vertex still on the ball.
+  for (const auto& v : decimated.vertices) ASSERT_NEAR(v.norm(), 0.1, 0.004);
 }
 
 TEST(ReconSurface, RefusesTooFewPoints) {

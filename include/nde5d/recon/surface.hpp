@@ -2,8 +2,10 @@
 // From registered depth views to the part's surface (thesis ch. 3, done
 // without a human): per-view normals oriented toward the camera that saw
 // them, merge, voxel downsampling, outlier removal, screened Poisson, and the
-// trimming the thesis did by hand from a density histogram. Open3D does the
-// work inside the .cpp.
+// trimming the thesis did by hand from a density histogram, then the mesh
+// clean-up a user otherwise does in MeshLab: small islands removed,
+// smoothing, subdivision, decimation to a face budget. Open3D does the work
+// inside the .cpp.
 
 #include <vector>
 
@@ -18,6 +20,8 @@ struct View {
   Eigen::Vector3d camera_position = Eigen::Vector3d::Zero();
 };
 
+enum class Smoothing { none, laplacian, taubin };
+
 struct SurfaceOptions {
   double voxel_m = 0.005;         ///< downsampling grid (0: none)
   double normal_radius_m = 0.02;  ///< neighbourhood for normal estimation
@@ -27,8 +31,15 @@ struct SurfaceOptions {
   double density_quantile =
       0.02;  ///< drop vertices whose Poisson density is in this lowest fraction
   double max_distance_m =
-      0.01;                   ///< drop vertices farther than this from every input point (0: keep)
-  int taubin_iterations = 0;  ///< optional smoothing after trimming
+      0.01;  ///< drop vertices farther than this from every input point (0: keep)
+  /// Drop connected pieces whose area is below this fraction of the whole
+  /// mesh's (Poisson's floating islands; 0: keep all).
+  double min_component_fraction = 0.01;
+  Smoothing smoothing = Smoothing::none;  ///< after trimming
+  int smoothing_iterations = 10;
+  double laplacian_lambda = 0.5;  ///< step of each Laplacian iteration, (0, 1]
+  int subdivide_iterations = 0;   ///< midpoint subdivision, x4 triangles each (0 .. 4)
+  size_t max_triangles = 0;       ///< quadric decimation to this face budget (0: none)
 };
 
 /// Counts of what each step kept, for report.json.
@@ -39,12 +50,17 @@ struct SurfaceReport {
   size_t poisson_vertices = 0;
   size_t trimmed_by_density = 0;
   size_t trimmed_by_distance = 0;
+  size_t components_removed = 0;           ///< small pieces dropped
+  size_t component_triangles_removed = 0;  ///< their triangles
+  size_t triangles_before_decimation = 0;
   size_t triangles = 0;
 };
 
 /// Reconstructs a triangle mesh (outward normals toward the cameras).
-/// Throws InputError if the views hold fewer than 100 points or nothing
-/// survives cleaning and trimming.
+/// Steps in order: per-view normals, merge, voxel, outliers, Poisson,
+/// density and distance trim, small components, smoothing, subdivision,
+/// decimation. Throws InputError if the views hold fewer than 100 points or
+/// nothing survives cleaning and trimming.
 Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& options,
                          SurfaceReport* report = nullptr);
 
