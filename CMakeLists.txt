@@ -73,7 +73,9 @@ nde5d_module(order
   PRIVATE TBB::tbb)
 find_package(urdfdom REQUIRED)  # liburdfdom-dev: URDF chains for the FK cross-check
 nde5d_module(kin
-  SOURCES src/kin/opw.cpp
+  SOURCES src/kin/controller.cpp src/kin/frames.cpp src/kin/opw.cpp src/kin/presets.cpp
+          src/kin/path_solve.cpp src/kin/robot.cpp src/kin/robot_yaml.cpp src/kin/timing.cpp
+          src/kin/urdf_chain.cpp
   PUBLIC nde5d::core
   PRIVATE urdfdom::urdfdom_model yaml-cpp TBB::tbb)
 nde5d_module(depth
@@ -89,6 +91,10 @@ nde5d_module(recon
   SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/registration.cpp src/recon/surface.cpp
   PUBLIC nde5d::core nde5d::depth nde5d::raycast
   PRIVATE Open3D::Open3D TBB::tbb)
+nde5d_module(post
+  SOURCES src/post/abb_rapid.cpp src/post/common.cpp src/post/fanuc_ls.cpp src/post/kuka_krl.cpp
+          src/post/program.cpp src/post/program_csv.cpp src/post/robodk.cpp src/post/urscript.cpp
+  PUBLIC nde5d::core)
 nde5d_module(pipeline
   SOURCES src/pipeline/job.cpp src/pipeline/order_stage.cpp src/pipeline/plan_stage.cpp
           src/pipeline/reconstruct_section.cpp src/pipeline/reconstruct_stage.cpp

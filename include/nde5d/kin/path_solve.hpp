@@ -1,0 +1,86 @@
+#pragma once
+// Joint solutions along a toolpath: IK at every waypoint, one configuration
+// per segment, joint continuity, rotation about the probe axis where the
+// nominal orientation is out of reach or near the wrist singularity, and a
+// reachability report that lists every waypoint it could not solve.
+
+#include <string>
+#include <vector>
+
+#include "nde5d/core/toolpath.hpp"
+#include "nde5d/kin/frames.hpp"
+#include "nde5d/kin/joints.hpp"
+#include "nde5d/kin/robot.hpp"
+
+namespace nde5d::kin {
+
+/// Options of solve_path; YAML names under `robot:` in brackets.
+struct PathSolveOptions {
+  /// [wrist_margin] |theta5| below this is near the wrist singularity
+  /// (radians, >= 0; default 10 deg).
+  double wrist_margin_rad = 0.17453292519943295;
+  /// [joint_margin] closer than this to a joint limit is flagged (radians,
+  /// >= 0; default 2 deg).
+  double joint_margin_rad = 0.03490658503988659;
+  /// [tool_z.free] the probe is symmetric about its axis, so the tool may be
+  /// turned about its z axis when that helps.
+  bool is_tool_z_free = true;
+  /// [tool_z.range] largest turn either way (radians, in [0, pi]; default pi).
+  double tool_z_range_rad = 3.141592653589793;
+  /// [tool_z.step] search step (radians, > 0; default 5 deg).
+  double tool_z_step_rad = 0.08726646259971647;
+
+  /// Throws OptionError naming "robot.wrist_margin", "robot.joint_margin",
+  /// "robot.tool_z.range" or "robot.tool_z.step".
+  void validate() const;
+};
+
+/// The solution at one waypoint.
+struct WaypointJoints {
+  Joints q{};                   ///< radians, model convention (valid when is_reachable)
+  Configuration configuration;  ///< of q (the segment's, when reachable)
+  bool is_reachable = false;
+  ReachFailure failure = ReachFailure::workspace;
+  int limit_joint = -1;           ///< the joint out of its limits (joint_limit), 0-based
+  double tool_z_rad = 0.0;        ///< turn about the tool z applied (0 = nominal)
+  double wrist_angle_rad = 0.0;   ///< |theta5| of q
+  double limit_margin_rad = 0.0;  ///< smallest joint distance to a limit
+  int limit_margin_joint = -1;
+  bool is_near_singular = false;  ///< wrist_angle_rad < wrist_margin_rad even after the search
+  bool is_near_limit = false;     ///< limit_margin_rad < joint_margin_rad
+};
+
+/// A run of consecutive waypoints that keeps one configuration: same segment
+/// id, none of them transit or home (those are joint moves, where a
+/// configuration change is allowed).
+struct SegmentRun {
+  int first = 0, last = 0;  ///< waypoint indices, inclusive
+  int segment = 0;
+  int configuration_index =
+      -1;  ///< configuration_index() of the run's branch; -1 if none reachable
+};
+
+struct PathSolution {
+  std::vector<WaypointJoints> waypoints;  ///< one per toolpath waypoint
+  std::vector<SegmentRun> runs;
+  std::vector<int> unreachable;    ///< every unreachable waypoint index, in order
+  int unreachable_surface = 0;     ///< how many of those are surface waypoints
+  std::vector<int> near_singular;  ///< reachable but still within the wrist margin
+  std::vector<int> near_limit;     ///< reachable but within the joint margin
+  int tool_z_turned = 0;           ///< waypoints solved with a tool-z turn
+};
+
+/// Solves every waypoint of `path` (T_world_tool) for `robot` standing in
+/// `cell`. Within a run (SegmentRun) it keeps the branch (front/up/flip) that
+/// reaches the most waypoints well (away from singularity and limits), and at
+/// each waypoint takes the joint equivalents (multiples of 2 pi) closest to the
+/// previous waypoint's joints. Where the nominal orientation of that branch is
+/// unreachable, near-singular or near a limit and the tool z is free, it
+/// searches turns 0, +-step, +-2 step, ... up to the range and keeps the first
+/// that is good, else the best one (largest of the smaller of the two
+/// margin ratios). Parallel over waypoints (TBB). Throws OptionError from
+/// options.validate()/cell.validate(); never throws per waypoint.
+PathSolution solve_path(const RobotModel& robot, const CellFrames& cell, const Toolpath& path,
+                        const PathSolveOptions& options);
+
+}  // namespace nde5d::kin

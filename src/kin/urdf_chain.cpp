@@ -1,0 +1,82 @@
+// URDF chains through liburdfdom. Only its parser is used; the transforms are
+// recomposed here in Eigen so the comparison with OPW is independent of any
+// third-party kinematics.
+
+#include "nde5d/kin/urdf_chain.hpp"
+
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "nde5d/core/error.hpp"
+
+namespace nde5d::kin {
+
+int UrdfChain::actuated_count() const {
+  return static_cast<int>(
+      std::count_if(joints.begin(), joints.end(), [](const UrdfJoint& j) { return !j.is_fixed; }));
+}
+
+UrdfChain read_urdf_chain(const std::string& path, const std::string& base_link,
+                          const std::string& tip_link) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "cannot open URDF file");
+  std::stringstream text;
+  text << in.rdbuf();
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text.str());
+  if (!model) throw FileError(path, "not a valid URDF (the parser rejected it)");
+  if (!model->getLink(base_link)) throw FileError(path, "no link named '" + base_link + "'");
+  urdf::LinkConstSharedPtr link = model->getLink(tip_link);
+  if (!link) throw FileError(path, "no link named '" + tip_link + "'");
+
+  UrdfChain chain;
+  while (link->name != base_link) {
+    const urdf::JointSharedPtr& j = link->parent_joint;
+    if (!j) throw FileError(path, "link '" + tip_link + "' is not below '" + base_link + "'");
+    UrdfJoint out;
+    out.name = j->name;
+    const urdf::Pose& o = j->parent_to_joint_origin_transform;
+    out.T_parent_joint = Pose::Identity();
+    out.T_parent_joint.translation() = Eigen::Vector3d(o.position.x, o.position.y, o.position.z);
+    out.T_parent_joint.linear() =
+        Eigen::Quaterniond(o.rotation.w, o.rotation.x, o.rotation.y, o.rotation.z)
+            .normalized()
+            .toRotationMatrix();
+    out.axis = Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z);
+    if (j->type == urdf::Joint::FIXED) {
+      out.is_fixed = true;
+    } else if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) {
+      if (out.axis.norm() < 1e-12) throw FileError(path, "joint '" + j->name + "' has a zero axis");
+      out.axis.normalize();
+      if (j->limits) {
+        out.lower_rad = j->limits->lower;
+        out.upper_rad = j->limits->upper;
+        out.max_velocity_radps = j->limits->velocity;
+      }
+    } else {
+      throw FileError(path, "joint '" + j->name + "' is neither revolute nor fixed");
+    }
+    chain.joints.push_back(out);
+    link = model->getLink(j->parent_link_name);
+    if (!link) throw FileError(path, "joint '" + j->name + "' has no parent link");
+  }
+  std::reverse(chain.joints.begin(), chain.joints.end());
+  return chain;
+}
+
+Pose urdf_forward(const UrdfChain& chain, const Joints& q) {
+  if (chain.actuated_count() != 6)
+    throw InputError("URDF chain has " + std::to_string(chain.actuated_count()) +
+                     " actuated joints, expected 6");
+  Pose T = Pose::Identity();
+  int i = 0;
+  for (const UrdfJoint& j : chain.joints) {
+    T = T * j.T_parent_joint;
+    if (!j.is_fixed) T = T * Eigen::AngleAxisd(q[i++], j.axis);
+  }
+  return T;
+}
+
+}  // namespace nde5d::kin
