@@ -19,3 +19,6 @@ target_compile_definitions(bench_tsp PRIVATE NDE5D_SHARED_DATA_DIR="${PROJECT_SO
 add_executable(bench_reconstruct reconstruct_bench.cpp)
 target_link_libraries(bench_reconstruct PRIVATE nde5d::recon nde5d::depth nde5d_fixtures
                       Open3D::Open3D TBB::tbb nde5d_warnings)
+
+add_executable(bench_ik ik_bench.cpp)
+target_link_libraries(bench_ik PRIVATE nde5d::kin benchmark::benchmark TBB::tbb nde5d_warnings)

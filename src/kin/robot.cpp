@@ -55,8 +55,11 @@ void RobotModel::validate(const std::string& prefix) const {
     if (!(lower_rad[i] < upper_rad[i]))
       throw OptionError(indexed(prefix + ".joint_limits.upper", i),
                         "must be above the lower limit");
-    if (upper_rad[i] - lower_rad[i] > 2.0 * kTwoPi + 1e-9)
-      throw OptionError(indexed(prefix + ".joint_limits.upper", i), "range exceeds 720 deg");
+    // The IK enumerates principal values +-2 pi: limits beyond +-540 deg are out of its reach.
+    if (lower_rad[i] < -3.0 * kPi)
+      throw OptionError(indexed(prefix + ".joint_limits.lower", i), "must be >= -540 deg");
+    if (upper_rad[i] > 3.0 * kPi)
+      throw OptionError(indexed(prefix + ".joint_limits.upper", i), "must be <= 540 deg");
     if (!(max_velocity_radps[i] > 0.0) || !std::isfinite(max_velocity_radps[i]))
       throw OptionError(indexed(prefix + ".joint_limits.velocity", i), "must be positive");
     if (!(max_acceleration_radps2[i] > 0.0) || !std::isfinite(max_acceleration_radps2[i]))

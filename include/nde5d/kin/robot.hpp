@@ -49,7 +49,7 @@ struct RobotModel {
 
   /// Throws OptionError naming the field under `field_prefix` (e.g.
   /// "robot.joint_limits.upper[2]") when a value is not finite, a lower limit
-  /// is not below its upper limit, a range exceeds 4 pi, a speed or
+  /// is not below its upper limit, a limit lies beyond +-3 pi, a speed or
   /// acceleration is not positive, or j23_factor is not -1, 0 or 1.
   void validate(const std::string& field_prefix = "robot") const;
 };
@@ -85,8 +85,8 @@ void inverse_branches(const RobotModel& robot, const Pose& T_base_flange,
 /// Every solution within the joint limits, including each joint's +-2 pi
 /// equivalents that fit its range (a Fanuc J6 of +-360 degrees gives two), each
 /// labelled with its configuration. At most kMaxIkSolutions (the rest are
-/// dropped; with ranges of at most 4 pi per joint that needs more than 64
-/// equivalents of one branch, which no real arm has).
+/// dropped; with limits within +-3 pi that needs more than 3 equivalents of
+/// five joints, which no real arm has).
 inline constexpr int kMaxIkSolutions = 128;
 struct IkSolutions {
   std::array<Joints, kMaxIkSolutions> q{};

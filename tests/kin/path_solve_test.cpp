@@ -1,0 +1,257 @@
+// Solving toolpaths: one configuration per segment, small joint steps between
+// neighbours, tool-z turns where they help, and every failure reported.
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "nde5d/core/error.hpp"
+#include "nde5d/kin/path_solve.hpp"
+#include "nde5d/kin/presets.hpp"
+#include "nde5d/kin/timing.hpp"
+
+namespace nde5d::kin {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Tool z down (into a horizontal panel), x along +y (the row direction).
+Pose downward(const Eigen::Vector3d& p) {
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d::UnitY();
+  R.col(2) = -Eigen::Vector3d::UnitZ();
+  R.col(1) = R.col(2).cross(R.col(0));
+  Pose T = Pose::Identity();
+  T.linear() = R;
+  T.translation() = p;
+  return T;
+}
+
+// Two segments of zig-zag rows over a horizontal panel in front of the arm,
+// with a transit between them.
+Toolpath panel_path() {
+  Toolpath path;
+  for (int seg = 0; seg < 2; ++seg) {
+    const double y0 = seg == 0 ? -0.35 : 0.05;
+    for (int row = 0; row < 12; ++row) {
+      for (int col = 0; col < 30; ++col) {
+        const int c = row % 2 == 0 ? col : 29 - col;
+        Waypoint w;
+        w.T_world_tool = downward({0.55 + 0.02 * row, y0 + 0.01 * c, 0.25});
+        w.segment = seg;
+        w.row = row;
+        w.col = c;
+        path.waypoints.push_back(w);
+      }
+    }
+    if (seg == 0) {
+      Waypoint t;
+      t.kind = WaypointKind::transit;
+      t.T_world_tool = downward({0.6, 0.0, 0.45});
+      t.segment = 0;
+      path.waypoints.push_back(t);
+    }
+  }
+  return path;
+}
+
+CellFrames probe_cell() {
+  CellFrames cell;
+  cell.T_flange_tool = Pose(Eigen::Translation3d(0.0, 0.0, 0.15));
+  return cell;
+}
+
+TEST(SolvePath, OneConfigurationPerSegmentAndSmallSteps) {
+  const RobotModel robot = robot_preset("arcmate100ib");
+  const Toolpath path = panel_path();
+  const PathSolution s = solve_path(robot, probe_cell(), path, PathSolveOptions{});
+  ASSERT_EQ(s.waypoints.size(), path.waypoints.size());
+  EXPECT_TRUE(s.unreachable.empty());
+  EXPECT_EQ(s.runs.size(), 2u);
+  for (const SegmentRun& run : s.runs) {
+    ASSERT_GE(run.configuration_index, 0);
+    for (int i = run.first; i <= run.last; ++i)
+      EXPECT_EQ(configuration_index(s.waypoints[i].configuration), run.configuration_index) << i;
+  }
+  for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
+    const WaypointJoints& w = s.waypoints[i];
+    ASSERT_TRUE(w.is_reachable);
+    const Pose T = world_tool_pose(robot, probe_cell(), w.q);
+    EXPECT_LT((T.translation() - path.waypoints[i].position()).norm(), 1e-9);
+    // The tool axis is kept exactly, whatever turn about it was taken.
+    EXPECT_LT((T.linear().col(2) - path.waypoints[i].T_world_tool.linear().col(2)).norm(), 1e-9);
+    if (i > 0 && path.waypoints[i].row == path.waypoints[i - 1].row &&
+        path.waypoints[i].kind == WaypointKind::surface &&
+        path.waypoints[i - 1].kind == WaypointKind::surface) {
+      for (int j = 0; j < 6; ++j)
+        EXPECT_LT(std::abs(w.q[j] - s.waypoints[i - 1].q[j]), 0.2)
+            << "waypoint " << i << " joint " << j;
+    }
+  }
+}
+
+TEST(SolvePath, JointSixNeverSpinsAFullTurnBetweenNeighbours) {
+  // A row that turns the tool about its axis by 3 degrees a step, through
+  // +-180: joint 6 must continue (+-2 pi equivalents), not jump back.
+  const RobotModel robot = robot_preset("arcmate100ib");
+  Toolpath path;
+  for (int k = 0; k < 100; ++k) {
+    Waypoint w;
+    w.T_world_tool = downward({0.7, 0.0, 0.25}) *
+                     Eigen::AngleAxisd(k * 3.0 * kPi / 180.0, Eigen::Vector3d::UnitZ());
+    w.col = k;
+    path.waypoints.push_back(w);
+  }
+  PathSolveOptions o;
+  o.is_tool_z_free = false;  // the turn is the point of the test
+  const PathSolution s = solve_path(robot, probe_cell(), path, o);
+  ASSERT_TRUE(s.unreachable.empty());
+  for (int k = 1; k < 100; ++k)
+    EXPECT_LT(std::abs(s.waypoints[k].q[5] - s.waypoints[k - 1].q[5]), 0.1) << k;
+  EXPECT_GT(std::abs(s.waypoints[99].q[5] - s.waypoints[0].q[5]), 4.0);  // 297 degrees of travel
+}
+
+TEST(SolvePath, PlantedNearSingularWaypointIsTurnedAwayWithATiltedProbe) {
+  const RobotModel robot = robot_preset("arcmate100ib");
+  CellFrames cell;
+  // A probe holder tilted 30 degrees: turning about the probe axis moves the
+  // flange axis, so it changes theta5.
+  cell.T_flange_tool = Pose(Eigen::Translation3d(0.0, 0.05, 0.12)) *
+                       Eigen::AngleAxisd(30.0 * kPi / 180.0, Eigen::Vector3d::UnitX());
+  const Joints singular{0.2, 0.3, -0.2, 0.4, 0.02, 0.1};  // theta5 = 1.1 degrees
+  Toolpath path;
+  Waypoint w;
+  w.T_world_tool = world_tool_pose(robot, cell, singular);
+  path.waypoints.push_back(w);
+  PathSolveOptions o;
+  const PathSolution s = solve_path(robot, cell, path, o);
+  ASSERT_TRUE(s.waypoints[0].is_reachable);
+  EXPECT_NE(s.waypoints[0].tool_z_rad, 0.0);
+  EXPECT_GE(s.waypoints[0].wrist_angle_rad, o.wrist_margin_rad);
+  EXPECT_TRUE(s.near_singular.empty());
+  EXPECT_EQ(s.tool_z_turned, 1);
+  const Pose T = world_tool_pose(robot, cell, s.waypoints[0].q);
+  EXPECT_LT((T.translation() - w.position()).norm(), 1e-9);
+  EXPECT_LT((T.linear().col(2) - w.T_world_tool.linear().col(2)).norm(), 1e-9);
+
+  // With the probe on the flange axis no turn helps: it is reported.
+  CellFrames straight;
+  straight.T_flange_tool = Pose(Eigen::Translation3d(0.0, 0.0, 0.12));
+  path.waypoints[0].T_world_tool = world_tool_pose(robot, straight, singular);
+  const PathSolution r = solve_path(robot, straight, path, o);
+  ASSERT_TRUE(r.waypoints[0].is_reachable);
+  EXPECT_TRUE(r.waypoints[0].is_near_singular);
+  ASSERT_EQ(r.near_singular.size(), 1u);
+}
+
+TEST(SolvePath, UnreachableSurfaceWaypointsAreListedNotDropped) {
+  const RobotModel robot = robot_preset("arcmate100ib");
+  Toolpath path = panel_path();
+  path.waypoints[5].T_world_tool.translation() = Eigen::Vector3d(3.0, 0.0, 0.25);  // out of reach
+  const PathSolution s = solve_path(robot, probe_cell(), path, PathSolveOptions{});
+  ASSERT_EQ(s.unreachable.size(), 1u);
+  EXPECT_EQ(s.unreachable[0], 5);
+  EXPECT_EQ(s.unreachable_surface, 1);
+  EXPECT_FALSE(s.waypoints[5].is_reachable);
+  EXPECT_EQ(s.waypoints[5].failure, ReachFailure::workspace);
+  EXPECT_TRUE(s.waypoints[4].is_reachable && s.waypoints[6].is_reachable);
+}
+
+TEST(SolvePath, JointLimitFailureNamesTheJoint) {
+  RobotModel robot = robot_preset("arcmate100ib");
+  robot.lower_rad[0] = -0.1;  // J1 cannot turn to the left side
+  robot.upper_rad[0] = 0.1;
+  Toolpath path;
+  Waypoint w;
+  w.T_world_tool = downward({0.0, 0.7, 0.25});  // 90 degrees to the left
+  path.waypoints.push_back(w);
+  PathSolveOptions o;
+  o.is_tool_z_free = false;
+  const PathSolution s = solve_path(robot, probe_cell(), path, o);
+  ASSERT_FALSE(s.waypoints[0].is_reachable);
+  EXPECT_EQ(s.waypoints[0].failure, ReachFailure::joint_limit);
+  EXPECT_EQ(s.waypoints[0].limit_joint, 0);
+}
+
+TEST(SolvePath, BadOptionsNameTheYamlField) {
+  const RobotModel robot = robot_preset("arcmate100ib");
+  PathSolveOptions o;
+  o.tool_z_step_rad = 0.0;
+  try {
+    solve_path(robot, probe_cell(), Toolpath{}, o);
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.tool_z.step"), std::string::npos);
+  }
+  o = PathSolveOptions{};
+  o.wrist_margin_rad = -1.0;
+  EXPECT_THROW(solve_path(robot, probe_cell(), Toolpath{}, o), OptionError);
+  CellFrames cell = probe_cell();
+  cell.T_flange_tool.linear()(0, 0) = 2.0;
+  try {
+    solve_path(robot, cell, Toolpath{}, PathSolveOptions{});
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.tool.rpy"), std::string::npos);
+  }
+}
+
+TEST(Timing, TrapezoidMatchesTheClosedForm) {
+  // v^2/a = 1: at d = 1 the profile is just triangular; above, a cruise phase.
+  EXPECT_NEAR(trapezoid_time_s(1.0, 2.0, 4.0), 1.0, 1e-15);
+  EXPECT_NEAR(trapezoid_time_s(3.0, 2.0, 4.0), 3.0 / 2.0 + 2.0 / 4.0, 1e-15);
+  EXPECT_NEAR(trapezoid_time_s(0.25, 2.0, 4.0), 2.0 * std::sqrt(0.25 / 4.0), 1e-15);
+  EXPECT_NEAR(trapezoid_time_s(1.0 - 1e-12, 2.0, 4.0), 1.0, 1e-9);  // continuous at the switch
+  EXPECT_EQ(trapezoid_time_s(0.0, 2.0, 4.0), 0.0);
+}
+
+TEST(Timing, AMoveIsTimedByItsSlowestJoint) {
+  const RobotModel robot = robot_preset("arcmate100ib");
+  const Joints a{};
+  Joints b{0.01, 0.01, 0.01, 0.01, 0.01, 0.01};
+  b[0] = 2.0;  // J1 is slow and moves far
+  const double t = joint_move_time_s(robot, a, b);
+  EXPECT_NEAR(t,
+              trapezoid_time_s(2.0, robot.max_velocity_radps[0], robot.max_acceleration_radps2[0]),
+              1e-15);
+  Joints c = b;
+  c[5] = 8.0;  // now J6 is slower than J1
+  EXPECT_NEAR(joint_move_time_s(robot, a, c),
+              trapezoid_time_s(8.0, robot.max_velocity_radps[5], robot.max_acceleration_radps2[5]),
+              1e-15);
+  EXPECT_NEAR(joint_move_time_s(robot, a, b, 0.5),
+              trapezoid_time_s(2.0, 0.5 * robot.max_velocity_radps[0],
+                               0.5 * robot.max_acceleration_radps2[0]),
+              1e-15);
+}
+
+TEST(Timing, ScanRowsAtScanSpeedAndSegmentsAddUp) {
+  const RobotModel robot = robot_preset("arcmate100ib");
+  const Toolpath path = panel_path();
+  const PathSolution s = solve_path(robot, probe_cell(), path, PathSolveOptions{});
+  TimingOptions o;
+  o.scan_speed_mps = 0.05;
+  const ScanTime t = estimate_time(robot, path, s, o);
+  // Each segment: 12 rows of 29 steps of 10 mm at 50 mm/s, unless a joint is slower.
+  EXPECT_GE(t.scan_s, 2 * 12 * 29 * 0.01 / 0.05 - 1e-9);
+  EXPECT_LT(t.scan_s, 2 * 12 * 29 * 0.01 / 0.05 * 1.01);
+  EXPECT_GT(t.move_s, 0.0);
+  double sum = 0.0;
+  for (const SegmentTime& g : t.segments) sum += g.scan_s + g.move_s;
+  EXPECT_NEAR(sum, t.total_s(), 1e-9);
+  EXPECT_EQ(t.moves_estimated, 0);
+
+  // The time weight agrees with the estimate on consecutive waypoints.
+  const auto w = time_weight(robot, probe_cell(), path, PathSolveOptions{}, o);
+  double along = 0.0;
+  for (int i = 0; i + 1 < static_cast<int>(path.waypoints.size()); ++i) along += w(i, i + 1);
+  EXPECT_NEAR(along, t.total_s(), 1e-9);
+  // A jump across the panel costs a joint move, more than one scan step.
+  EXPECT_GT(w(0, 700), w(0, 1));
+
+  o.scan_speed_mps = 0.0;
+  EXPECT_THROW(estimate_time(robot, path, s, o), OptionError);
+}
+
+}  // namespace
+}  // namespace nde5d::kin
