@@ -3,6 +3,8 @@
 // run, and solve_path on a 100,000-waypoint raster on 1 and 2 threads.
 // Targets: all-solution IK <= 2 us per pose on one core; the 100k path
 // <= 1 s on 2 cores. Prints medians (interleaved repetitions) and ratios.
+// The single-thread figures are CPU time (the machine is shared, and wall
+// time there measures the neighbours); the path figure is wall time.
 //
 //   build-kin/bench/bench_ik [--benchmark_repetitions=N] [google-benchmark flags]
 
@@ -165,10 +167,10 @@ void BM_SolvePath100k(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<long>(path_100k().waypoints.size()));
 }
 
-BENCHMARK(BM_Fk)->UseRealTime();
-BENCHMARK(BM_IkEightBranches)->UseRealTime();
-BENCHMARK(BM_IkAllSolutions)->UseRealTime();
-BENCHMARK(BM_DampedLeastSquaresIk)->UseRealTime();
+BENCHMARK(BM_Fk);
+BENCHMARK(BM_IkEightBranches);
+BENCHMARK(BM_IkAllSolutions);
+BENCHMARK(BM_DampedLeastSquaresIk);
 BENCHMARK(BM_SolvePath100k)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The median items/s of each run, for the table.
@@ -206,7 +208,7 @@ int main(int argc, char** argv) {
   };
   std::printf("\nFanuc ARC Mate 100iB, %d random poses within limits; %u hardware threads\n",
               kPoses, std::thread::hardware_concurrency());
-  std::printf("%-44s %12s %10s\n", "per pose, one core (median)", "us", "vs FK");
+  std::printf("%-44s %12s %10s\n", "per pose, one core (median CPU time)", "us", "vs FK");
   const double fk = us("BM_Fk");
   for (const auto& [key, label] : std::vector<std::pair<std::string, std::string>>{
            {"BM_Fk", "forward kinematics (reference)"},

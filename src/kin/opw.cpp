@@ -17,10 +17,13 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// (-pi, pi]
+// (-pi, pi]. The IK's angles are within a few turns of it, so two compares
+// beat std::remainder (which showed as a third of the IK's time).
 double wrap_pi(double a) {
-  a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
-  return a <= -kPi ? a + 2.0 * kPi : a;
+  if (std::abs(a) > 8.0 * kPi) a = std::remainder(a, 2.0 * kPi);  // never loop long
+  while (a > kPi) a -= 2.0 * kPi;
+  while (a <= -kPi) a += 2.0 * kPi;
+  return a;  // NaN passes through
 }
 
 }  // namespace

@@ -125,13 +125,19 @@ void inverse(const RobotModel& robot, const Pose& T_base_flange, IkSolutions& ou
       ok = n[i] > 0;
     }
     if (!ok) continue;
-    const Configuration base = configuration_of(robot, raw[b]);
+    // The branch structure gives the label configuration_of would compute
+    // (opw_inverse: bit 2 = wrist centre behind axis 1, bit 1 = negative elbow
+    // angle theta3 + psi3), without its five sines per branch.
+    Configuration base;
+    base.is_front = (b & 4) == 0;
+    base.is_up = ((b & 2) == 0) == base.is_front;
     std::array<int, 6> pick{};
     while (true) {
       if (out.count == kMaxIkSolutions) return;
       Joints& q = out.q[out.count];
       for (int i = 0; i < 6; ++i) q[i] = options[i][pick[i]];
       Configuration c = base;
+      c.is_flip = q[4] < 0.0;
       for (int i = 0; i < 6; ++i) c.turns[i] = static_cast<int>(std::ceil((q[i] - kPi) / kTwoPi));
       out.configuration[out.count++] = c;
       int i = 0;  // odometer over the per-joint choices
@@ -145,11 +151,12 @@ Configuration configuration_of(const RobotModel& robot, const Joints& q) {
   const OpwParameters& p = robot.opw;
   const double t2 = q[1] * p.sign_corrections[1] - p.offsets_rad[1];
   const double t3 = q[2] * p.sign_corrections[2] - p.offsets_rad[2];
-  const double psi3 = std::atan2(p.a2_m, p.c3_m);
-  const double k = std::hypot(p.a2_m, p.c3_m);
+  // k sin(x + psi3) = c3 sin(x) + a2 cos(x), with k cos(psi3) = c3, k sin(psi3) = a2.
+  const double s2 = std::sin(t2), s3 = std::sin(t3), c3 = std::cos(t3);
+  const double s23 = std::sin(t2 + t3), c23 = std::cos(t2 + t3);
   Configuration c;
-  c.is_front = p.c2_m * std::sin(t2) + k * std::sin(t2 + t3 + psi3) + p.a1_m >= 0.0;
-  const bool is_elbow_positive = std::sin(t3 + psi3) > 0.0;
+  c.is_front = p.c2_m * s2 + p.c3_m * s23 + p.a2_m * c23 + p.a1_m >= 0.0;
+  const bool is_elbow_positive = p.c3_m * s3 + p.a2_m * c3 > 0.0;
   c.is_up = is_elbow_positive == c.is_front;
   c.is_flip = q[4] < 0.0;
   for (int i = 0; i < 6; ++i) c.turns[i] = static_cast<int>(std::ceil((q[i] - kPi) / kTwoPi));
