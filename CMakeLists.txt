@@ -93,8 +93,9 @@ nde5d_module(recon
   PRIVATE Open3D::Open3D TBB::tbb)
 nde5d_module(post
   SOURCES src/post/abb_rapid.cpp src/post/common.cpp src/post/fanuc_ls.cpp src/post/kuka_krl.cpp
-          src/post/program.cpp src/post/program_csv.cpp src/post/robodk.cpp src/post/urscript.cpp
-  PUBLIC nde5d::core)
+          src/post/from_path.cpp src/post/program.cpp src/post/program_csv.cpp src/post/robodk.cpp
+          src/post/urscript.cpp
+  PUBLIC nde5d::core nde5d::kin)
 nde5d_module(pipeline
   SOURCES src/pipeline/job.cpp src/pipeline/order_stage.cpp src/pipeline/plan_stage.cpp
           src/pipeline/reconstruct_section.cpp src/pipeline/reconstruct_stage.cpp

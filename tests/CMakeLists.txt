@@ -51,7 +51,7 @@ nde5d_test(cli_tests
   LIBS nde5d::io nde5d::depth)
 add_dependencies(cli_tests nde5d)
 nde5d_test(post_tests
-  SOURCES post/post_test.cpp post/golden_test.cpp post/parser_test.cpp
+  SOURCES post/post_test.cpp post/golden_test.cpp post/parser_test.cpp post/from_path_test.cpp
   LIBS nde5d::post)
 nde5d_test(kin_tests
   SOURCES kin/ik_test.cpp kin/robot_files_test.cpp kin/path_solve_test.cpp

@@ -79,9 +79,11 @@ struct KindMotion {
 struct PostOptions {
   Format format = Format::fanuc_ls;       ///< format
   std::string program_name = "NDE_SCAN";  ///< program: each vendor's identifier rules
-  int user_frame = 1;                   ///< user_frame: Fanuc UF 0..9, KUKA base 0..32, else 0..99
-  int tool_frame = 1;                   ///< tool_frame: Fanuc UT 1..10, KUKA tool 1..16, else 0..99
-  Pose T_base_user = Pose::Identity();  ///< user_frame_pose: user frame in the robot base, m
+  int user_frame = 1;  ///< user_frame: Fanuc UF 0..9, KUKA base 0..32, else 0..99
+  int tool_frame = 1;  ///< tool_frame: Fanuc UT 1..10, KUKA tool 1..16, else 0..99
+  /// user_frame_pose: the user frame in the controller's world frame (its
+  /// "robot base"; kin::controller_user_frame gives it for a cell), m.
+  Pose T_base_user = Pose::Identity();
   Pose T_flange_tool = Pose::Identity();  ///< tool_frame_pose: tool frame in the flange, m
   double tool_mass_kg = 1.0;              ///< tool_mass: ABB tooldata load, > 0
 
