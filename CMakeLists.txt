@@ -28,6 +28,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(turbojpeg REQUIRED IMPORTED_TARGET libturbojpeg)  # JPEG colour frames
 
 add_library(nde5d_warnings INTERFACE)
 target_compile_options(nde5d_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -60,7 +62,7 @@ nde5d_module(io
           src/io/staged_output.cpp
           src/io/toolpath_io.cpp
   PUBLIC nde5d::core
-  PRIVATE Open3D::Open3D TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE Open3D::Open3D TBB::tbb yaml-cpp nlohmann_json::nlohmann_json PkgConfig::turbojpeg)
 nde5d_module(raycast
   SOURCES src/raycast/scene.cpp src/raycast/triangle_queries.cpp
   PUBLIC nde5d::core

@@ -25,12 +25,12 @@ nde5d_test(core_tests
 nde5d_test(io_tests
   SOURCES io/depth_io_test.cpp io/mesh_io_test.cpp io/ply_writer_test.cpp io/toolpath_io_test.cpp
           io/staged_output_test.cpp
-  LIBS nde5d::io)
+  LIBS nde5d::io PkgConfig::turbojpeg)
 nde5d_test(raycast_tests
   SOURCES raycast/scene_test.cpp
   LIBS nde5d::raycast)
 nde5d_test(depth_tests
-  SOURCES depth/filters_test.cpp depth/virtual_camera_test.cpp
+  SOURCES depth/deproject_test.cpp depth/filters_test.cpp depth/virtual_camera_test.cpp
   LIBS nde5d::depth)
 nde5d_test(recon_tests
   SOURCES recon/accuracy_test.cpp recon/clean_test.cpp recon/registration_test.cpp

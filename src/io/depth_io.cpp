@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <turbojpeg.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <memory>
 #include <new>
 #include <set>
 #include <string>
@@ -120,8 +122,12 @@ struct PngLayout {
   std::vector<unsigned char> decodable;  ///< the file without the dropped chunks
 };
 
+/// What a PNG must hold: a depth frame, or a colour frame (8-bit grey, RGB or RGBA).
+enum class PngKind { depth16, color8 };
+
 /// Validates the structure of a PNG held in `bytes`; see the comment at the top.
-PngLayout check_png(const fs::path& path, std::vector<unsigned char> bytes) {
+PngLayout check_png(const fs::path& path, std::vector<unsigned char> bytes,
+                    PngKind kind = PngKind::depth16) {
   const std::string file = str(path);
   const size_t size = bytes.size();
   if (size == 0) throw FileError(file, "file is empty (0 bytes)");
@@ -133,6 +139,7 @@ PngLayout check_png(const fs::path& path, std::vector<unsigned char> bytes) {
     throw FileError(file, "truncated PNG (" + std::to_string(size) + " bytes, signature cut off)");
 
   PngLayout out;
+  std::uint64_t bytes_per_pixel = 2;
   bool has_ihdr = false, has_iend = false, dropped = false;
   std::uint64_t idat_bytes = 0;
   std::vector<std::pair<size_t, size_t>> kept;  // [begin, end) byte ranges
@@ -165,12 +172,20 @@ PngLayout check_png(const fs::path& path, std::vector<unsigned char> bytes) {
       if (w == 0 || h == 0 || w > 0x7fffffffU || h > 0x7fffffffU)
         throw FileError(file,
                         "corrupt PNG: invalid size " + std::to_string(w) + "x" + std::to_string(h));
-      if (colour_type != 0)
-        throw FileError(file, "is " + a_bits(bit_depth) + " " + colour_type_name(colour_type) +
-                                  " PNG; a depth frame is 16-bit single-channel");
-      if (bit_depth != 16)
-        throw FileError(file,
-                        "is " + a_bits(bit_depth) + " PNG; a depth frame is 16-bit single-channel");
+      if (kind == PngKind::depth16) {
+        if (colour_type != 0)
+          throw FileError(file, "is " + a_bits(bit_depth) + " " + colour_type_name(colour_type) +
+                                    " PNG; a depth frame is 16-bit single-channel");
+        if (bit_depth != 16)
+          throw FileError(
+              file, "is " + a_bits(bit_depth) + " PNG; a depth frame is 16-bit single-channel");
+      } else {
+        if (bit_depth != 8 || (colour_type != 0 && colour_type != 2 && colour_type != 6))
+          throw FileError(file, "is " + a_bits(bit_depth) + " " + colour_type_name(colour_type) +
+                                    " PNG; a colour frame is 8-bit grey, RGB or RGBA (16 bits "
+                                    "and palettes are not read)");
+        bytes_per_pixel = colour_type == 0 ? 1 : colour_type == 2 ? 3 : 4;
+      }
       out.width = static_cast<int>(w);
       out.height = static_cast<int>(h);
     } else if (type == "IHDR") {
@@ -191,11 +206,11 @@ PngLayout check_png(const fs::path& path, std::vector<unsigned char> bytes) {
   if (idat_bytes == 0) throw FileError(file, "corrupt PNG: no image data (IDAT chunk)");
   const auto w = static_cast<std::uint64_t>(out.width);
   const auto h = static_cast<std::uint64_t>(out.height);
-  const std::uint64_t raw_bytes = h * (1 + 2 * w);  // a filter byte per row
+  const std::uint64_t raw_bytes = h * (1 + bytes_per_pixel * w);  // a filter byte per row
   if (raw_bytes > idat_bytes * kMaxInflateRatio + 1024)
     throw FileError(file, "truncated or corrupt PNG: " + std::to_string(idat_bytes) +
                               " bytes of image data cannot hold " + std::to_string(w) + "x" +
-                              std::to_string(h) + " 16-bit pixels");
+                              std::to_string(h) + " pixels");
   if (raw_bytes > static_cast<std::uint64_t>(std::numeric_limits<std::ptrdiff_t>::max() / 2))
     throw FileError(file, "PNG is too large to read");
   if (!dropped) {
@@ -206,6 +221,22 @@ PngLayout check_png(const fs::path& path, std::vector<unsigned char> bytes) {
                            bytes.begin() + static_cast<std::ptrdiff_t>(e));
   }
   return out;
+}
+
+// Decodes a PNG that check_png accepted.
+open3d::geometry::Image decode_png(const PngLayout& png, const std::string& file) {
+  open3d::geometry::Image img;
+  bool ok = false;
+  try {
+    QuietOpen3D quiet;
+    ok = open3d::io::ReadImageFromMemory("png", png.decodable.data(), png.decodable.size(), img);
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw FileError(file, std::string("cannot be decoded: ") + e.what());
+  }
+  if (!ok) throw FileError(file, "cannot be decoded (corrupt or truncated image data)");
+  return img;
 }
 
 // ---------------------------------------------------------------------------
@@ -412,17 +443,7 @@ DepthImage read_depth_png(const fs::path& path, double depth_scale) {
   const std::string file = str(path);
   try {
     PngLayout png = check_png(path, read_bytes(path));
-    open3d::geometry::Image img;
-    bool ok = false;
-    try {
-      QuietOpen3D quiet;
-      ok = open3d::io::ReadImageFromMemory("png", png.decodable.data(), png.decodable.size(), img);
-    } catch (const std::bad_alloc&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw FileError(file, std::string("cannot be decoded: ") + e.what());
-    }
-    if (!ok) throw FileError(file, "cannot be decoded (corrupt or truncated image data)");
+    const open3d::geometry::Image img = decode_png(png, file);
     if (img.bytes_per_channel_ != 2 || img.num_of_channels_ != 1)
       throw FileError(file, "decoded as " + std::to_string(img.num_of_channels_) +
                                 " channel(s) of " + std::to_string(8 * img.bytes_per_channel_) +
@@ -444,24 +465,79 @@ DepthImage read_depth_png(const fs::path& path, double depth_scale) {
   }
 }
 
-void write_depth_png(const DepthImage& image, const fs::path& path) {
+namespace {
+
+ColorImage decode_color_png(const fs::path& path, std::vector<unsigned char> bytes) {
   const std::string file = str(path);
-  if (image.width <= 0 || image.height <= 0)
-    throw FileError(file, "cannot write an empty depth image (" + std::to_string(image.width) +
-                              "x" + std::to_string(image.height) + ")");
-  const size_t n = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
-  NDE5D_ASSERT(image.data.size() == n);
+  PngLayout png = check_png(path, std::move(bytes), PngKind::color8);
+  const open3d::geometry::Image img = decode_png(png, file);
+  const int channels = img.num_of_channels_;
+  if (img.bytes_per_channel_ != 1 || (channels != 1 && channels != 3 && channels != 4))
+    throw FileError(file, "decoded as " + std::to_string(channels) + " channel(s) of " +
+                              std::to_string(8 * img.bytes_per_channel_) +
+                              " bits; a colour frame is 8-bit grey, RGB or RGBA");
+  const size_t n = static_cast<size_t>(img.width_) * static_cast<size_t>(img.height_);
+  if (img.width_ != png.width || img.height_ != png.height ||
+      img.data_.size() != n * static_cast<size_t>(channels))
+    throw FileError(file, "decoded size does not match its IHDR chunk");
+  ColorImage out{img.width_, img.height_, std::vector<std::uint8_t>(3 * n)};
+  for (size_t i = 0; i < n; ++i)
+    for (size_t k = 0; k < 3; ++k)
+      out.rgb[3 * i + k] = img.data_[i * static_cast<size_t>(channels) + (channels == 1 ? 0 : k)];
+  return out;
+}
+
+// libjpeg's own error handler exits the process on a corrupt file (Open3D
+// uses it); TurboJPEG's API returns errors instead.
+ColorImage decode_color_jpeg(const fs::path& path, const std::vector<unsigned char>& bytes) {
+  const std::string file = str(path);
+  const std::unique_ptr<void, int (*)(tjhandle)> tj(tjInitDecompress(), tjDestroy);
+  if (!tj) throw FileError(file, "cannot start the JPEG decoder");
+  int width = 0, height = 0, subsampling = 0, colorspace = 0;
+  if (tjDecompressHeader3(tj.get(), bytes.data(), static_cast<unsigned long>(bytes.size()), &width,
+                          &height, &subsampling, &colorspace) != 0)
+    throw FileError(file, std::string("corrupt JPEG header: ") + tjGetErrorStr2(tj.get()));
+  if (width <= 0 || height <= 0 || static_cast<std::uint64_t>(width) * height > (1ULL << 28))
+    throw FileError(file, "JPEG of " + std::to_string(width) + " x " + std::to_string(height) +
+                              " pixels is not a camera frame");
+  ColorImage out{width, height, std::vector<std::uint8_t>(3 * static_cast<size_t>(width) * height)};
+  // A warning too (a truncated file decodes with grey rows) is refused.
+  if (tjDecompress2(tj.get(), bytes.data(), static_cast<unsigned long>(bytes.size()),
+                    out.rgb.data(), width, 0, height, TJPF_RGB, 0) != 0)
+    throw FileError(file, std::string("corrupt or truncated JPEG: ") + tjGetErrorStr2(tj.get()));
+  return out;
+}
+
+}  // namespace
+
+ColorImage read_color_image(const fs::path& path) {
+  const std::string file = str(path);
+  try {
+    std::vector<unsigned char> bytes = read_bytes(path);
+    if (bytes.empty()) throw FileError(file, "file is empty (0 bytes)");
+    if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF)
+      return decode_color_jpeg(path, bytes);
+    if (bytes.size() >= 4 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' &&
+        bytes[3] == 'G')
+      return decode_color_png(path, std::move(bytes));
+    throw FileError(file, "not a PNG or JPEG colour frame");
+  } catch (const std::bad_alloc&) {
+    throw FileError(file, "out of memory while reading the image");
+  }
+}
+
+namespace {
+
+// Writes through a temporary and a rename, so the file is whole or absent.
+void write_png_atomically(const open3d::geometry::Image& img, const fs::path& path) {
+  const std::string file = str(path);
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw FileError(file, "directory does not exist: " + str(dir));
-
   static std::atomic<unsigned> counter{0};
   fs::path tmp = path;
   tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   try {
-    open3d::geometry::Image img;
-    img.Prepare(image.width, image.height, 1, 2);
-    std::memcpy(img.data_.data(), image.data.data(), 2 * n);  // host order, as libpng expects
     bool ok = false;
     try {
       QuietOpen3D quiet;
@@ -477,6 +553,33 @@ void write_depth_png(const DepthImage& image, const fs::path& path) {
     fs::remove(tmp, ignored);
     throw;
   }
+}
+
+}  // namespace
+
+void write_depth_png(const DepthImage& image, const fs::path& path) {
+  if (image.width <= 0 || image.height <= 0)
+    throw FileError(str(path), "cannot write an empty depth image (" + std::to_string(image.width) +
+                                   "x" + std::to_string(image.height) + ")");
+  const size_t n = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
+  NDE5D_ASSERT(image.data.size() == n);
+  open3d::geometry::Image img;
+  img.Prepare(image.width, image.height, 1, 2);
+  std::memcpy(img.data_.data(), image.data.data(), 2 * n);  // host order, as libpng expects
+  write_png_atomically(img, path);
+}
+
+void write_color_png(const ColorImage& image, const fs::path& path) {
+  if (image.width <= 0 || image.height <= 0)
+    throw FileError(str(path), "cannot write an empty colour image (" +
+                                   std::to_string(image.width) + "x" +
+                                   std::to_string(image.height) + ")");
+  const size_t n = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
+  NDE5D_ASSERT(image.rgb.size() == 3 * n);
+  open3d::geometry::Image img;
+  img.Prepare(image.width, image.height, 3, 1);
+  std::memcpy(img.data_.data(), image.rgb.data(), 3 * n);
+  write_png_atomically(img, path);
 }
 
 CameraIntrinsics read_intrinsics(const fs::path& path) {

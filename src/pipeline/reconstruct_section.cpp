@@ -174,4 +174,78 @@ ReconstructJob decode_reconstruct(const YAML::Node& r, const fs::path& base_dir)
   return job;
 }
 
+nlohmann::json to_json(const ReconstructJob& j) {
+  using nlohmann::json;
+  const auto vec = [](const Eigen::Vector3d& v) { return json{v.x(), v.y(), v.z()}; };
+  json filters = json::object();
+  if (j.decimation) filters["decimation"] = {{"magnitude", j.decimation->magnitude}};
+  if (j.threshold)
+    filters["threshold"] = {{"min_m", j.threshold->min_m}, {"max_m", j.threshold->max_m}};
+  if (j.spatial)
+    filters["spatial"] = {{"alpha", j.spatial->alpha},
+                          {"delta", j.spatial->delta},
+                          {"iterations", j.spatial->iterations},
+                          {"hole_fill", j.spatial->hole_fill}};
+  if (j.temporal)
+    filters["temporal"] = {{"alpha", j.temporal->alpha},
+                           {"delta", j.temporal->delta},
+                           {"persistence", j.temporal->persistence}};
+  if (j.hole_fill) {
+    static constexpr const char* kHoleFill[] = {"fill_from_left", "farthest_from_around",
+                                                "nearest_from_around"};
+    filters["hole_fill"] = kHoleFill[static_cast<int>(*j.hole_fill)];
+  }
+  filters["baseline_m"] = j.baseline_m;
+  json clean = json::object();
+  if (j.crop) clean["crop"] = {{"min_m", vec(j.crop->first)}, {"max_m", vec(j.crop->second)}};
+  if (j.empty_scene)
+    clean["empty_scene"] = {{"capture", j.empty_scene->string()},
+                            {"epsilon_m", j.empty_scene_epsilon_m}};
+  if (j.plane)
+    clean["plane"] = {{"distance_m", j.plane->distance_m},
+                      {"iterations", j.plane->iterations},
+                      {"seed", j.plane->seed},
+                      {"min_fraction", j.plane->min_fraction}};
+  if (j.clusters)
+    clean["clusters"] = {{"eps_m", j.clusters->eps_m},
+                         {"min_points", j.clusters->min_points},
+                         {"keep", j.clusters->keep}};
+  if (j.outliers)
+    clean["outliers"] = {{"neighbours", j.outliers->neighbours},
+                         {"std_ratio", j.outliers->std_ratio},
+                         {"radius_m", j.outliers->radius_m},
+                         {"min_in_radius", j.outliers->min_in_radius}};
+  static constexpr const char* kSmoothing[] = {"none", "laplacian", "taubin"};
+  const recon::SurfaceOptions& s = j.surface;
+  return {{"capture", j.capture.string()},
+          {"filters", filters},
+          {"registration",
+           {{"refine", j.refine},
+            {"min_fitness", j.min_fitness},
+            {"icp",
+             {{"max_correspondence_m", j.icp.max_correspondence_m},
+              {"max_iterations", j.icp.max_iterations},
+              {"normal_radius_m", j.icp.normal_radius_m}}},
+            {"global",
+             {{"voxel_m", j.global.voxel_m},
+              {"ransac_iterations", j.global.ransac_iterations},
+              {"ransac_confidence", j.global.ransac_confidence},
+              {"seed", j.global.seed}}}}},
+          {"clean", clean},
+          {"surface",
+           {{"voxel_m", s.voxel_m},
+            {"normal_radius_m", s.normal_radius_m},
+            {"outlier_neighbours", s.outlier_neighbours},
+            {"outlier_std_ratio", s.outlier_std_ratio},
+            {"poisson_depth", s.poisson_depth},
+            {"density_quantile", s.density_quantile},
+            {"max_distance_m", s.max_distance_m},
+            {"min_component_fraction", s.min_component_fraction},
+            {"smoothing", kSmoothing[static_cast<int>(s.smoothing)]},
+            {"smoothing_iterations", s.smoothing_iterations},
+            {"laplacian_lambda", s.laplacian_lambda},
+            {"subdivide_iterations", s.subdivide_iterations},
+            {"max_triangles", s.max_triangles}}}};
+}
+
 }  // namespace nde5d::pipeline

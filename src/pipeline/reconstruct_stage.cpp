@@ -1,5 +1,8 @@
 #include "nde5d/pipeline/reconstruct_stage.hpp"
 
+#include <cmath>
+
+#include "job_sections.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/depth/deproject.hpp"
 #include "nde5d/io/depth_io.hpp"
@@ -74,7 +77,20 @@ std::vector<LoadedView> load_views(const ReconstructJob& job, const std::filesys
     LoadedView v;
     v.has_pose = capture.frames[i].T_world_camera.has_value();
     v.T_world_camera = capture.frames[i].T_world_camera.value_or(Pose::Identity());
-    v.cloud = depth::deproject(filtered, K, v.T_world_camera);
+    if (const auto& color_path = capture.frames[i].color) {
+      const ColorImage color = io::read_color_image(*color_path);
+      // Registered to depth means the same view: the same aspect ratio.
+      if (std::abs(static_cast<double>(color.width) * capture.intrinsics.height -
+                   static_cast<double>(color.height) * capture.intrinsics.width) >
+          0.01 * color.width * capture.intrinsics.height)
+        throw FileError(color_path->string(),
+                        "is " + std::to_string(color.width) + " x " + std::to_string(color.height) +
+                            ", not registered to the " + std::to_string(capture.intrinsics.width) +
+                            " x " + std::to_string(capture.intrinsics.height) + " depth frames");
+      v.cloud = depth::deproject(filtered, K, v.T_world_camera, color);
+    } else {
+      v.cloud = depth::deproject(filtered, K, v.T_world_camera);
+    }
     v.name = capture.frames[i].depth.filename().string();
     views.push_back(std::move(v));
     i = j;
@@ -98,7 +114,8 @@ nlohmann::json stats_json(const recon::DistanceStats& s) {
 ReconstructSummary run_reconstruct(const ReconstructJob& job,
                                    const std::filesystem::path& out_dir) {
   Timings timings;
-  nlohmann::json report = {{"command", "reconstruct"}, {"software", software()}};
+  nlohmann::json report = {
+      {"command", "reconstruct"}, {"software", software()}, {"options", to_json(job)}};
   ReconstructSummary summary;
 
   timings.start("load_and_filter");
@@ -143,6 +160,7 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job,
   nlohmann::json registration = nlohmann::json::array();
   std::vector<recon::View> accepted;
   PointCloud merged;
+  std::string uncolored_view;  // the first accepted view without a colour frame
   for (LoadedView& v : views) {
     nlohmann::json entry = {{"view", v.name}, {"known_pose", v.has_pose}};
     if (v.cloud.points.empty()) {
@@ -177,11 +195,22 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job,
     recon::View view{transformed(v.cloud, correction),
                      (correction * v.T_world_camera).translation()};
     merged.points.insert(merged.points.end(), view.cloud.points.begin(), view.cloud.points.end());
+    merged.colors.insert(merged.colors.end(), view.cloud.colors.begin(), view.cloud.colors.end());
+    if (view.cloud.colors.empty() && uncolored_view.empty()) uncolored_view = v.name;
     accepted.push_back(std::move(view));
     registration.push_back(entry);
     ++summary.views_used;
   }
   report["registration"] = registration;
+  // cloud.ply is coloured only when every view it merges is.
+  if (merged.colors.empty()) {
+    report["colors"] = "none (no colour frames)";
+  } else if (!uncolored_view.empty()) {
+    merged.colors.clear();
+    report["colors"] = "dropped: view " + uncolored_view + " has no colour frame";
+  } else {
+    report["colors"] = "from the colour frames";
+  }
   summary.points = merged.points.size();
   if (merged.points.empty())
     throw InputError(

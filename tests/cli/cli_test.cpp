@@ -394,6 +394,21 @@ TEST(CliReconstructBadInput, MissingFieldsAndFiles) {
               out.string(),
           dir),
       "no points left", out);
+  // Colour frames that cannot be read, or are not registered to the depth.
+  const std::string yaml = read(dir / "real" / "capture.yaml");
+  const std::string with_color = yaml.substr(0, yaml.find("depth_0.png") + 11) +
+                                 "\n    color: color.png" +
+                                 yaml.substr(yaml.find("depth_0.png") + 11);
+  write(dir / "real" / "capture.yaml", with_color);
+  write(dir / "real" / "color.png", "garbage");
+  expect_bad_input(
+      run("reconstruct --capture " + (dir / "real").string() + " --out " + out.string(), dir),
+      "color.png: not a PNG or JPEG", out);
+  nde5d::io::write_color_png({100, 100, std::vector<std::uint8_t>(30000, 50)},
+                             dir / "real" / "color.png");
+  expect_bad_input(
+      run("reconstruct --capture " + (dir / "real").string() + " --out " + out.string(), dir),
+      "not registered", out);
 }
 
 }  // namespace

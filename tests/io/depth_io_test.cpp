@@ -1,6 +1,7 @@
 #include "nde5d/io/depth_io.hpp"
 
 #include <gtest/gtest.h>
+#include <turbojpeg.h>
 #include <unistd.h>
 
 #include <array>
@@ -292,6 +293,100 @@ TEST_F(DepthIoPng, ColourPngsAreRejected) {
     expect_file_error([&] { (void)io::read_depth_png(p, 1000.0); }, p,
                       {c.word, " PNG; a depth frame is 16-bit single-channel"});
   }
+}
+
+// ---- colour frames -----------------------------------------------------------
+
+class ColorIo : public DepthIoTest {};
+
+nde5d::ColorImage color_pattern(int w, int h) {
+  nde5d::ColorImage c{w, h, std::vector<std::uint8_t>(3 * static_cast<size_t>(w * h))};
+  for (size_t i = 0; i < c.rgb.size(); ++i) c.rgb[i] = static_cast<std::uint8_t>((i * 37) % 256);
+  return c;
+}
+
+std::vector<unsigned char> encode_jpeg(const nde5d::ColorImage& c, int quality) {
+  tjhandle tj = tjInitCompress();
+  unsigned char* buffer = nullptr;
+  unsigned long size = 0;
+  const int rc = tjCompress2(tj, c.rgb.data(), c.width, 0, c.height, TJPF_RGB, &buffer, &size,
+                             TJSAMP_444, quality, 0);
+  std::vector<unsigned char> out(buffer, buffer + size);
+  tjFree(buffer);
+  tjDestroy(tj);
+  EXPECT_EQ(rc, 0);
+  return out;
+}
+
+TEST_F(ColorIo, PngRoundTripIsExact) {
+  const nde5d::ColorImage c = color_pattern(7, 5);
+  const fs::path p = dir_ / "c.png";
+  io::write_color_png(c, p);
+  const nde5d::ColorImage back = io::read_color_image(p);
+  EXPECT_EQ(back.width, 7);
+  EXPECT_EQ(back.height, 5);
+  EXPECT_EQ(back.rgb, c.rgb);
+}
+
+TEST_F(ColorIo, GreyAndRgbaPngsBecomeRgb) {
+  PngSpec grey;
+  grey.width = 3;
+  grey.height = 2;
+  grey.bit_depth = 8;
+  grey.colour_type = 0;
+  grey.samples = {1, 2, 3, 4, 5, 6};
+  write_file(dir_ / "g.png", encode_png(grey));
+  const nde5d::ColorImage g = io::read_color_image(dir_ / "g.png");
+  ASSERT_EQ(g.rgb.size(), 18u);
+  EXPECT_EQ(g.rgb[3 * 4 + 0], 5);
+  EXPECT_EQ(g.rgb[3 * 4 + 2], 5);
+  PngSpec rgba = grey;
+  rgba.colour_type = 6;
+  rgba.samples.clear();
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 4; ++k) rgba.samples.push_back(static_cast<unsigned char>(10 * i + k));
+  write_file(dir_ / "a.png", encode_png(rgba));
+  const nde5d::ColorImage a = io::read_color_image(dir_ / "a.png");
+  EXPECT_EQ(a.rgb[3 * 5 + 0], 50);
+  EXPECT_EQ(a.rgb[3 * 5 + 1], 51);
+  EXPECT_EQ(a.rgb[3 * 5 + 2], 52);
+}
+
+TEST_F(ColorIo, JpegDecodesCloseToItsSource) {
+  nde5d::ColorImage c{16, 8, std::vector<std::uint8_t>(3 * 128)};
+  for (int v = 0; v < 8; ++v)
+    for (int u = 0; u < 16; ++u) {
+      const size_t i = 3 * static_cast<size_t>(v * 16 + u);
+      c.rgb[i] = static_cast<std::uint8_t>(u * 16);
+      c.rgb[i + 1] = static_cast<std::uint8_t>(v * 32);
+      c.rgb[i + 2] = 128;
+    }
+  write_file(dir_ / "c.jpg", encode_jpeg(c, 95));
+  const nde5d::ColorImage back = io::read_color_image(dir_ / "c.jpg");
+  ASSERT_EQ(back.width, 16);
+  ASSERT_EQ(back.height, 8);
+  for (size_t i = 0; i < c.rgb.size(); ++i) ASSERT_NEAR(back.rgb[i], c.rgb[i], 12) << i;
+}
+
+TEST_F(ColorIo, BadColourFramesAreRefusedNamingTheFile) {
+  const fs::path empty = dir_ / "empty.jpg", text = dir_ / "text.png", cut = dir_ / "cut.jpg",
+                 cut_png = dir_ / "cut.png", deep = dir_ / "deep.png";
+  write_file(empty, std::string());
+  write_file(text, "hello");
+  std::vector<unsigned char> jpeg = encode_jpeg(color_pattern(32, 32), 90);
+  jpeg.resize(jpeg.size() / 2);
+  write_file(cut, jpeg);
+  io::write_color_png(color_pattern(9, 9), cut_png);
+  std::vector<unsigned char> png = read_file(cut_png);
+  png.resize(png.size() - 20);
+  write_file(cut_png, png);
+  io::write_depth_png(pattern(4, 4, 1), deep);
+  expect_file_error([&] { (void)io::read_color_image(empty); }, empty, {"empty"});
+  expect_file_error([&] { (void)io::read_color_image(text); }, text, {"not a PNG or JPEG"});
+  expect_file_error([&] { (void)io::read_color_image(cut); }, cut, {"JPEG"});
+  expect_file_error([&] { (void)io::read_color_image(cut_png); }, cut_png, {"truncated"});
+  expect_file_error([&] { (void)io::read_color_image(deep); }, deep, {"16 bits"});
+  expect_file_error([&] { (void)io::read_color_image(dir_ / "none.png"); }, dir_ / "none.png", {});
 }
 
 TEST_F(DepthIoPng, EveryTruncationFailsCleanly) {

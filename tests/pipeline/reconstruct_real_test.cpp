@@ -40,13 +40,27 @@ nlohmann::json reconstruct(const std::string& name, const std::string& capture_y
   return nlohmann::json::parse(text.str());
 }
 
+// cloud.ply carries a colour per point.
+void expect_colored_cloud(const std::string& name) {
+  const fs::path ply =
+      fs::path(::testing::TempDir()) / ("nde5d_real_" + name) / "out" / "cloud.ply";
+  std::ifstream in(ply, std::ios::binary);
+  std::string line, header;
+  while (std::getline(in, line) && line != "end_header") header += line + "\n";
+  EXPECT_NE(header.find("property uchar red"), std::string::npos) << header;
+  EXPECT_NE(header.find("property uchar blue"), std::string::npos) << header;
+}
+
 TEST(ReconstructRealData, RealSenseD435Frame) {
   const fs::path d = kDepth / "realsense_d435_graspnet";
   if (!fs::exists(d / "depth.png")) GTEST_SKIP() << d << " absent";
   const auto report = reconstruct(
       "d435", "intrinsics: " + (d / "intrinsics.json").string() +
-                  "\ndepth_scale: 1000\nframes:\n  - depth: " + (d / "depth.png").string() + "\n");
+                  "\ndepth_scale: 1000\nframes:\n  - depth: " + (d / "depth.png").string() +
+                  "\n    color: " + (d / "color.png").string() + "\n");
   EXPECT_EQ(report["views_used"], 1);
+  EXPECT_EQ(report["colors"], "from the colour frames");
+  expect_colored_cloud("d435");
   EXPECT_GT(report["cleaning"][0]["deprojected"].get<int>(), 500000);  // of 921,600 pixels
   EXPECT_GT(report["surface"]["triangles"].get<int>(), 1000);
 }
@@ -69,12 +83,16 @@ TEST(ReconstructRealData, RedwoodFramesWithTrajectory) {
       log >> x;
       m << (k ? ", " : "") << x;
     }
-    yaml += "  - depth: " + (d / "depth" / ("0000" + std::to_string(frame) + ".png")).string() +
-            "\n    T_world_camera: [" + m.str() + "]\n";
+    const std::string id = "0000" + std::to_string(frame);
+    yaml += "  - depth: " + (d / "depth" / (id + ".png")).string() +
+            "\n    color: " + (d / "color" / (id + ".jpg")).string() + "\n    T_world_camera: [" +
+            m.str() + "]\n";
   }
   const auto report = reconstruct("redwood", yaml);
   EXPECT_EQ(report["views_used"], 2);
   EXPECT_GT(report["registration"][1]["fitness"].get<double>(), 0.5);
+  EXPECT_EQ(report["colors"], "from the colour frames");
+  expect_colored_cloud("redwood");
 }
 
 }  // namespace

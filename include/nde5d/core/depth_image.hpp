@@ -35,6 +35,14 @@ struct DepthImage {
   }
 };
 
+/// An 8-bit RGB frame registered to a depth frame (same viewpoint, as
+/// RealSense's `align` to depth gives); any resolution, scaled to the depth's.
+struct ColorImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> rgb;  ///< row-major, 3 bytes a pixel
+};
+
 /// Disparity in RealSense's units (1/32 pixel) as float; 0 means no data.
 struct DisparityImage {
   int width = 0;

@@ -14,4 +14,10 @@ namespace nde5d::depth {
 PointCloud deproject(const DepthImage& image, const CameraIntrinsics& K,
                      const Pose& T_world_camera = Pose::Identity());
 
+/// The same, each point coloured by the registered colour frame's pixel at
+/// the depth pixel's centre (scaled when the sizes differ, e.g. after
+/// decimation), as RGB in [0, 1].
+PointCloud deproject(const DepthImage& image, const CameraIntrinsics& K, const Pose& T_world_camera,
+                     const ColorImage& color);
+
 }  // namespace nde5d::depth

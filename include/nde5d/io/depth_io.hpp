@@ -16,8 +16,17 @@ namespace nde5d::io {
 /// a bit depth other than 16.
 DepthImage read_depth_png(const std::filesystem::path& path, double depth_scale);
 
+/// Reads an 8-bit colour (or grey) PNG or JPEG as RGB. Throws FileError
+/// naming the file for a missing, empty, truncated or corrupt file, another
+/// format, or 16-bit samples.
+ColorImage read_color_image(const std::filesystem::path& path);
+
 /// Writes a 16-bit PNG, whole or not at all. Throws FileError.
 void write_depth_png(const DepthImage& image, const std::filesystem::path& path);
+
+/// Writes an 8-bit RGB PNG (a colour frame, a C-scan), whole or not at all.
+/// Throws FileError.
+void write_color_png(const ColorImage& image, const std::filesystem::path& path);
 
 /// Reads intrinsics from Open3D's PinholeCameraIntrinsic JSON
 /// ({"width", "height", "intrinsic_matrix": 9 numbers, column-major}) or a
