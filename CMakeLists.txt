@@ -113,6 +113,7 @@ add_executable(nde5d
   apps/nde5d/order_command.cpp
   apps/nde5d/plan_command.cpp
   apps/nde5d/reconstruct_command.cpp
+  apps/nde5d/solve_command.cpp
   apps/nde5d/tsp_command.cpp
 )
 target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog

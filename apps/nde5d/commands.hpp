@@ -21,6 +21,9 @@ void add_reconstruct_command(CLI::App& app, Action& action);
 /// `nde5d order`: flags that mirror the job file's `order:` section.
 void add_order_command(CLI::App& app, Action& action);
 
+/// `nde5d solve`: joint solutions, reachability and scan time of a toolpath for one robot.
+void add_solve_command(CLI::App& app, Action& action);
+
 /// `nde5d tsp FILE.tsp`: solves a TSPLIB instance, to check against published optima.
 void add_tsp_command(CLI::App& app, Action& action);
 

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   nde5d::cli::add_plan_command(app, action);
   nde5d::cli::add_run_command(app, action);
   nde5d::cli::add_order_command(app, action);
+  nde5d::cli::add_solve_command(app, action);
   nde5d::cli::add_tsp_command(app, action);
 
   try {
