@@ -55,7 +55,8 @@ function(nde5d_module name)
 endfunction()
 
 nde5d_module(core
-  SOURCES src/core/angles.cpp src/core/mesh.cpp src/core/toolpath.cpp src/core/units.cpp
+  SOURCES src/core/angles.cpp src/core/mesh.cpp src/core/progress.cpp src/core/toolpath.cpp
+          src/core/units.cpp
   PUBLIC Eigen3::Eigen)
 nde5d_module(io
   SOURCES src/io/depth_io.cpp src/io/mesh_io.cpp src/io/mesh_repair.cpp src/io/ply_writer.cpp

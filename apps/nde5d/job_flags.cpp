@@ -1,5 +1,10 @@
 #include "job_flags.hpp"
 
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <iostream>
+
 #include "nde5d/core/error.hpp"
 
 namespace nde5d::cli {
@@ -49,6 +54,11 @@ void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last one given wins
   }
   cmd.add_option("--set", flags->sets, "Any job field: --set plan.approaches[1].size=[1,2]");
+}
+
+std::unique_ptr<Progress> terminal_progress() {
+  if (!::isatty(STDERR_FILENO) || !spdlog::should_log(spdlog::level::info)) return nullptr;
+  return std::make_unique<TerminalProgress>(std::cerr);
 }
 
 }  // namespace nde5d::cli

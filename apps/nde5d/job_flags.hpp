@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "nde5d/core/progress.hpp"
 #include "nde5d/pipeline/job.hpp"
 
 namespace nde5d::cli {
@@ -29,6 +30,10 @@ struct JobFlags {
   [[nodiscard]] std::vector<pipeline::Override> overrides() const;
   [[nodiscard]] std::optional<std::filesystem::path> job_file() const;
 };
+
+/// A progress display on stderr when stderr is a terminal and messages are
+/// not silenced (--quiet); nullptr otherwise (pipes, files, CI logs).
+std::unique_ptr<Progress> terminal_progress();
 
 /// Adds --job (unless `has_job` is false), --out, every field flag and --set to `cmd`.
 void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,

@@ -30,7 +30,7 @@ constexpr FieldFlag kPlanFields[] = {
 
 void run_plan(const JobFlags& f) {
   const pipeline::PlanJob job = pipeline::load_plan_job(f.job_file(), f.overrides());
-  const pipeline::PlanSummary s = pipeline::run_plan(job, f.out);
+  const pipeline::PlanSummary s = pipeline::run_plan(job, f.out, terminal_progress().get());
   spdlog::info(
       "{} rays: {} waypoints, {} misses, {} back faces; path {:.6f} m ({:.6f} m on the surface)",
       s.rays, s.path.waypoints.size(), s.misses, s.back_faces, s.length.total_m(),

@@ -21,7 +21,8 @@ constexpr FieldFlag kReconstructFields[] = {
 
 void run_reconstruct(const JobFlags& f) {
   const pipeline::ReconstructJob job = pipeline::load_reconstruct_job(f.job_file(), f.overrides());
-  const pipeline::ReconstructSummary s = pipeline::run_reconstruct(job, f.out);
+  const pipeline::ReconstructSummary s =
+      pipeline::run_reconstruct(job, f.out, terminal_progress().get());
   spdlog::info("{} views used, {} refused; {} points; mesh of {} triangles", s.views_used,
                s.views_refused, s.points, s.mesh.triangles.size());
   spdlog::info("wrote {}/mesh.ply, cloud.ply, report.json", f.out);

@@ -36,8 +36,8 @@ nlohmann::json mesh_json(const io::MeshReport& r, const Mesh& mesh) {
 
 }  // namespace
 
-PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir) {
-  Timings timings;
+PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, Progress* progress) {
+  Timings timings(progress);
   nlohmann::json report = {
       {"command", "plan"}, {"software", software()}, {"options", to_json(job)}};
 

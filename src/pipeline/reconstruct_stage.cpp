@@ -52,10 +52,12 @@ DepthImage filter_burst(const ReconstructJob& job, const std::vector<DepthImage>
   return last;
 }
 
-std::vector<LoadedView> load_views(const ReconstructJob& job, const std::filesystem::path& dir) {
+std::vector<LoadedView> load_views(const ReconstructJob& job, const std::filesystem::path& dir,
+                                   Timings& timings) {
   const io::Capture capture = io::read_capture(dir);
   std::vector<LoadedView> views;
   for (size_t i = 0; i < capture.frames.size();) {
+    timings.progress(i, capture.frames.size());
     // Consecutive frames from the same known pose form one burst.
     size_t j = i + 1;
     while (j < capture.frames.size() && capture.frames[i].T_world_camera &&
@@ -111,24 +113,25 @@ nlohmann::json stats_json(const recon::DistanceStats& s) {
 
 }  // namespace
 
-ReconstructSummary run_reconstruct(const ReconstructJob& job,
-                                   const std::filesystem::path& out_dir) {
-  Timings timings;
+ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesystem::path& out_dir,
+                                   Progress* progress) {
+  Timings timings(progress);
   nlohmann::json report = {
       {"command", "reconstruct"}, {"software", software()}, {"options", to_json(job)}};
   ReconstructSummary summary;
 
   timings.start("load_and_filter");
-  std::vector<LoadedView> views = load_views(job, job.capture);
+  std::vector<LoadedView> views = load_views(job, job.capture, timings);
   PointCloud empty_scene;
   if (job.empty_scene)
-    for (const LoadedView& v : load_views(job, *job.empty_scene))
+    for (const LoadedView& v : load_views(job, *job.empty_scene, timings))
       empty_scene.points.insert(empty_scene.points.end(), v.cloud.points.begin(),
                                 v.cloud.points.end());
 
   timings.start("clean");
   nlohmann::json cleaning = nlohmann::json::array();
   for (LoadedView& v : views) {
+    timings.progress(static_cast<size_t>(&v - views.data()), views.size());
     nlohmann::json kept = {{"view", v.name}, {"deprojected", v.cloud.points.size()}};
     if (v.has_pose) {  // cleaning boxes and scenes are in the world frame
       if (job.crop) {
@@ -162,6 +165,7 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job,
   PointCloud merged;
   std::string uncolored_view;  // the first accepted view without a colour frame
   for (LoadedView& v : views) {
+    timings.progress(static_cast<size_t>(&v - views.data()), views.size());
     nlohmann::json entry = {{"view", v.name}, {"known_pose", v.has_pose}};
     if (v.cloud.points.empty()) {
       entry["refused"] = "no points left after cleaning";
@@ -219,7 +223,15 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job,
 
   timings.start("surface");
   recon::SurfaceReport surface;
-  summary.mesh = recon::reconstruct_surface(accepted, job.surface, &surface);
+  // The surface reports its own steps; they go on the running stage's line.
+  struct SurfaceProgress final : Progress {
+    Timings& timings;
+    explicit SurfaceProgress(Timings& t) : timings(t) {}
+    void update(std::string_view, size_t done, size_t total) override {
+      timings.progress(done, total);
+    }
+  } surface_progress(timings);
+  summary.mesh = recon::reconstruct_surface(accepted, job.surface, &surface, &surface_progress);
   report["surface"] = {{"input_points", surface.input_points},
                        {"after_voxel", surface.after_voxel},
                        {"after_outliers", surface.after_outliers},

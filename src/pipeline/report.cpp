@@ -11,11 +11,21 @@ namespace nde5d::pipeline {
 void Timings::start(const std::string& stage) {
   const auto now = Clock::now();
   if (running_.empty() && seconds_.empty()) first_ = now;
-  if (!running_.empty())
+  if (!running_.empty()) {
     seconds_[running_] =
         seconds_.value(running_, 0.0) + std::chrono::duration<double>(now - since_).count();
+    if (!running_complete_) report_progress(progress_, running_, 1, 1);
+  }
   running_ = stage;
+  running_complete_ = false;
   since_ = now;
+  if (!stage.empty()) report_progress(progress_, stage, 0, 1);
+}
+
+void Timings::progress(size_t done, size_t total) {
+  if (running_.empty() || total == 0) return;
+  report_progress(progress_, running_, done, total);
+  running_complete_ = done >= total;
 }
 
 nlohmann::json Timings::finish() {

@@ -6,15 +6,20 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "nde5d/core/progress.hpp"
 #include "nde5d/order/organizer.hpp"
 
 namespace nde5d::pipeline {
 
-/// Wall-clock seconds per named stage, in the order they ran.
+/// Wall-clock seconds per named stage, in the order they ran; each stage is
+/// also a step of the optional progress display.
 class Timings {
  public:
-  /// Starts timing `stage`, ending the previous one.
+  explicit Timings(Progress* progress = nullptr) : progress_(progress) {}
+  /// Starts timing `stage`, ending (and completing the progress of) the previous one.
   void start(const std::string& stage);
+  /// The running stage is `done` of `total` units through.
+  void progress(size_t done, size_t total);
   /// Ends the running stage and returns {stage: seconds, ..., "total": s}.
   nlohmann::json finish();
 
@@ -22,6 +27,8 @@ class Timings {
   using Clock = std::chrono::steady_clock;
   nlohmann::json seconds_ = nlohmann::json::object();
   std::string running_;
+  Progress* progress_ = nullptr;
+  bool running_complete_ = false;  // its progress reached total already
   Clock::time_point since_{};
   Clock::time_point first_{};
 };

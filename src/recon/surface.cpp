@@ -35,7 +35,10 @@ void remove_small_components(o3d::TriangleMesh& mesh, double fraction, SurfaceRe
 }  // namespace
 
 Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o,
-                         SurfaceReport* report) {
+                         SurfaceReport* report, Progress* progress) {
+  const size_t steps = views.size() + 4;
+  size_t step = 0;
+  const auto advance = [&] { report_progress(progress, "surface", ++step, steps); };
   SurfaceReport local;
   SurfaceReport& r = report ? *report : local;
   r = {};
@@ -46,6 +49,7 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   // only place where "outside" is known for sure.
   o3d::PointCloud merged;
   for (const View& v : views) {
+    report_progress(progress, "surface", step++, steps);
     o3d::PointCloud pcd;
     pcd.points_ = v.cloud.points;
     if (pcd.points_.empty()) continue;
@@ -56,6 +60,7 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
     down->OrientNormalsTowardsCameraLocation(v.camera_position);
     merged += *down;
   }
+  report_progress(progress, "surface", step, steps);
   if (merged.points_.size() < 100)
     throw InputError("reconstruct: " + std::to_string(merged.points_.size()) +
                      " points in all views; a surface needs at least 100");
@@ -69,10 +74,12 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   r.after_outliers = cloud->points_.size();
   if (cloud->points_.size() < 100) throw InputError("reconstruct: nothing left after cleaning");
   for (auto& n : cloud->normals_) n.normalize();
+  advance();
 
   auto [poisson, density] = o3d::TriangleMesh::CreateFromPointCloudPoisson(
       *cloud, static_cast<size_t>(o.poisson_depth), 0.0f, 1.1f, false, 2);
   r.poisson_vertices = poisson->vertices_.size();
+  advance();
 
   // Trim where Poisson extrapolated: low density, or far from any input point.
   std::vector<bool> remove(poisson->vertices_.size(), false);
@@ -102,6 +109,7 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   }
   poisson->RemoveVerticesByMask(remove);
   poisson->RemoveUnreferencedVertices();
+  advance();
   remove_small_components(*poisson, o.min_component_fraction, r);
   if (o.smoothing == Smoothing::taubin && o.smoothing_iterations > 0)
     poisson = poisson->FilterSmoothTaubin(o.smoothing_iterations);
@@ -122,6 +130,7 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   if (mesh.triangles.empty()) throw InputError("reconstruct: trimming left no surface");
   compute_vertex_normals(mesh);
   r.triangles = mesh.triangles.size();
+  advance();
   return mesh;
 }
 

@@ -99,6 +99,28 @@ TEST(Cli, PlansTheThesisPanelAndWritesEveryOutput) {
   EXPECT_EQ(nlohmann::json::parse(read(f.out / "toolpath.json"))["waypoints"].size(), 330u);
 }
 
+TEST(Cli, ProgressIsDrawnOnATerminalOnly) {
+  const Fixture f = make_fixture("progress");
+  const Result piped = run(f.flags, f.dir);
+  ASSERT_EQ(piped.exit_code, 0) << piped.err;
+  EXPECT_EQ(piped.err.find('\r'), std::string::npos) << piped.err;
+  // script(1) gives the command a pseudo-terminal and copies what it drew.
+  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1)";
+  const fs::path typescript = f.dir / "tty.txt";
+  const std::string cmd = "script -qec \"" + std::string(NDE5D_CLI) + " " + f.flags + "\" " +
+                          typescript.string() + " >/dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string tty = read(typescript);
+  for (const char* step : {"load", "bvh", "raycast", "order", "write"})
+    EXPECT_NE(tty.find("\rnde5d: " + std::string(step)), std::string::npos) << step << "\n" << tty;
+  EXPECT_NE(tty.find("1/1 [####################]"), std::string::npos) << tty;
+  // --quiet silences it on a terminal too.
+  const std::string quiet = "script -qec \"" + std::string(NDE5D_CLI) + " --quiet " + f.flags +
+                            "\" " + typescript.string() + " >/dev/null 2>&1";
+  ASSERT_EQ(std::system(quiet.c_str()), 0);
+  EXPECT_EQ(read(typescript).find("nde5d: load"), std::string::npos);
+}
+
 TEST(Cli, JobFileAndFlagsMeanTheSame) {
   const Fixture f = make_fixture("same");
   write(f.dir / "job.yaml", R"(mesh: {path: panel.ply, units: m}

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "nde5d/core/progress.hpp"
 #include "nde5d/core/toolpath.hpp"
 #include "nde5d/pipeline/job.hpp"
 
@@ -19,7 +20,9 @@ struct PlanSummary {
 
 /// Reads the mesh (if the job has one), plans, orders, and writes
 /// `toolpath.csv`, `toolpath.json` and `report.json` into `out_dir`, all or
-/// none (io::StagedOutput). Throws FileError / OptionError for bad input.
-PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir);
+/// none (io::StagedOutput), reporting each stage (load, bvh, raycast, order,
+/// write) to `progress`. Throws FileError / OptionError for bad input.
+PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir,
+                     Progress* progress = nullptr);
 
 }  // namespace nde5d::pipeline

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "nde5d/core/progress.hpp"
 #include "nde5d/depth/filters.hpp"
 #include "nde5d/pipeline/job.hpp"
 #include "nde5d/recon/clean.hpp"
@@ -53,8 +54,10 @@ struct ReconstructSummary {
 };
 
 /// Runs the chain and writes `mesh.ply`, `cloud.ply` and `report.json` into
-/// `out_dir`, all or none. Throws FileError / OptionError / InputError (an
+/// `out_dir`, all or none, reporting each stage (per frame or view where it
+/// loops) to `progress`. Throws FileError / OptionError / InputError (an
 /// empty cloud after cleaning says which step emptied it).
-ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesystem::path& out_dir);
+ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesystem::path& out_dir,
+                                   Progress* progress = nullptr);
 
 }  // namespace nde5d::pipeline

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "nde5d/core/mesh.hpp"
+#include "nde5d/core/progress.hpp"
 #include "nde5d/core/toolpath.hpp"
 
 namespace nde5d::recon {
@@ -61,7 +62,8 @@ struct SurfaceReport {
 /// density and distance trim, small components, smoothing, subdivision,
 /// decimation. Throws InputError if the views hold fewer than 100 points or
 /// nothing survives cleaning and trimming.
+/// Progress: step "surface", one unit per view's normals and one per step after.
 Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& options,
-                         SurfaceReport* report = nullptr);
+                         SurfaceReport* report = nullptr, Progress* progress = nullptr);
 
 }  // namespace nde5d::recon
