@@ -181,7 +181,8 @@ class Medians : public benchmark::ConsoleReporter {
     for (const Run& run : runs) {
       const auto it = run.counters.find("items_per_second");
       if (it == run.counters.end()) continue;
-      const std::string key = run.run_name.function_name + run.run_name.args;
+      const std::string key =
+          run.run_name.function_name + (run.run_name.args.empty() ? "" : "/" + run.run_name.args);
       if (run.aggregate_name == "median") items_per_s[key] = it->second.value;
       if (run.aggregate_name.empty()) items_per_s.try_emplace(key, it->second.value);
     }
