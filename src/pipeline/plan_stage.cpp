@@ -12,6 +12,7 @@
 #include "nde5d/raycast/scene.hpp"
 #include "options_json.hpp"
 #include "report.hpp"
+#include "stages.hpp"
 
 namespace nde5d::pipeline {
 
@@ -36,19 +37,21 @@ nlohmann::json mesh_json(const io::MeshReport& r, const Mesh& mesh) {
 
 }  // namespace
 
-PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, Progress* progress) {
-  Timings timings(progress);
-  nlohmann::json report = {
-      {"command", "plan"}, {"software", software()}, {"options", to_json(job)}};
-
+PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
+                      const TimeWeight& time_weight, Timings& timings, nlohmann::json& report) {
   timings.start("load");
-  std::optional<Mesh> mesh;
+  PlanOutcome outcome;
+  std::optional<Mesh>& mesh = outcome.mesh;
   std::optional<raycast::Scene> scene;
-  if (job.mesh) {
+  if (given_mesh) {
+    mesh = std::move(given_mesh);
+  } else if (job.mesh) {
     io::MeshReport mesh_report;
     mesh = io::read_mesh(job.mesh->path, {units::length_scale(job.mesh->units)}, &mesh_report);
     report["inputs"]["mesh"] = describe_input(job.mesh->path);
     report["mesh"] = mesh_json(mesh_report, *mesh);
+  }
+  if (mesh) {
     timings.start("bvh");
     scene.emplace(*mesh);
   }
@@ -58,19 +61,17 @@ PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, P
       plan::plan_toolpath(mesh ? &*mesh : nullptr, scene ? &*scene : nullptr, job.plan);
 
   timings.start("order");
-  PlanSummary summary;
+  PlanSummary& summary = outcome.summary;
   summary.path = order::order_rows(std::move(planned.path), job.order);
   if (job.organize) {
+    order::OrderOptions options = *job.organize;
+    if (options.weight == order::Weight::time && time_weight)
+      options.time_cost = time_weight(summary.path);
     order::OrderReport order_report;
-    summary.path = order::organize(std::move(summary.path), *job.organize, &order_report);
+    summary.path = order::organize(std::move(summary.path), options, &order_report);
     report["order"] = order_report_json(order_report);
   }
   summary.length = path_length(summary.path);
-
-  timings.start("write");
-  io::StagedOutput out(out_dir);
-  out.stage("toolpath.csv", io::toolpath_to_csv(summary.path));
-  out.stage("toolpath.json", io::toolpath_to_json(summary.path));
 
   nlohmann::json approaches = nlohmann::json::array();
   for (const plan::ApproachStats& s : planned.approaches) {
@@ -98,10 +99,26 @@ PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, P
     report["warnings"].push_back(
         "every hit was on a back face: the mesh's normals may face away from the approaches "
         "(set plan.back_faces: keep, or check the winding)");
+  return outcome;
+}
+
+void stage_toolpath(io::StagedOutput& out, const Toolpath& path) {
+  out.stage("toolpath.csv", io::toolpath_to_csv(path));
+  out.stage("toolpath.json", io::toolpath_to_json(path));
+}
+
+PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, Progress* progress) {
+  Timings timings(progress);
+  nlohmann::json report = {
+      {"command", "plan"}, {"software", software()}, {"options", to_json(job)}};
+  PlanOutcome outcome = plan_part(job, std::nullopt, {}, timings, report);
+  timings.start("write");
+  io::StagedOutput out(out_dir);
+  stage_toolpath(out, outcome.summary.path);
   report["timings"] = timings.finish();
   out.stage("report.json", report.dump(2) + "\n");
   out.commit();
-  return summary;
+  return std::move(outcome.summary);
 }
 
 }  // namespace nde5d::pipeline

@@ -10,6 +10,7 @@
 #include "nde5d/io/staged_output.hpp"
 #include "nde5d/recon/accuracy.hpp"
 #include "report.hpp"
+#include "stages.hpp"
 
 namespace nde5d::pipeline {
 
@@ -113,12 +114,11 @@ nlohmann::json stats_json(const recon::DistanceStats& s) {
 
 }  // namespace
 
-ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesystem::path& out_dir,
-                                   Progress* progress) {
-  Timings timings(progress);
-  nlohmann::json report = {
-      {"command", "reconstruct"}, {"software", software()}, {"options", to_json(job)}};
-  ReconstructSummary summary;
+ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
+                                    nlohmann::json& report) {
+  ReconstructOutcome outcome;
+  ReconstructSummary& summary = outcome.summary;
+  PointCloud& merged = outcome.cloud;
 
   timings.start("load_and_filter");
   std::vector<LoadedView> views = load_views(job, job.capture, timings);
@@ -162,7 +162,6 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesys
   timings.start("register");
   nlohmann::json registration = nlohmann::json::array();
   std::vector<recon::View> accepted;
-  PointCloud merged;
   std::string uncolored_view;  // the first accepted view without a colour frame
   for (LoadedView& v : views) {
     timings.progress(static_cast<size_t>(&v - views.data()), views.size());
@@ -252,19 +251,32 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesys
                           {"area_fraction_beyond_10mm", a.area_fraction_far}};
   }
 
-  timings.start("write");
-  io::StagedOutput out(out_dir);
-  out.stage("mesh.ply", io::to_ply(summary.mesh));
-  out.stage("cloud.ply", io::to_ply(merged));
   report["views_used"] = summary.views_used;
   report["views_refused"] = summary.views_refused;
   report["points"] = summary.points;
   report["mesh"] = {{"vertices", summary.mesh.vertices.size()},
                     {"triangles", summary.mesh.triangles.size()}};
+  return outcome;
+}
+
+void stage_reconstruction(io::StagedOutput& out, const ReconstructOutcome& r) {
+  out.stage("mesh.ply", io::to_ply(r.summary.mesh));
+  out.stage("cloud.ply", io::to_ply(r.cloud));
+}
+
+ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesystem::path& out_dir,
+                                   Progress* progress) {
+  Timings timings(progress);
+  nlohmann::json report = {
+      {"command", "reconstruct"}, {"software", software()}, {"options", to_json(job)}};
+  ReconstructOutcome outcome = reconstruct_part(job, timings, report);
+  timings.start("write");
+  io::StagedOutput out(out_dir);
+  stage_reconstruction(out, outcome);
   report["timings"] = timings.finish();
   out.stage("report.json", report.dump(2) + "\n");
   out.commit();
-  return summary;
+  return std::move(outcome.summary);
 }
 
 }  // namespace nde5d::pipeline
