@@ -1,0 +1,180 @@
+// Path certificate: check_path over a 100,000-waypoint linked path against a
+// 1M-triangle part plus a table and a vice, beside the bare cost of the same
+// number of Scene::closest_point queries (same radius, same points, TBB over
+// the same ranges) measured in the same process. Target: <= 5 s on 2 cores.
+//
+//   build/bench/bench_check [--benchmark_repetitions=N] [google-benchmark flags]
+
+#include <benchmark/benchmark.h>
+#include <tbb/blocked_range.h>
+#include <tbb/info.h>
+#include <tbb/parallel_reduce.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <thread>
+
+#include "fixtures/cell.hpp"
+#include "fixtures/shapes.hpp"
+#include "nde5d/motion/check.hpp"
+#include "nde5d/motion/link.hpp"
+#include "nde5d/order/raster_order.hpp"
+#include "nde5d/plan/planner.hpp"
+
+namespace {
+
+using namespace nde5d;
+
+constexpr int kSide = 708;    // plane cells per side: 2 * 708^2 = 1,002,528 triangles
+constexpr int kRows = 250;    // scan rows
+constexpr int kPoints = 400;  // points per row: 100,000 surface waypoints
+
+// A 0.8 m x 0.8 m wavy sheet, raised onto a 0.05 m table top: z = 0.05 +
+// 0.01 sin(8x) cos(6y).
+Mesh wavy_part() {
+  Mesh m = fixtures::plane(0.8, 0.8, kSide, kSide);
+  for (Eigen::Vector3d& v : m.vertices)
+    v.z() = 0.05 + 0.01 * std::sin(8.0 * v.x()) * std::cos(6.0 * v.y());
+  compute_vertex_normals(m);
+  return m;
+}
+
+struct Setup {
+  Mesh part = wavy_part();
+  motion::Cell cell{part,
+                    {{"table", fixtures::box({-0.6, -0.6, -0.05}, {0.6, 0.6, 0.0})},
+                     {"vice", fixtures::box({-0.15, 0.45, 0.0}, {0.15, 0.55, 0.15})}}};
+  motion::LinkOptions options;
+  Toolpath path;
+  motion::LinkReport link_report;
+  double link_seconds = 0.0;
+  std::vector<Eigen::Vector3d> query_points;  // the probe axis samples of every waypoint
+
+  Setup() {
+    options.safety.probe = {0.01, 0.1, 0.0};
+    options.safety.clearance_m = 0.005;
+    options.safety.standoff_m = 0.005;
+    options.safety.standoff_tolerance_m = 1e-3;  // chords of the wave sag below 0.5 mm
+    options.T_world_home = fixtures::tool_down({0.0, 0.0, 0.4});
+    plan::Approach a;
+    a.T_world_approach = plan::look_at_frame({0, 0, 1}, {0, 0, 0}, {0, 1, 0}, "bench");
+    a.width_m = a.height_m = 0.7;
+    a.resolution = std::array{kRows, kPoints};
+    plan::PlanOptions po;
+    po.standoff_m = 0.005;
+    po.approaches = {a};
+    const plan::PlanResult planned = plan::plan_toolpath(&part, &cell.scene(0), po);
+    const Toolpath ordered = order::order_rows(planned.path, order::RowOrder::zigzag);
+    const auto t0 = std::chrono::steady_clock::now();
+    motion::LinkResult linked = motion::link_toolpath(ordered, cell, options);
+    link_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    path = std::move(linked.path);
+    link_report = linked.report;
+    const double h = options.safety.sample_spacing_m();
+    const int n = static_cast<int>(std::ceil(options.safety.probe.length_m / h));
+    for (const Waypoint& w : path.waypoints)
+      for (int k = 0; k <= n; ++k)
+        query_points.push_back(
+            motion::axis_point(w.T_world_tool, options.safety.probe.length_m * k / n));
+  }
+};
+
+Setup& setup() {
+  static Setup s;
+  return s;
+}
+
+void BM_CheckPath(benchmark::State& state) {
+  Setup& s = setup();
+  motion::Certificate cert;
+  for (auto _ : state) {
+    cert = motion::check_path(s.path, s.cell, s.options.safety);
+    benchmark::DoNotOptimize(cert.violations.data());
+  }
+  state.counters["waypoints"] = static_cast<double>(cert.waypoints_checked);
+  state.counters["violations"] = static_cast<double>(cert.violations.size());
+  state.counters["queries"] = static_cast<double>(cert.distance_queries);
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.path.waypoints.size()));
+}
+
+// The reference: one bare closest-point query per axis sample per body at
+// the waypoints (the checker's per-waypoint floor), same radius, in parallel.
+void BM_BareClosestPoints(benchmark::State& state) {
+  Setup& s = setup();
+  const motion::SafetyOptions& o = s.options.safety;
+  const double radius = o.probe.radius_m + o.clearance_m + o.report_distance_m;
+  const auto& pts = s.query_points;
+  for (auto _ : state) {
+    const double sum = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, pts.size(), 16 * 41), 0.0,
+        [&](const tbb::blocked_range<size_t>& r, double acc) {
+          for (size_t i = r.begin(); i != r.end(); ++i)
+            for (int b = 0; b < s.cell.body_count(); ++b) {
+              const raycast::ClosestPoint c = s.cell.scene(b).closest_point(pts[i], radius);
+              acc += c.face >= 0 ? c.distance : 0.0;
+            }
+          return acc;
+        },
+        [](double x, double y) { return x + y; });
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.path.waypoints.size()));
+}
+
+BENCHMARK(BM_BareClosestPoints)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CheckPath)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Keeps the median seconds per iteration of each benchmark.
+class MedianReporter : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> seconds;
+  std::map<std::string, double> violations;
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& run : runs) {
+      const std::string& name = run.run_name.function_name;
+      const double s = run.GetAdjustedRealTime() * 1e-3;  // reported in ms
+      if (run.aggregate_name == "median") seconds[name] = s;
+      if (run.aggregate_name.empty()) seconds.try_emplace(name, s);
+      const auto v = run.counters.find("violations");
+      if (v != run.counters.end()) violations[name] = v->second.value;
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args(argv, argv + argc);
+  std::string reps = "--benchmark_repetitions=5";
+  std::string only = "--benchmark_report_aggregates_only=true";
+  std::string interleave = "--benchmark_enable_random_interleaving=true";
+  bool has_reps = false;
+  for (char* a : args) has_reps |= std::string(a).rfind("--benchmark_repetitions", 0) == 0;
+  if (!has_reps) {
+    args.push_back(reps.data());
+    args.push_back(only.data());
+    args.push_back(interleave.data());
+  }
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  Setup& s = setup();  // built before timing starts
+  MedianReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+
+  const double bare = reporter.seconds["BM_BareClosestPoints"];
+  const double check = reporter.seconds["BM_CheckPath"];
+  std::printf(
+      "\ncertificate of %zu waypoints (%d rows linked: %d retracts, %.2f s to link) on a part "
+      "of %zu triangles + table + vice; %u hardware threads, TBB uses %d\n",
+      s.path.waypoints.size(), s.link_report.rows_entered, s.link_report.transits_retracted,
+      s.link_seconds, s.part.triangles.size(), std::thread::hardware_concurrency(),
+      tbb::info::default_concurrency());
+  std::printf("%-44s %10s %10s\n", "stage (median)", "seconds", "vs bare");
+  std::printf("%-44s %10.3f %9.2fx\n", "bare closest_point, axis samples x 3 bodies", bare, 1.0);
+  std::printf("%-44s %10.3f %9.2fx   (target <= 5 s; %g violations)\n", "motion::check_path", check,
+              bare > 0 ? check / bare : 0.0, reporter.violations["BM_CheckPath"]);
+  benchmark::Shutdown();
+  return 0;
+}

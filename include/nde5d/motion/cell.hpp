@@ -1,0 +1,66 @@
+#pragma once
+// The robot cell as the motion module sees it: the part under test and the
+// obstacles around it (table, vice, holder), each with its own ray-casting
+// scene so a distance can say what it was measured against.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nde5d/core/mesh.hpp"
+#include "nde5d/raycast/scene.hpp"
+
+namespace nde5d::motion {
+
+/// A mesh with the name reports use for it ("table", "vice.ply").
+struct NamedMesh {
+  std::string name;
+  Mesh mesh;
+};
+
+/// The distance of a point to one mesh, measured exactly only up to the
+/// query radius, and which side of the surface the point is on when the
+/// closest point lies inside a face (at an edge or a vertex the side is
+/// ambiguous for open meshes and is left to the caller).
+struct SignedDistance {
+  double distance_m = raycast::kInfinity;  ///< unsigned; +inf when nothing lies within the radius
+  bool is_near = false;                    ///< a face lies within the radius
+  int side = 0;  ///< +1 in front of the closest face, -1 behind it (inside), 0 unknown
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< closest surface point when near
+};
+
+/// The part and the obstacles, built once and queried from many threads.
+/// Meshes are in metres, world frame.
+class Cell {
+ public:
+  /// Builds one scene per mesh. Throws InputError naming the mesh (`part` or
+  /// the obstacle's name) if it has no triangles.
+  Cell(Mesh part, std::vector<NamedMesh> obstacles);
+  ~Cell();
+  Cell(Cell&&) noexcept;
+  Cell& operator=(Cell&&) noexcept;
+
+  /// 1 + number of obstacles; body 0 is the part.
+  [[nodiscard]] int body_count() const;
+  /// "part" for body 0, the obstacle's name otherwise.
+  [[nodiscard]] const std::string& name(int body) const;
+  [[nodiscard]] const Mesh& mesh(int body) const;
+  [[nodiscard]] const raycast::Scene& scene(int body) const;
+
+  /// Distance from `p` to body `body` within `radius_m`, with the side of
+  /// the closest face (its outward normal) when the closest point is inside it.
+  [[nodiscard]] SignedDistance signed_distance(int body, const Eigen::Vector3d& p,
+                                               double radius_m) const;
+
+  /// True when `p` is inside body `body`: a ray from p along `direction`
+  /// first meets a face from behind (meshes oriented outward; io::read_mesh
+  /// makes closed ones so).
+  [[nodiscard]] bool is_inside(int body, const Eigen::Vector3d& p,
+                               const Eigen::Vector3d& direction) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace nde5d::motion

@@ -1,0 +1,79 @@
+// The certificate as JSON, for report.json and for people reading it.
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "nde5d/motion/check.hpp"
+
+namespace nde5d::motion {
+
+namespace {
+
+nlohmann::ordered_json length_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+
+nlohmann::ordered_json point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+
+nlohmann::ordered_json options_json(const SafetyOptions& o) {
+  nlohmann::ordered_json j;
+  j["probe"] = {{"radius", o.probe.radius_m},
+                {"length", o.probe.length_m},
+                {"tcp_offset", o.probe.tcp_offset_m}};
+  j["clearance"] = o.clearance_m;
+  j["sample_fraction"] = o.sample_fraction;
+  j["standoff"] = o.standoff_m;
+  j["standoff_tolerance"] = o.standoff_tolerance_m;
+  j["report_distance"] = o.report_distance_m;
+  const Workspace& w = o.workspace;
+  if (w.shape == Workspace::Shape::box)
+    j["workspace"] = {{"box", {point(w.min_m), point(w.max_m)}}};
+  else if (w.shape == Workspace::Shape::sphere)
+    j["workspace"] = {{"sphere", {{"centre", point(w.centre_m)}, {"radius", w.radius_m}}}};
+  else
+    j["workspace"] = nullptr;
+  return j;
+}
+
+}  // namespace
+
+std::string certificate_to_json(const Certificate& c, const SafetyOptions& options) {
+  nlohmann::ordered_json j;
+  j["format"] = "nde5d.certificate";
+  j["version"] = 1;
+  j["units"] = {{"length", "m"}};
+  j["ok"] = c.ok();
+  j["waypoints"] = c.waypoints_checked;
+  j["segments_checked"] = c.segments_checked;
+  j["poses_sampled"] = c.poses_sampled;
+  j["distance_queries"] = c.distance_queries;
+  j["on_surface"] = c.on_surface;
+  j["in_air"] = c.in_air;
+  j["sampling_bound"] = c.sampling_bound_m;
+  j["options"] = options_json(options);
+  const MinClearance& m = c.min_clearance;
+  j["min_clearance"] = {{"distance", length_or_null(m.distance_m)},
+                        {"waypoint", m.waypoint},
+                        {"move", m.is_move},
+                        {"point", point(m.where)},
+                        {"against", m.against}};
+  nlohmann::ordered_json by_kind = nlohmann::ordered_json::object();
+  const auto counts = c.counts();
+  for (int k = 0; k < kViolationKinds; ++k)
+    by_kind[std::string(to_string(static_cast<ViolationKind>(k)))] = counts[k];
+  j["violations_by_kind"] = by_kind;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const Violation& v : c.violations)
+    list.push_back({{"waypoint", v.waypoint},
+                    {"segment", v.segment},
+                    {"row", v.row},
+                    {"kind", to_string(v.kind)},
+                    {"move", v.is_move},
+                    {"distance", length_or_null(v.distance_m)},
+                    {"point", point(v.where)},
+                    {"against", v.against}});
+  j["violations"] = list;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace nde5d::motion

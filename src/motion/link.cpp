@@ -1,0 +1,469 @@
+#include "nde5d/motion/link.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace nde5d::motion {
+
+namespace {
+
+void require(bool ok, const std::string& field, const std::string& what, double value) {
+  if (!ok) throw OptionError(field, fmt::format("{}, got {}", what, value));
+}
+
+// The linker's own clearance test. It is conservative where the path is in
+// the air: a sample must clear `need + h`, so every point of the swept axis
+// (within h of a sample) clears `need`. Near the part on scan and lead moves
+// it asks what the design allows: the nose outside the part, the shaft at
+// clearance at the sampled axis points.
+class ClearanceTest {
+ public:
+  ClearanceTest(const Cell& cell, const SafetyOptions& o, double extra_m)
+      : cell_(cell), o_(o), h_(o.sample_spacing_m()), extra_m_(extra_m) {
+    const double face = o.probe.tcp_offset_m;
+    const int n = std::max(1, static_cast<int>(std::ceil(o.probe.length_m / h_)));
+    for (int k = 0; k <= n; ++k) axis_m_.push_back(face + o.probe.length_m * k / n);
+    nose_end_m_ = face + o.nose_m();
+  }
+
+  /// The first body a pose collides with, or -1.
+  [[nodiscard]] int pose_hits(const Pose& T, bool contact) const {
+    const double need = o_.probe.radius_m + o_.clearance_m + extra_m_;
+    for (int b = 0; b < cell_.body_count(); ++b) {
+      const bool near_part_ok = contact && b == 0;
+      const double need_b = near_part_ok ? need : need + h_;
+      for (const double a : axis_m_) {
+        const SignedDistance sd = cell_.signed_distance(b, axis_point(T, a), need_b + h_);
+        if (!sd.is_near) continue;
+        const bool is_nose = near_part_ok && a < nose_end_m_;
+        if (is_nose ? sd.side < 0 : sd.distance_m < need_b) return b;
+      }
+    }
+    return -1;
+  }
+
+  /// The first body the straight move a -> b collides with, or -1. A TCP
+  /// that starts inside a body counts: no chain of samples would notice it.
+  [[nodiscard]] int move_hits(const Pose& a, const Pose& b, bool contact) const {
+    for (int k = 0; k < cell_.body_count(); ++k)
+      if (cell_.is_inside(k, a.translation(), -a.linear().col(2))) return k;
+    const int steps = move_steps(a, b, o_.probe, h_);
+    for (int j = 0; j <= steps; ++j) {
+      const int hit = pose_hits(interpolate(a, b, static_cast<double>(j) / steps), contact);
+      if (hit >= 0) return hit;
+    }
+    return -1;
+  }
+
+  /// A scan move's TCP line crosses the part or comes nearer than standoff - tolerance.
+  [[nodiscard]] bool line_cuts_part(const Eigen::Vector3d& p, const Eigen::Vector3d& q) const {
+    if (cell_.scene(0).occluded(p, q, 1e-9)) return true;
+    const double limit = o_.standoff_m - o_.standoff_tolerance_m;
+    const int n = std::max(2, static_cast<int>(std::ceil((q - p).norm() / h_)));
+    for (int j = 1; j < n; ++j) {
+      const raycast::ClosestPoint c =
+          cell_.scene(0).closest_point(p + (q - p) * (static_cast<double>(j) / n), limit);
+      if (c.face >= 0 && c.distance < limit) return true;
+    }
+    return false;
+  }
+
+ private:
+  const Cell& cell_;
+  const SafetyOptions& o_;
+  const double h_;
+  const double extra_m_;
+  std::vector<double> axis_m_;
+  double nose_end_m_ = 0.0;
+};
+
+Waypoint linking_waypoint(const Pose& T, WaypointKind kind, const Waypoint& of_run) {
+  Waypoint w;
+  w.T_world_tool = T;
+  w.kind = kind;
+  w.segment = of_run.segment;
+  w.row = of_run.row;
+  w.col = -1;
+  return w;
+}
+
+Eigen::Vector3d outward(const Waypoint& w) {
+  if (w.normal.squaredNorm() > 0.25) return w.normal.normalized();
+  return -w.T_world_tool.linear().col(2);  // no normal recorded: back along the tool axis
+}
+
+Pose translated(const Pose& T, const Eigen::Vector3d& d) {
+  Pose out = T;
+  out.translation() += d;
+  return out;
+}
+
+std::string where(const Waypoint& w) { return fmt::format("segment {} row {}", w.segment, w.row); }
+
+double polyline_length(const Pose& start, const std::vector<Pose>& via, const Pose& end) {
+  double length = 0.0;
+  Eigen::Vector3d at = start.translation();
+  for (const Pose& p : via) {
+    length += (p.translation() - at).norm();
+    at = p.translation();
+  }
+  return length + (end.translation() - at).norm();
+}
+
+// Point where the ray p + t u (t >= 0) meets the plane, or p itself when it
+// is already on the safe side or the ray never gets there.
+std::optional<Eigen::Vector3d> up_to_plane(const Eigen::Vector3d& p, const Eigen::Vector3d& u,
+                                           const SafePlane& plane) {
+  const Eigen::Vector3d n = plane.normal.normalized();
+  const double height = (p - plane.point_m).dot(n);
+  if (height >= 0.0) return p;
+  const double rate = u.dot(n);
+  if (rate <= 1e-9) return std::nullopt;
+  return p + (-height / rate) * u;
+}
+
+std::optional<Eigen::Vector3d> up_to_sphere(const Eigen::Vector3d& p, const Eigen::Vector3d& u,
+                                            const SafeSphere& s) {
+  const Eigen::Vector3d d = p - s.centre_m;
+  if (d.norm() >= s.radius_m) return p;
+  if (u.squaredNorm() < 0.25) return std::nullopt;
+  // |d + t u|^2 = R^2, u unit: the positive root.
+  const double b = d.dot(u);
+  const double t = -b + std::sqrt(b * b - (d.squaredNorm() - s.radius_m * s.radius_m));
+  return p + t * u;
+}
+
+Pose at(const Pose& rotation_of, const Eigen::Vector3d& p) {
+  Pose out = rotation_of;
+  out.translation() = p;
+  return out;
+}
+
+}  // namespace
+
+void validate(const LinkOptions& o, const std::string& prefix) {
+  validate(o.safety, prefix);
+  const std::string p = prefix + ".";
+  require(std::isfinite(o.lead_m) && o.lead_m > 0.0, p + "lead", "must be a positive length",
+          o.lead_m);
+  require(std::isfinite(o.blend_radius_m) && o.blend_radius_m >= 0.0 &&
+              o.blend_radius_m <= o.lead_m / 2.0,
+          p + "blend_radius", "must be in [0, lead / 2]", o.blend_radius_m);
+  require(std::isfinite(o.retract_height_m) && o.retract_height_m > 0.0, p + "retract_height",
+          "must be a positive length", o.retract_height_m);
+  require(o.retract_levels >= 1 && o.retract_levels <= 20, p + "retract_levels", "must be in 1..20",
+          o.retract_levels);
+  require(std::isfinite(o.lateral_step_m) && o.lateral_step_m > 0.0, p + "lateral_step",
+          "must be a positive length", o.lateral_step_m);
+  require(o.lateral_steps >= 0 && o.lateral_steps <= 10, p + "lateral_steps", "must be in 0..10",
+          o.lateral_steps);
+  require(o.max_subdivisions >= 0 && o.max_subdivisions <= 10, p + "max_subdivisions",
+          "must be in 0..10", o.max_subdivisions);
+  if (o.T_world_home) {
+    const Eigen::Matrix3d R = o.T_world_home->linear();
+    if (!o.T_world_home->matrix().allFinite()) throw OptionError(p + "home", "must be finite");
+    if (!(R.transpose() * R).isIdentity(1e-6) || R.determinant() < 0.0)
+      throw OptionError(p + "home", "rotation must be orthonormal and right-handed");
+  }
+  if (o.safe_plane) {
+    if (!o.safe_plane->point_m.allFinite() || !o.safe_plane->normal.allFinite() ||
+        o.safe_plane->normal.norm() < 1e-9)
+      throw OptionError(p + "safe_plane", "needs a finite point and a non-zero normal");
+  }
+  if (o.safe_sphere) {
+    if (!o.safe_sphere->centre_m.allFinite())
+      throw OptionError(p + "safe_sphere", "centre must be finite");
+    require(std::isfinite(o.safe_sphere->radius_m) && o.safe_sphere->radius_m > 0.0,
+            p + "safe_sphere", "radius must be a positive length", o.safe_sphere->radius_m);
+  }
+}
+
+std::vector<TransitCandidate> transit_candidates(const Pose& start, const Eigen::Vector3d& up_start,
+                                                 const Pose& end, const Eigen::Vector3d& up_end,
+                                                 const LinkOptions& o) {
+  std::vector<TransitCandidate> out;
+  const auto push = [&](std::string label, std::vector<Pose> via) {
+    // Zero-length legs (an up leg from home, which has none) are dropped.
+    std::vector<Pose> kept;
+    Eigen::Vector3d last = start.translation();
+    for (const Pose& p : via) {
+      if ((p.translation() - last).norm() < 1e-12) continue;
+      kept.push_back(p);
+      last = p.translation();
+    }
+    if (!kept.empty() && (kept.back().translation() - end.translation()).norm() < 1e-12)
+      kept.pop_back();
+    const double length = polyline_length(start, kept, end);
+    out.push_back({std::move(label), std::move(kept), length});
+  };
+  push("direct", {});
+
+  const Eigen::Vector3d s = start.translation();
+  const Eigen::Vector3d e = end.translation();
+  Eigen::Vector3d up = up_start + up_end;
+  if (up.norm() < 1e-9) up = Eigen::Vector3d::UnitZ();
+  up.normalize();
+  Eigen::Vector3d side = (e - s).cross(up);
+  if (side.norm() < 1e-9) side = up.unitOrthogonal();
+  side.normalize();
+
+  for (int level = 0; level <= o.retract_levels; ++level) {
+    const double h = level * o.retract_height_m;
+    const Pose p1 = at(start, s + h * up_start);
+    const Pose p2 = at(end, e + h * up_end);
+    if (level > 0) push(fmt::format("up {:g} m", h), {p1, p2});
+    for (int j = 1; j <= o.lateral_steps; ++j) {
+      for (const double sign : {1.0, -1.0}) {
+        const Eigen::Vector3d w = sign * j * o.lateral_step_m * side;
+        push(fmt::format("up {:g} m, side {:+g} m", h, sign * j * o.lateral_step_m),
+             {p1, translated(p1, w), translated(p2, w), p2});
+      }
+    }
+  }
+  if (o.safe_plane) {
+    const auto a = up_to_plane(s, up_start, *o.safe_plane);
+    const auto b = up_to_plane(e, up_end, *o.safe_plane);
+    if (a && b) push("plane", {at(start, *a), at(end, *b)});
+  }
+  if (o.safe_sphere) {
+    const auto a = up_to_sphere(s, up_start, *o.safe_sphere);
+    const auto b = up_to_sphere(e, up_end, *o.safe_sphere);
+    if (a && b) {
+      const Eigen::Vector3d c = o.safe_sphere->centre_m;
+      const Eigen::Vector3d da = (*a - c).normalized();
+      const Eigen::Vector3d db = (*b - c).normalized();
+      const double angle = std::atan2(da.cross(db).norm(), da.dot(db));
+      // Antipodal ends have no unique great circle; that candidate is left out.
+      if (angle < std::numbers::pi - 1e-6) {
+        const int n =
+            std::max(1, static_cast<int>(std::ceil(angle / (10.0 * std::numbers::pi / 180.0))));
+        std::vector<Pose> via{at(start, *a)};
+        const Eigen::Quaterniond qa = Eigen::Quaterniond::FromTwoVectors(da, db);
+        for (int k = 1; k < n; ++k) {
+          const double t = static_cast<double>(k) / n;
+          const Eigen::Vector3d d = Eigen::Quaterniond::Identity().slerp(t, qa) * da;
+          // Arc points lie on the sphere itself, so an arc point may be a
+          // little inside where a chord would be: the radius is what is safe.
+          via.push_back(at(interpolate(start, end, t), c + o.safe_sphere->radius_m * d));
+        }
+        via.push_back(at(end, *b));
+        push("sphere", std::move(via));
+      }
+    }
+  }
+  std::stable_sort(
+      out.begin(), out.end(),
+      [](const TransitCandidate& x, const TransitCandidate& y) { return x.length_m < y.length_m; });
+  return out;
+}
+
+namespace {
+
+class Linker {
+ public:
+  Linker(const Cell& cell, const LinkOptions& o)
+      : cell_(cell),
+        o_(o),
+        scan_test_(cell, o.safety, 0.0),
+        transit_test_(cell, o.safety, o.blend_radius_m) {}
+
+  LinkResult run(const Toolpath& in) {
+    std::vector<std::vector<Waypoint>> runs = split_runs(in);
+    for (auto& run : runs) check_scan_poses(run);
+    std::vector<std::vector<Waypoint>> fixed;
+    for (auto& run : runs) fix_run(run, fixed);
+
+    std::optional<Pose> from;  // where the tool is
+    Eigen::Vector3d from_up = Eigen::Vector3d::Zero();
+    const Waypoint* from_run = nullptr;
+    if (o_.T_world_home && !fixed.empty()) {
+      push(linking_waypoint(*o_.T_world_home, WaypointKind::home, fixed.front().front()));
+      from = *o_.T_world_home;
+    }
+    for (const auto& run : fixed) {
+      const Waypoint& first = run.front();
+      const Waypoint& last = run.back();
+      const Pose lead_in = translated(first.T_world_tool, o_.lead_m * outward(first));
+      const Pose lead_out = translated(last.T_world_tool, o_.lead_m * outward(last));
+      check_lead(lead_in, first.T_world_tool, first, "lead-in");
+      check_lead(last.T_world_tool, lead_out, last, "lead-out");
+      if (from) transit(*from, from_up, lead_in, outward(first), from_run, first);
+      push(linking_waypoint(lead_in, WaypointKind::approach, first));
+      ++result_.report.rows_entered;
+      for (const Waypoint& w : run) push(w);
+      push(linking_waypoint(lead_out, WaypointKind::retract, last));
+      from = lead_out;
+      from_up = outward(last);
+      from_run = &last;
+    }
+    if (o_.T_world_home && from_run != nullptr) {
+      transit(*from, from_up, *o_.T_world_home, Eigen::Vector3d::Zero(), from_run, *from_run);
+      push(linking_waypoint(*o_.T_world_home, WaypointKind::home, *from_run));
+    }
+    return std::move(result_);
+  }
+
+ private:
+  static std::vector<std::vector<Waypoint>> split_runs(const Toolpath& in) {
+    std::vector<std::vector<Waypoint>> runs;
+    for (const Waypoint& w : in.waypoints) {
+      if (w.kind != WaypointKind::surface) continue;
+      if (runs.empty() || runs.back().back().segment != w.segment ||
+          runs.back().back().row != w.row)
+        runs.emplace_back();
+      runs.back().push_back(w);
+    }
+    return runs;
+  }
+
+  void check_scan_poses(const std::vector<Waypoint>& run) const {
+    for (const Waypoint& w : run) {
+      const int hit = scan_test_.pose_hits(w.T_world_tool, true);
+      if (hit >= 0)
+        throw LinkError(fmt::format(
+            "motion: {} col {}: the probe body does not fit at this surface waypoint (it comes "
+            "within clearance of {}); plan without it or change the probe",
+            where(w), w.col, cell_.name(hit)));
+    }
+  }
+
+  [[nodiscard]] bool scan_move_is_bad(const Waypoint& a, const Waypoint& b) const {
+    return scan_test_.line_cuts_part(a.T_world_tool.translation(), b.T_world_tool.translation()) ||
+           scan_test_.move_hits(a.T_world_tool, b.T_world_tool, true) >= 0;
+  }
+
+  // A surface waypoint between a and b: the part's closest point to the
+  // middle of their surface points, at standoff along its face normal, with
+  // the tool x kept along the row.
+  [[nodiscard]] std::optional<Waypoint> project_between(const Waypoint& a,
+                                                        const Waypoint& b) const {
+    const double standoff = o_.safety.standoff_m;
+    const Eigen::Vector3d pa = a.T_world_tool * Eigen::Vector3d(0, 0, standoff);
+    const Eigen::Vector3d pb = b.T_world_tool * Eigen::Vector3d(0, 0, standoff);
+    const raycast::ClosestPoint c = cell_.scene(0).closest_point(0.5 * (pa + pb));
+    if (c.face < 0) return std::nullopt;
+    const Eigen::Vector3d n = face_normal_area(cell_.mesh(0), c.face).normalized();
+    const Pose mid = interpolate(a.T_world_tool, b.T_world_tool, 0.5);
+    const Eigen::Vector3d z = -n;
+    Eigen::Vector3d x = mid.linear().col(0) - mid.linear().col(0).dot(z) * z;
+    if (x.norm() < 1e-6) return std::nullopt;
+    x.normalize();
+    Waypoint m = a;
+    m.T_world_tool.linear().col(0) = x;
+    m.T_world_tool.linear().col(1) = z.cross(x);
+    m.T_world_tool.linear().col(2) = z;
+    m.T_world_tool.translation() = c.point + standoff * n;
+    m.u = 0.5 * (a.u + b.u);
+    m.v = 0.5 * (a.v + b.v);
+    m.face = c.face;
+    m.normal = n;
+    if (scan_test_.pose_hits(m.T_world_tool, true) >= 0) return std::nullopt;
+    return m;
+  }
+
+  // Waypoints to insert between a and b so no scan move cuts the part, or
+  // nullopt when halving `max_subdivisions` times does not get there.
+  [[nodiscard]] std::optional<std::vector<Waypoint>> subdivide(const Waypoint& a, const Waypoint& b,
+                                                               int depth) const {
+    if (!scan_move_is_bad(a, b)) return std::vector<Waypoint>{};
+    if (o_.row_fix == RowFix::split || depth >= o_.max_subdivisions) return std::nullopt;
+    const std::optional<Waypoint> m = project_between(a, b);
+    if (!m) return std::nullopt;
+    auto left = subdivide(a, *m, depth + 1);
+    if (!left) return std::nullopt;
+    auto right = subdivide(*m, b, depth + 1);
+    if (!right) return std::nullopt;
+    left->push_back(*m);
+    left->insert(left->end(), right->begin(), right->end());
+    return left;
+  }
+
+  void fix_run(const std::vector<Waypoint>& run, std::vector<std::vector<Waypoint>>& out) {
+    out.push_back({run.front()});
+    for (size_t i = 1; i < run.size(); ++i) {
+      const std::optional<std::vector<Waypoint>> inserted = subdivide(run[i - 1], run[i], 0);
+      if (!inserted) {
+        ++result_.report.rows_split;
+        out.push_back({});
+      } else if (!inserted->empty()) {
+        ++result_.report.scan_moves_subdivided;
+        result_.report.waypoints_inserted += static_cast<int>(inserted->size());
+        out.back().insert(out.back().end(), inserted->begin(), inserted->end());
+      }
+      out.back().push_back(run[i]);
+    }
+  }
+
+  void check_lead(const Pose& a, const Pose& b, const Waypoint& w, const char* what) const {
+    const double outside = std::max(o_.safety.workspace.outside_by(a.translation()),
+                                    o_.safety.workspace.outside_by(b.translation()));
+    if (outside > 0.0)
+      throw LinkError(
+          fmt::format("motion: {} of {}: the lead point is {:.6g} m outside the "
+                      "workspace",
+                      what, where(w), outside));
+    const int hit = scan_test_.move_hits(a, b, true);
+    if (hit >= 0)
+      throw LinkError(fmt::format("motion: {} of {} comes within clearance of {}", what, where(w),
+                                  cell_.name(hit)));
+  }
+
+  [[nodiscard]] bool candidate_is_clear(const Pose& from, const TransitCandidate& c,
+                                        const Pose& to) const {
+    for (const Pose& p : c.via)
+      if (o_.safety.workspace.outside_by(p.translation()) > 0.0) return false;
+    Pose at = from;
+    for (const Pose& p : c.via) {
+      if (transit_test_.move_hits(at, p, false) >= 0) return false;
+      at = p;
+    }
+    return transit_test_.move_hits(at, to, false) < 0;
+  }
+
+  void transit(const Pose& from, const Eigen::Vector3d& up_from, const Pose& to,
+               const Eigen::Vector3d& up_to, const Waypoint* from_run, const Waypoint& to_run) {
+    const std::vector<TransitCandidate> candidates =
+        transit_candidates(from, up_from, to, up_to, o_);
+    for (const TransitCandidate& c : candidates) {
+      ++result_.report.candidates_checked;
+      if (!candidate_is_clear(from, c, to)) continue;
+      if (c.via.empty())
+        ++result_.report.transits_direct;
+      else
+        ++result_.report.transits_retracted;
+      result_.report.transit_length_m += c.length_m;
+      const Waypoint& owner = from_run != nullptr ? *from_run : to_run;
+      for (const Pose& p : c.via) push(linking_waypoint(p, WaypointKind::transit, owner));
+      return;
+    }
+    throw LinkError(fmt::format(
+        "motion: no clear transit from {} to {} ({} alternatives tried, clearance {} m)",
+        from_run != nullptr ? where(*from_run) : std::string("home"), where(to_run),
+        candidates.size(), o_.safety.clearance_m));
+  }
+
+  void push(const Waypoint& w) {
+    const bool exact = w.kind == WaypointKind::surface || w.kind == WaypointKind::home;
+    result_.path.waypoints.push_back(w);
+    result_.blend_radius_m.push_back(exact ? 0.0 : o_.blend_radius_m);
+  }
+
+  const Cell& cell_;
+  const LinkOptions& o_;
+  const ClearanceTest scan_test_;
+  const ClearanceTest transit_test_;
+  LinkResult result_;
+};
+
+}  // namespace
+
+LinkResult link_toolpath(const Toolpath& path, const Cell& cell, const LinkOptions& options) {
+  validate(options);
+  Linker linker(cell, options);
+  return linker.run(path);
+}
+
+}  // namespace nde5d::motion

@@ -1,0 +1,145 @@
+// `nde5d check`: exit 0 and a certificate on a clean path, exit 3 with the
+// certificate on violations, exit 2 and nothing written on bad input.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "fixtures/cell.hpp"
+#include "nde5d/io/mesh_io.hpp"
+#include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/motion/link.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace nde5d;
+
+struct Result {
+  int exit_code = -1;
+  std::string err;
+};
+
+std::string read(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+Result run(const std::string& args, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  const std::string cmd =
+      std::string(NDE5D_CLI) + " " + args + " 2>" + err.string() + " >/dev/null";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(err)};
+}
+
+// The cell's meshes and a linked (clean) and an unlinked (violating) path.
+struct Files {
+  fs::path dir, panel, table, vice, clean, unlinked, out;
+  std::string flags(const fs::path& toolpath) const {
+    return "check --toolpath " + toolpath.string() + " --mesh " + panel.string() + " --obstacle " +
+           table.string() + " --obstacle " + vice.string() +
+           " --probe-radius '5 mm' --probe-length 0.1 --clearance '5 mm' --standoff '5 mm'" +
+           " --workspace-box -0.5,-0.5,-0.01,0.5,0.5,0.4 --out " + out.string();
+  }
+};
+
+const Files& files() {
+  static const Files f = [] {
+    Files f;
+    f.dir = fs::path(::testing::TempDir()) / "nde5d_check_cli";
+    fs::remove_all(f.dir);
+    fs::create_directories(f.dir);
+    const fixtures::RobotCell rc = fixtures::robot_cell();
+    f.panel = f.dir / "panel.ply";
+    f.table = f.dir / "table.ply";
+    f.vice = f.dir / "vice.ply";
+    io::write_mesh_ply(rc.panel, f.panel);
+    io::write_mesh_ply(rc.table, f.table);
+    io::write_mesh_ply(rc.vice, f.vice);
+    motion::LinkOptions o;
+    o.safety.probe = {0.005, 0.1, 0.0};
+    o.safety.standoff_m = 0.005;
+    o.T_world_home = fixtures::tool_down({0.0, 0.35, 0.1});
+    const Toolpath scan = fixtures::cell_scan(rc, 0.005);
+    const motion::Cell cell(rc.panel, {{"table", rc.table}, {"vice", rc.vice}});
+    f.clean = f.dir / "clean.csv";
+    f.unlinked = f.dir / "unlinked.csv";
+    write(f.clean, io::toolpath_to_csv(motion::link_toolpath(scan, cell, o).path));
+    write(f.unlinked, io::toolpath_to_csv(scan));
+    f.out = f.dir / "out";
+    return f;
+  }();
+  return f;
+}
+
+void expect_bad_input(const Result& r, const std::string& needle) {
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(files().out)) << "partial output";
+}
+
+TEST(CheckCli, CleanPathExitsZeroWithACertificate) {
+  const Files& f = files();
+  fs::remove_all(f.out);
+  const Result r = run(f.flags(f.clean), f.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read(f.out / "certificate.json"));
+  EXPECT_EQ(j["ok"], true);
+  EXPECT_GT(j["on_surface"].get<int>(), 0);
+  EXPECT_NE(r.err.find("min clearance"), std::string::npos) << r.err;
+}
+
+TEST(CheckCli, ViolationsExitThreeWithTheCertificateWritten) {
+  const Files& f = files();
+  fs::remove_all(f.out);
+  const Result r = run(f.flags(f.unlinked), f.dir);
+  ASSERT_EQ(r.exit_code, 3) << r.err;
+  const auto j = nlohmann::json::parse(read(f.out / "certificate.json"));
+  EXPECT_EQ(j["ok"], false);
+  EXPECT_GT(j["violations"].size(), 0u);
+  EXPECT_NE(r.err.find("violations"), std::string::npos) << r.err;
+}
+
+TEST(CheckCli, BadInputExitsTwoAndWritesNothing) {
+  const Files& f = files();
+  fs::remove_all(f.out);
+  const std::string good = f.flags(f.clean);
+  const auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    const size_t at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return s.replace(at, from.size(), to);
+  };
+  expect_bad_input(run(replaced(f.panel.string(), (f.dir / "missing.ply").string()), f.dir),
+                   "missing.ply");
+  expect_bad_input(run(replaced("--probe-radius '5 mm'", "--probe-radius -1"), f.dir),
+                   "--probe-radius");
+  expect_bad_input(run(replaced("--probe-radius '5 mm'", "--probe-radius '5 parsecs'"), f.dir),
+                   "--probe-radius");
+  expect_bad_input(run(replaced("--probe-length 0.1", "--probe-length 0"), f.dir),
+                   "--probe-length");
+  expect_bad_input(run(replaced("--clearance '5 mm'", "--clearance -2mm"), f.dir), "--clearance");
+  expect_bad_input(run(replaced("-0.5,-0.5,-0.01,0.5,0.5,0.4", "1,2,3"), f.dir), "--workspace-box");
+  expect_bad_input(run(replaced("-0.5,-0.5,-0.01,0.5,0.5,0.4", "1,1,1,0,0,0"), f.dir),
+                   "--workspace-box");
+  const fs::path bad_csv = f.dir / "bad.csv";
+  write(bad_csv, "index,kind\n0,surface\n");
+  expect_bad_input(run(f.flags(bad_csv), f.dir), "bad.csv");
+  expect_bad_input(run(replaced(f.vice.string(), (f.dir / "nope.stl").string()), f.dir),
+                   "nope.stl");
+}
+
+}  // namespace

@@ -1,0 +1,394 @@
+// The certificate: a clean linked path passes; every planted fault is found
+// at its waypoint with its kind; sampling misses no more than it says.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "fixtures/cell.hpp"
+#include "fixtures/shapes.hpp"
+#include "nde5d/core/error.hpp"
+#include "nde5d/motion/check.hpp"
+#include "nde5d/motion/link.hpp"
+#include "nde5d/raycast/scene.hpp"
+
+namespace nde5d::motion {
+namespace {
+
+using fixtures::RobotCell;
+
+Cell make_cell(const RobotCell& rc) {
+  return Cell(rc.panel, {{"table", rc.table}, {"vice", rc.vice}});
+}
+
+LinkOptions cell_options() {
+  LinkOptions o;
+  o.safety.probe = {0.005, 0.1, 0.0};
+  o.safety.clearance_m = 0.005;
+  o.safety.standoff_m = 0.005;
+  o.safety.workspace.shape = Workspace::Shape::box;
+  o.safety.workspace.min_m = {-0.5, -0.5, -0.01};
+  o.safety.workspace.max_m = {0.5, 0.5, 0.4};
+  o.T_world_home = fixtures::tool_down({0.0, 0.35, 0.1});
+  o.lead_m = 0.02;
+  o.blend_radius_m = 0.002;
+  return o;
+}
+
+struct Linked {
+  RobotCell rc = fixtures::robot_cell();
+  Cell cell = make_cell(rc);
+  LinkOptions options = cell_options();
+  Toolpath scan = fixtures::cell_scan(rc, 0.005);
+  LinkResult linked = link_toolpath(scan, cell, options);
+};
+
+const Linked& linked() {
+  static const Linked l;
+  return l;
+}
+
+bool has(const Certificate& c, size_t waypoint, bool is_move, ViolationKind kind) {
+  return std::any_of(c.violations.begin(), c.violations.end(), [&](const Violation& v) {
+    return v.waypoint == waypoint && v.is_move == is_move && v.kind == kind;
+  });
+}
+
+std::string describe(const Certificate& c) {
+  std::string s;
+  for (const Violation& v : c.violations) s += to_string(v) + "\n";
+  return s;
+}
+
+TEST(Check, LinkedCellScanIsClean) {
+  const Linked& l = linked();
+  const Certificate c = check_path(l.linked.path, l.cell, l.options.safety);
+  EXPECT_TRUE(c.ok()) << describe(c);
+  EXPECT_EQ(c.waypoints_checked, l.linked.path.waypoints.size());
+  EXPECT_EQ(c.segments_checked, l.linked.path.waypoints.size() - 1);
+  // Every surface waypoint is a data point, no linking waypoint is.
+  size_t surface = 0;
+  for (size_t i = 0; i < l.linked.path.waypoints.size(); ++i) {
+    const bool is_surface = l.linked.path.waypoints[i].kind == WaypointKind::surface;
+    surface += is_surface;
+    EXPECT_EQ(c.is_on_surface[i] != 0, is_surface) << i;
+  }
+  EXPECT_EQ(c.on_surface, surface);
+  EXPECT_EQ(surface, l.scan.waypoints.size());
+  EXPECT_GE(c.min_clearance.distance_m, l.options.safety.clearance_m);
+  EXPECT_TRUE(std::isfinite(c.min_clearance.distance_m));
+  // The ridge and the vice (home is behind it) forced retracts.
+  EXPECT_GE(l.linked.report.transits_retracted, 2);
+  EXPECT_DOUBLE_EQ(c.sampling_bound_m, 0.0025);
+}
+
+TEST(Check, UnlinkedPathHasItsViolationsFound) {
+  const Linked& l = linked();
+  const Certificate c = check_path(l.scan, l.cell, l.options.safety);
+  ASSERT_FALSE(c.ok());
+  // Every move from one row to another skims the part at standoff, with no
+  // lift: each one is a clearance (or collision) violation.
+  for (size_t i = 0; i + 1 < l.scan.waypoints.size(); ++i) {
+    const Waypoint& a = l.scan.waypoints[i];
+    const Waypoint& b = l.scan.waypoints[i + 1];
+    if (a.segment == b.segment && a.row == b.row) continue;
+    EXPECT_TRUE(has(c, i, true, ViolationKind::clearance) ||
+                has(c, i, true, ViolationKind::body_collision))
+        << "move " << i;
+  }
+  // Segment 0 to segment 1 goes straight through the ridge.
+  size_t into_seg1 = 0;
+  while (l.scan.waypoints[into_seg1 + 1].segment == 0) ++into_seg1;
+  EXPECT_TRUE(has(c, into_seg1, true, ViolationKind::body_collision)) << describe(c);
+  // Scan moves themselves are fine.
+  for (const Violation& v : c.violations) {
+    const Waypoint& a = l.scan.waypoints[v.waypoint];
+    ASSERT_TRUE(v.is_move) << describe(c);
+    const Waypoint& b = l.scan.waypoints[v.waypoint + 1];
+    EXPECT_FALSE(a.segment == b.segment && a.row == b.row) << v.waypoint;
+  }
+}
+
+size_t index_of(const Toolpath& p, WaypointKind kind, size_t nth) {
+  for (size_t i = 0; i < p.waypoints.size(); ++i)
+    if (p.waypoints[i].kind == kind && nth-- == 0) return i;
+  ADD_FAILURE() << "no such waypoint";
+  return 0;
+}
+
+TEST(Check, WaypointOneMillimetreInsideThePartIsFound) {
+  const Linked& l = linked();
+  Toolpath p = l.linked.path;
+  const size_t k = index_of(p, WaypointKind::surface, 20);
+  Waypoint& w = p.waypoints[k];
+  // TCP 1 mm below the surface it looks at.
+  w.T_world_tool.translation() -= (0.005 + 0.001) * w.normal;
+  const Certificate c = check_path(p, l.cell, l.options.safety);
+  EXPECT_TRUE(has(c, k, false, ViolationKind::waypoint_inside_part)) << describe(c);
+  for (const Violation& v : c.violations) {
+    EXPECT_TRUE(v.waypoint == k || (v.is_move && v.waypoint + 1 == k)) << describe(c);
+    if (v.kind == ViolationKind::waypoint_inside_part) {
+      EXPECT_NEAR(v.distance_m, 0.001, 1e-6);
+    }
+  }
+}
+
+TEST(Check, WaypointOneMillimetreOffStandoffIsNotADataPoint) {
+  const Linked& l = linked();
+  Toolpath p = l.linked.path;
+  const size_t k = index_of(p, WaypointKind::surface, 33);
+  p.waypoints[k].T_world_tool.translation() -= 0.001 * p.waypoints[k].normal;
+  const Certificate c = check_path(p, l.cell, l.options.safety);
+  ASSERT_TRUE(has(c, k, false, ViolationKind::off_surface)) << describe(c);
+  EXPECT_EQ(c.is_on_surface[k], 0);
+  for (const Violation& v : c.violations) {
+    // The scan moves into and out of it now sag below standoff - tolerance.
+    if (v.kind == ViolationKind::off_surface) {
+      EXPECT_EQ(v.waypoint, k);
+      EXPECT_NEAR(v.distance_m, -0.001, 1e-6);
+    } else {
+      EXPECT_EQ(v.kind, ViolationKind::segment_cuts_part) << describe(c);
+      EXPECT_TRUE(v.is_move && (v.waypoint == k || v.waypoint + 1 == k)) << describe(c);
+    }
+  }
+}
+
+TEST(Check, TransitThroughTheViceIsFound) {
+  const Linked& l = linked();
+  // Drop the transit waypoints that take the probe from home around the vice.
+  Toolpath p;
+  p.waypoints.push_back(l.linked.path.waypoints.front());
+  size_t i = 1;
+  while (l.linked.path.waypoints[i].kind == WaypointKind::transit) ++i;
+  ASSERT_GT(i, 1u) << "home to the first row needs no detour: the test proves nothing";
+  p.waypoints.insert(p.waypoints.end(), l.linked.path.waypoints.begin() + i,
+                     l.linked.path.waypoints.end());
+  const Certificate c = check_path(p, l.cell, l.options.safety);
+  ASSERT_TRUE(has(c, 0, true, ViolationKind::body_collision)) << describe(c);
+  EXPECT_EQ(c.violations.front().against, "vice");
+  EXPECT_EQ(c.violations.size(), 1u) << describe(c);
+}
+
+TEST(Check, RowAcrossTheRidgeIsFound) {
+  const Linked& l = linked();
+  Toolpath p;
+  // One row of two points either side of the ridge, with proper leads.
+  const double z = l.rc.geometry.top_z + 0.005;
+  const auto surface = [&](double x, int col) {
+    Waypoint w;
+    w.T_world_tool = fixtures::tool_down({x, 0.0, z});
+    w.segment = 4;
+    w.row = 2;
+    w.col = col;
+    w.normal = Eigen::Vector3d::UnitZ();
+    return w;
+  };
+  Waypoint in = surface(-0.03, -1), out = surface(0.03, -1);
+  in.kind = WaypointKind::approach;
+  out.kind = WaypointKind::retract;
+  in.T_world_tool.translation().z() += 0.04;
+  out.T_world_tool.translation().z() += 0.04;
+  p.waypoints = {in, surface(-0.03, 0), surface(0.03, 1), out};
+  const Certificate c = check_path(p, l.cell, l.options.safety);
+  EXPECT_TRUE(has(c, 1, true, ViolationKind::segment_cuts_part)) << describe(c);
+  EXPECT_TRUE(has(c, 1, true, ViolationKind::body_collision)) << describe(c);
+  for (const Violation& v : c.violations) EXPECT_EQ(v.waypoint, 1u) << describe(c);
+}
+
+// Three waypoints scanning the pocket's -x wall from inside the pocket: the
+// probe body lies along +x, toward the opposite wall 55 mm away.
+Toolpath pocket_wall_row(const fixtures::CellGeometry& g, double standoff) {
+  Toolpath p;
+  for (int k = 0; k < 3; ++k) {
+    Waypoint w;
+    Pose T = Pose::Identity();
+    T.linear().col(2) = -Eigen::Vector3d::UnitX();
+    T.linear().col(0) = Eigen::Vector3d::UnitY();
+    T.linear().col(1) = T.linear().col(2).cross(T.linear().col(0));
+    T.translation() = Eigen::Vector3d(g.pocket_min_x + standoff, -0.01 + 0.01 * k,
+                                      0.5 * (g.pocket_floor_z + g.top_z));
+    w.T_world_tool = T;
+    w.segment = 9;
+    w.col = k;
+    w.normal = Eigen::Vector3d::UnitX();
+    p.waypoints.push_back(w);
+  }
+  return p;
+}
+
+TEST(Check, ProbeTooLongForThePocketIsFound) {
+  const Linked& l = linked();
+  SafetyOptions o = l.options.safety;
+  o.probe = {0.002, 0.03, 0.0};
+  o.clearance_m = 0.002;
+  const Toolpath p = pocket_wall_row(l.rc.geometry, o.standoff_m);
+  const Certificate short_probe = check_path(p, l.cell, o);
+  EXPECT_TRUE(short_probe.ok()) << describe(short_probe);
+  EXPECT_EQ(short_probe.on_surface, 3u);
+  // The face still sits at standoff from the wall; the shaft now reaches the
+  // opposite wall (0.06 - 0.005 = 0.055 m away).
+  o.probe.length_m = 0.08;
+  const Certificate long_probe = check_path(p, l.cell, o);
+  for (size_t k = 0; k < 3; ++k)
+    EXPECT_TRUE(has(long_probe, k, false, ViolationKind::body_collision)) << describe(long_probe);
+  for (const Violation& v : long_probe.violations) {
+    EXPECT_EQ(v.against, "part");
+    EXPECT_TRUE(v.kind == ViolationKind::body_collision) << describe(long_probe);
+  }
+}
+
+TEST(Check, PointOutsideTheWorkspaceIsFound) {
+  const Linked& l = linked();
+  Toolpath p = l.linked.path;
+  const size_t k = index_of(p, WaypointKind::transit, 1);
+  p.waypoints[k].T_world_tool.translation().z() = 0.45;
+  const Certificate c = check_path(p, l.cell, l.options.safety);
+  ASSERT_TRUE(has(c, k, false, ViolationKind::outside_workspace)) << describe(c);
+  EXPECT_NEAR(c.violations.front().distance_m, 0.05, 1e-12);
+  EXPECT_EQ(c.violations.size(), 1u) << describe(c);
+  // The same with a reach sphere.
+  SafetyOptions o = l.options.safety;
+  o.workspace.shape = Workspace::Shape::sphere;
+  o.workspace.centre_m = {0, 0, 0};
+  o.workspace.radius_m = 0.45;
+  const Certificate s = check_path(p, l.cell, o);
+  EXPECT_TRUE(has(s, k, false, ViolationKind::outside_workspace)) << describe(s);
+}
+
+// Seeded random plants of two kinds at random waypoints: the checker finds
+// every one at its index, and nothing anywhere else.
+TEST(Check, FindsEveryPlantedFault) {
+  const Linked& l = linked();
+  std::mt19937 rng(7);
+  const size_t n = l.linked.path.waypoints.size();
+  int planted = 0, found = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    Toolpath p = l.linked.path;
+    const size_t k = std::uniform_int_distribution<size_t>(0, n - 1)(rng);
+    Waypoint& w = p.waypoints[k];
+    ViolationKind kind;
+    if (w.kind == WaypointKind::surface) {
+      w.T_world_tool.translation() -= (0.005 + 0.001) * w.normal;
+      kind = ViolationKind::waypoint_inside_part;
+    } else {
+      w.T_world_tool.translation().x() = 0.6;
+      kind = ViolationKind::outside_workspace;
+    }
+    ++planted;
+    const Certificate c = check_path(p, l.cell, l.options.safety);
+    found += has(c, k, false, kind);
+    for (const Violation& v : c.violations)
+      EXPECT_TRUE(v.waypoint == k || (v.is_move && v.waypoint + 1 == k)) << describe(c);
+  }
+  EXPECT_EQ(found, planted);
+}
+
+// Sampling misses at most h: a probe sweeps past a point-like obstacle (a
+// 1 um triangle); the clearance the checker reports lies within
+// [true, true + h] of a dense brute-force minimum over the swept axis.
+TEST(Check, SamplingMissesAtMostTheStatedBound) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Mesh part = fixtures::box({-1.0, -1.0, -2.0}, {1.0, 1.0, -1.9});  // far away
+  SafetyOptions o;
+  o.probe = {0.01, 0.1, 0.02};
+  o.clearance_m = 0.0;
+  o.report_distance_m = 0.2;
+  o.sample_fraction = 1.0;  // coarsest allowed: the bound is loosest
+  const double h = o.sample_spacing_m();
+  for (int trial = 0; trial < 12; ++trial) {
+    const Eigen::Vector3d q(0.05 * u(rng), 0.05 * u(rng), 0.2 + 0.02 * u(rng));
+    Mesh dot;
+    dot.vertices = {q, q + Eigen::Vector3d(1e-6, 0, 0), q + Eigen::Vector3d(0, 1e-6, 0)};
+    dot.triangles = {{0, 1, 2}};
+    const Cell cell(part, {{"dot", dot}});
+    Waypoint a, b;
+    a.kind = b.kind = WaypointKind::transit;
+    a.T_world_tool = fixtures::tool_down({-0.1, 0.03 * u(rng), 0.12});
+    b.T_world_tool = fixtures::tool_down({0.1, 0.03 * u(rng), 0.12 + 0.02 * u(rng)});
+    b.T_world_tool.linear() =
+        Eigen::AngleAxisd(0.3 * u(rng), Eigen::Vector3d::UnitX()) * b.T_world_tool.linear();
+    Toolpath p;
+    p.waypoints = {a, b};
+    const Certificate c = check_path(p, cell, o);
+    // Dense in time, exact along the axis (point to segment).
+    double truth = raycast::kInfinity;
+    for (int i = 0; i <= 20000; ++i) {
+      const Pose T = interpolate(a.T_world_tool, b.T_world_tool, i / 20000.0);
+      const Eigen::Vector3d p0 = axis_point(T, o.probe.tcp_offset_m);
+      const Eigen::Vector3d d = axis_point(T, o.probe.tcp_offset_m + o.probe.length_m) - p0;
+      const double t = std::clamp((q - p0).dot(d) / d.squaredNorm(), 0.0, 1.0);
+      truth = std::min(truth, (p0 + t * d - q).norm() - o.probe.radius_m);
+    }
+    ASSERT_TRUE(std::isfinite(c.min_clearance.distance_m)) << trial;
+    EXPECT_GE(c.min_clearance.distance_m, truth - 2e-5) << trial;
+    EXPECT_LE(c.min_clearance.distance_m, truth + h) << trial;
+  }
+}
+
+TEST(Check, CertificateJsonSaysWhatTheValueSays) {
+  const Linked& l = linked();
+  Toolpath p = l.linked.path;
+  const size_t k = index_of(p, WaypointKind::transit, 1);
+  p.waypoints[k].T_world_tool.translation().z() = 0.45;
+  const Certificate c = check_path(p, l.cell, l.options.safety);
+  const auto j = nlohmann::json::parse(certificate_to_json(c, l.options.safety));
+  EXPECT_EQ(j["format"], "nde5d.certificate");
+  EXPECT_EQ(j["ok"], false);
+  EXPECT_EQ(j["waypoints"], p.waypoints.size());
+  EXPECT_EQ(j["segments_checked"], p.waypoints.size() - 1);
+  EXPECT_EQ(j["violations_by_kind"]["outside_workspace"], 1);
+  EXPECT_EQ(j["violations_by_kind"]["body_collision"], 0);
+  ASSERT_EQ(j["violations"].size(), 1u);
+  EXPECT_EQ(j["violations"][0]["waypoint"], k);
+  EXPECT_EQ(j["violations"][0]["kind"], "outside_workspace");
+  EXPECT_DOUBLE_EQ(j["min_clearance"]["distance"].get<double>(), c.min_clearance.distance_m);
+  EXPECT_DOUBLE_EQ(j["options"]["probe"]["radius"].get<double>(), 0.005);
+}
+
+TEST(Check, BadOptionsNameTheirField) {
+  const Linked& l = linked();
+  using Edit = void (*)(SafetyOptions&);
+  const std::vector<std::pair<Edit, std::string>> cases = {
+      {[](SafetyOptions& o) { o.probe.radius_m = 0.0; }, "motion.probe.radius"},
+      {[](SafetyOptions& o) { o.probe.length_m = -1.0; }, "motion.probe.length"},
+      {[](SafetyOptions& o) { o.probe.tcp_offset_m = std::nan(""); }, "motion.probe.tcp_offset"},
+      {[](SafetyOptions& o) { o.clearance_m = -0.001; }, "motion.clearance"},
+      {[](SafetyOptions& o) { o.sample_fraction = 1.5; }, "motion.sample_fraction"},
+      {[](SafetyOptions& o) { o.standoff_m = -1.0; }, "motion.standoff"},
+      {[](SafetyOptions& o) { o.standoff_tolerance_m = 0.0; }, "motion.standoff_tolerance"},
+      {[](SafetyOptions& o) { o.report_distance_m = 0.0; }, "motion.report_distance"},
+      {[](SafetyOptions& o) { o.workspace.max_m.z() = -1.0; }, "motion.workspace.box"},
+      {[](SafetyOptions& o) {
+         o.workspace.shape = Workspace::Shape::sphere;
+         o.workspace.radius_m = -1.0;
+       },
+       "motion.workspace.sphere"},
+  };
+  for (const auto& [edit, field] : cases) {
+    SafetyOptions o = l.options.safety;
+    edit(o);
+    try {
+      (void)check_path(l.scan, l.cell, o);
+      ADD_FAILURE() << field << " accepted";
+    } catch (const OptionError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(field + ":", 0), 0u) << e.what();
+    }
+  }
+}
+
+TEST(Check, EmptyMeshIsRefusedByName) {
+  const RobotCell rc = fixtures::robot_cell();
+  try {
+    const Cell cell(rc.panel, {{"vice", Mesh{}}});
+    FAIL() << "empty obstacle accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("vice"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace nde5d::motion
