@@ -90,6 +90,11 @@ nde5d_module(plan
           src/plan/shading_normals.cpp src/plan/surface_frame.cpp
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
+nde5d_module(motion
+  SOURCES src/motion/safety.cpp src/motion/cell.cpp src/motion/check.cpp
+          src/motion/certificate_json.cpp src/motion/link.cpp
+  PUBLIC nde5d::core nde5d::raycast
+  PRIVATE TBB::tbb nlohmann_json::nlohmann_json spdlog::spdlog)
 nde5d_module(recon
   SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/registration.cpp src/recon/surface.cpp
   PUBLIC nde5d::core nde5d::depth nde5d::raycast
@@ -110,6 +115,7 @@ target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSI
 # The CLI: one source per subcommand.
 add_executable(nde5d
   apps/nde5d/job_flags.cpp
+  apps/nde5d/check_command.cpp
   apps/nde5d/main.cpp
   apps/nde5d/order_command.cpp
   apps/nde5d/plan_command.cpp
@@ -122,7 +128,7 @@ target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog
 
 if(NDE5D_BUILD_TESTS OR NDE5D_BUILD_BENCH)
   # Shapes built in code, shared by the tests and the benchmarks.
-  add_library(nde5d_fixtures STATIC tests/fixtures/shapes.cpp)
+  add_library(nde5d_fixtures STATIC tests/fixtures/shapes.cpp tests/fixtures/cell.cpp)
   target_include_directories(nde5d_fixtures PUBLIC ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(nde5d_fixtures PUBLIC nde5d::core PRIVATE nde5d_warnings)
 endif()

@@ -20,5 +20,9 @@ add_executable(bench_reconstruct reconstruct_bench.cpp)
 target_link_libraries(bench_reconstruct PRIVATE nde5d::recon nde5d::depth nde5d_fixtures
                       Open3D::Open3D TBB::tbb nde5d_warnings)
 
+add_executable(bench_check check_bench.cpp)
+target_link_libraries(bench_check PRIVATE nde5d::motion nde5d::plan nde5d::order nde5d_fixtures
+                      benchmark::benchmark TBB::tbb nde5d_warnings)
+
 add_executable(bench_ik ik_bench.cpp)
 target_link_libraries(bench_ik PRIVATE nde5d::kin benchmark::benchmark TBB::tbb nde5d_warnings)

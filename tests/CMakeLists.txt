@@ -58,3 +58,7 @@ nde5d_test(kin_tests
   SOURCES kin/ik_test.cpp kin/robot_files_test.cpp kin/path_solve_test.cpp kin/solve_cli_test.cpp
   LIBS nde5d::kin nde5d::io)
 add_dependencies(kin_tests nde5d)
+nde5d_test(motion_tests
+  SOURCES motion/check_test.cpp motion/link_test.cpp motion/check_cli_test.cpp
+  LIBS nde5d::motion nde5d::plan nde5d::order nde5d::io)
+add_dependencies(motion_tests nde5d)

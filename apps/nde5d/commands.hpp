@@ -9,6 +9,12 @@ namespace nde5d::cli {
 
 using Action = std::function<void()>;
 
+/// Thrown by an action that has finished (and written its outputs) but must
+/// exit with `code`: `nde5d check` exits 3 when the path has violations.
+struct ExitStatus {
+  int code = 0;
+};
+
 /// `nde5d plan`: flags that mirror the job file's `mesh:` and `plan:` sections.
 void add_plan_command(CLI::App& app, Action& action);
 
@@ -20,6 +26,9 @@ void add_reconstruct_command(CLI::App& app, Action& action);
 
 /// `nde5d order`: flags that mirror the job file's `order:` section.
 void add_order_command(CLI::App& app, Action& action);
+
+/// `nde5d check`: certifies a toolpath against the part and obstacles; exit 3 on violations.
+void add_check_command(CLI::App& app, Action& action);
 
 /// `nde5d solve`: joint solutions, reachability and scan time of a toolpath for one robot.
 void add_solve_command(CLI::App& app, Action& action);

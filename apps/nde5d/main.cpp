@@ -1,5 +1,6 @@
 // nde5d: robotic 5-axis NDE scanning from the command line.
-// Exit codes: 0 success, 2 bad input (file, field or flag), 1 internal failure.
+// Exit codes: 0 success, 2 bad input (file, field or flag), 1 internal failure,
+// 3 `check` found violations (its outputs are written).
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   nde5d::cli::add_order_command(app, action);
   nde5d::cli::add_solve_command(app, action);
   nde5d::cli::add_tsp_command(app, action);
+  nde5d::cli::add_check_command(app, action);
 
   try {
     app.parse(argc, argv);
@@ -56,6 +58,8 @@ int main(int argc, char** argv) {
   try {
     action();
     return 0;
+  } catch (const nde5d::cli::ExitStatus& e) {
+    return e.code;
   } catch (const nde5d::InputError& e) {
     print_causes(e);
     return 2;
