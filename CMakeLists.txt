@@ -119,6 +119,7 @@ add_executable(nde5d
   apps/nde5d/main.cpp
   apps/nde5d/order_command.cpp
   apps/nde5d/plan_command.cpp
+  apps/nde5d/post_command.cpp
   apps/nde5d/reconstruct_command.cpp
   apps/nde5d/solve_command.cpp
   apps/nde5d/tsp_command.cpp

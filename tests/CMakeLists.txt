@@ -53,7 +53,9 @@ nde5d_test(cli_tests
 add_dependencies(cli_tests nde5d)
 nde5d_test(post_tests
   SOURCES post/post_test.cpp post/golden_test.cpp post/parser_test.cpp post/from_path_test.cpp
-  LIBS nde5d::post)
+          post/post_cli_test.cpp
+  LIBS nde5d::post nde5d::io)
+add_dependencies(post_tests nde5d)
 nde5d_test(kin_tests
   SOURCES kin/ik_test.cpp kin/robot_files_test.cpp kin/path_solve_test.cpp kin/solve_cli_test.cpp
   LIBS nde5d::kin nde5d::io)

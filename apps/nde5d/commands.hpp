@@ -33,6 +33,9 @@ void add_check_command(CLI::App& app, Action& action);
 /// `nde5d solve`: joint solutions, reachability and scan time of a toolpath for one robot.
 void add_solve_command(CLI::App& app, Action& action);
 
+/// `nde5d post`: a robot program (Fanuc, KUKA, ABB, UR, RoboDK, CSV) for a toolpath.
+void add_post_command(CLI::App& app, Action& action);
+
 /// `nde5d tsp FILE.tsp`: solves a TSPLIB instance, to check against published optima.
 void add_tsp_command(CLI::App& app, Action& action);
 

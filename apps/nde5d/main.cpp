@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   nde5d::cli::add_order_command(app, action);
   nde5d::cli::add_solve_command(app, action);
   nde5d::cli::add_tsp_command(app, action);
+  nde5d::cli::add_post_command(app, action);
   nde5d::cli::add_check_command(app, action);
 
   try {
