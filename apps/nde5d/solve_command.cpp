@@ -130,6 +130,7 @@ std::string solve_json(const Toolpath& path, const kin::RobotModel& robot,
   j["unreachable"] = list;
   j["near_singular"] = s.near_singular;
   j["near_limit"] = s.near_limit;
+  j["joint_wraps"] = s.wraps;  // a joint stopped by its limit unwinds mid-run
   j["tool_z_turned"] = s.tool_z_turned;
   nlohmann::ordered_json runs = nlohmann::ordered_json::array();
   for (const kin::SegmentRun& r : s.runs) {

@@ -11,7 +11,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -44,25 +43,70 @@ struct Candidate {
   double quality = -kInf;
 };
 
-// The best turn about tool z for branch b at waypoint `T_world_tool`,
-// starting from the nominal result.
-Candidate search_tool_z(const RobotModel& robot, const CellFrames& cell, const PathSolveOptions& o,
-                        const Pose& T_world_tool, int b, const Branch& nominal) {
-  Candidate best{nominal, 0.0, quality(robot, o, nominal)};
-  if (best.quality >= 1.0 || !o.is_tool_z_free) return best;
-  const int steps = static_cast<int>(std::floor(o.tool_z_range_rad / o.tool_z_step_rad + 1e-9));
+// How well one turn about tool z serves a group of waypoints (a row): how
+// many it reaches, then the worst and the summed margin ratio (capped at 1,
+// so beyond "good" nothing counts).
+struct GroupScore {
+  int reached = 0;
+  double worst = kInf, sum = 0.0;
+  [[nodiscard]] bool is_all_good(int n) const { return reached == n && worst >= 1.0; }
+  [[nodiscard]] bool beats(const GroupScore& o) const {
+    constexpr double kEps = 1e-9;  // a tie keeps the smaller turn
+    if (reached != o.reached) return reached > o.reached;
+    if (worst > o.worst + kEps) return true;
+    if (worst < o.worst - kEps) return false;
+    return sum > o.sum + kEps;
+  }
+};
+
+GroupScore score_turn(const RobotModel& robot, const CellFrames& cell, const PathSolveOptions& o,
+                      const std::vector<Waypoint>& wps, int first, int last, int b, double angle,
+                      std::vector<Candidate>* out) {
+  GroupScore g;
   std::array<Branch, 8> branches;
-  for (int k = 1; k <= steps; ++k) {
+  for (int i = first; i <= last; ++i) {
+    inverse_branches(
+        robot, base_flange_target(cell, rotate_about_tool_z(wps[i].T_world_tool, angle)), branches);
+    const double q = quality(robot, o, branches[b]);
+    if (out) (*out)[i] = {branches[b], angle, q};
+    if (q == -kInf) continue;
+    ++g.reached;
+    g.worst = std::min(g.worst, std::min(q, 1.0));
+    g.sum += std::min(q, 1.0);
+  }
+  return g;
+}
+
+// One turn about tool z for the whole group [first, last] in branch b, so a
+// row keeps one heading and the wrist does not swing from waypoint to
+// waypoint: the smallest turn (0, +step, -step, +2 step, ...) that makes every
+// waypoint good, else the best-scoring one. Writes the group's candidates.
+void search_tool_z(const RobotModel& robot, const CellFrames& cell, const PathSolveOptions& o,
+                   const std::vector<Waypoint>& wps,
+                   const std::vector<std::array<Branch, 8>>& nominal, int first, int last, int b,
+                   std::vector<Candidate>& chosen) {
+  const int n = last - first + 1;
+  GroupScore best;
+  for (int i = first; i <= last; ++i) {
+    const double q = quality(robot, o, nominal[i][b]);
+    chosen[i] = {nominal[i][b], 0.0, q};
+    if (q == -kInf) continue;
+    ++best.reached;
+    best.worst = std::min(best.worst, std::min(q, 1.0));
+    best.sum += std::min(q, 1.0);
+  }
+  if (best.is_all_good(n) || !o.is_tool_z_free) return;
+  const int steps = static_cast<int>(std::floor(o.tool_z_range_rad / o.tool_z_step_rad + 1e-9));
+  double best_angle = 0.0;
+  for (int k = 1; k <= steps && !best.is_all_good(n); ++k) {
     for (const double sign : {1.0, -1.0}) {
       const double angle = sign * k * o.tool_z_step_rad;
-      inverse_branches(robot, base_flange_target(cell, rotate_about_tool_z(T_world_tool, angle)),
-                       branches);
-      const double q = quality(robot, o, branches[b]);
-      if (q > best.quality) best = {branches[b], angle, q};
-      if (best.quality >= 1.0) return best;  // the smallest good turn
+      const GroupScore g = score_turn(robot, cell, o, wps, first, last, b, angle, nullptr);
+      if (g.beats(best)) best = g, best_angle = angle;
+      if (best.is_all_good(n)) break;
     }
   }
-  return best;
+  if (best_angle != 0.0) score_turn(robot, cell, o, wps, first, last, b, best_angle, &chosen);
 }
 
 // q[j] + 2 pi k within the limits nearest `ref` (or q itself if none fits).
@@ -82,6 +126,28 @@ Joints unwrap(const RobotModel& robot, const Joints& q, const std::optional<Join
   for (int j = 0; j < 6; ++j)
     out[j] = nearest_equivalent(q[j], (*prev)[j], robot.lower_rad[j], robot.upper_rad[j]);
   return out;
+}
+
+// A joint that moved more than half a turn between neighbours: its limit
+// stopped it from continuing, so it unwinds (a full-turn joint move).
+bool is_wrap(const Joints& a, const Joints& b) {
+  for (int j = 0; j < 6; ++j)
+    if (std::abs(a[j] - b[j]) > std::numbers::pi) return true;
+  return false;
+}
+
+// How many wraps the continuity sweep meets in branch b over [first, last].
+int count_wraps(const RobotModel& robot, const std::vector<std::array<Branch, 8>>& nominal,
+                int first, int last, int b) {
+  int wraps = 0;
+  std::optional<Joints> prev;
+  for (int i = first; i <= last; ++i) {
+    if (nominal[i][b].failure != ReachFailure::none) continue;
+    const Joints q = unwrap(robot, nominal[i][b].q, prev);
+    if (prev && is_wrap(*prev, q)) ++wraps;
+    prev = q;
+  }
+  return wraps;
 }
 
 // Time-like distance: the slowest joint's travel time at full speed.
@@ -148,43 +214,62 @@ PathSolution solve_path(const RobotModel& robot, const CellFrames& cell, const T
     i = run.last + 1;
   }
 
-  // Pass 2: each run's branch, then the tool-z search where it is bad.
-  std::vector<int> run_branch(out.runs.size(), -1);
+  // Rows within runs: the groups that share one tool-z turn.
+  struct Group {
+    int first, last, run;
+  };
+  std::vector<Group> groups;
+  for (std::size_t r = 0; r < out.runs.size(); ++r)
+    for (int i = out.runs[r].first; i <= out.runs[r].last;) {
+      int last = i;
+      while (last + 1 <= out.runs[r].last && wps[last + 1].row == wps[i].row) ++last;
+      groups.push_back({i, last, static_cast<int>(r)});
+      i = last + 1;
+    }
+  std::vector<Candidate> chosen(wps.size());
+  auto search_groups = [&](int run, int b, std::vector<Candidate>& into) {
+    tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
+      if (groups[g].run == run)
+        search_tool_z(robot, cell, options, wps, nominal, groups[g].first, groups[g].last, b, into);
+    });
+  };
+
+  // Pass 2: each run's branch: the one that reaches most waypoints as given,
+  // then meets the fewest joint wraps, then has the most good waypoints.
+  std::vector<int> run_branch(out.runs.size(), 0);
   for (std::size_t r = 0; r < out.runs.size(); ++r) {
     const SegmentRun& run = out.runs[r];
-    std::array<long, 8> score{};
+    std::array<long, 8> reached{}, good{};
     for (int i = run.first; i <= run.last; ++i)
       for (int b = 0; b < 8; ++b) {
         const double q = quality(robot, options, nominal[i][b]);
-        score[b] += q >= 1.0 ? 2 : (q > -kInf ? 1 : 0);
+        reached[b] += q > -kInf;
+        good[b] += q >= 1.0;
       }
-    int best = static_cast<int>(std::max_element(score.begin(), score.end()) - score.begin());
-    if (score[best] == 0 && options.is_tool_z_free) {
+    const long most = *std::max_element(reached.begin(), reached.end());
+    int best = -1, best_wraps = 0;
+    for (int b = 0; b < 8 && most > 0; ++b) {
+      if (reached[b] != most) continue;
+      const int wraps = count_wraps(robot, nominal, run.first, run.last, b);
+      if (best < 0 || wraps < best_wraps || (wraps == best_wraps && good[b] > good[best]))
+        best = b, best_wraps = wraps;
+    }
+    if (best < 0 && options.is_tool_z_free) {
       // Nothing reachable as given: the branch whose tool-z search reaches most.
       long best_count = 0;
       for (int b = 0; b < 8; ++b) {
-        std::atomic<long> count = 0;
-        tbb::parallel_for(tbb::blocked_range<int>(run.first, run.last + 1, 64),
-                          [&](const tbb::blocked_range<int>& rr) {
-                            long c = 0;
-                            for (int i = rr.begin(); i != rr.end(); ++i)
-                              c += search_tool_z(robot, cell, options, wps[i].T_world_tool, b,
-                                                 nominal[i][b])
-                                       .quality > -kInf;
-                            count += c;
-                          });
+        search_groups(static_cast<int>(r), b, chosen);
+        long count = 0;
+        for (int i = run.first; i <= run.last; ++i) count += chosen[i].quality > -kInf;
         if (count > best_count) best_count = count, best = b;
       }
     }
-    run_branch[r] = best;
+    run_branch[r] = std::max(best, 0);
   }
-  std::vector<Candidate> chosen(wps.size());
-  tbb::parallel_for(tbb::blocked_range<int>(0, n, 64), [&](const tbb::blocked_range<int>& r) {
-    for (int i = r.begin(); i != r.end(); ++i) {
-      if (run_of[i] < 0) continue;
-      const int b = run_branch[run_of[i]];
-      chosen[i] = search_tool_z(robot, cell, options, wps[i].T_world_tool, b, nominal[i][b]);
-    }
+  // The tool-z search in each row where the run's branch is bad.
+  tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
+    search_tool_z(robot, cell, options, wps, nominal, groups[g].first, groups[g].last,
+                  run_branch[groups[g].run], chosen);
   });
   for (std::size_t r = 0; r < out.runs.size(); ++r) {
     const SegmentRun& run = out.runs[r];
@@ -237,6 +322,10 @@ PathSolution solve_path(const RobotModel& robot, const CellFrames& cell, const T
       w.limit_margin_joint = m.joint;
       w.is_near_singular = w.wrist_angle_rad < options.wrist_margin_rad;
       w.is_near_limit = w.limit_margin_rad < options.joint_margin_rad;
+      // Within a run a wrap is a stop to unwind a joint mid-scan: report it.
+      w.is_wrap = run_of[i] >= 0 && i > 0 && run_of[i - 1] == run_of[i] && prev &&
+                  out.waypoints[i - 1].is_reachable && is_wrap(*prev, w.q);
+      if (w.is_wrap) out.wraps.push_back(i);
       if (w.is_near_singular) out.near_singular.push_back(i);
       if (w.is_near_limit) out.near_limit.push_back(i);
       if (w.tool_z_rad != 0.0) ++out.tool_z_turned;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numbers>
 
 #include "nde5d/core/error.hpp"
@@ -171,6 +172,77 @@ TEST(SolvePath, JointLimitFailureNamesTheJoint) {
   ASSERT_FALSE(s.waypoints[0].is_reachable);
   EXPECT_EQ(s.waypoints[0].failure, ReachFailure::joint_limit);
   EXPECT_EQ(s.waypoints[0].limit_joint, 0);
+}
+
+TEST(SolvePath, AcrossACurvedPartTheConfigurationHolds) {
+  // Rows around a horizontal cylinder (radius 0.2 m, axis along y) in front
+  // of the arm: the probe axis sweeps 120 degrees across the rows.
+  const RobotModel robot = robot_preset("arcmate100ib");
+  const Eigen::Vector3d centre(0.75, 0.0, 0.1);
+  Toolpath path;
+  for (int row = 0; row < 25; ++row) {
+    const double a = (-60.0 + 5.0 * row) * kPi / 180.0;  // from the vertical, about y
+    const Eigen::Vector3d normal(std::sin(a), 0.0, std::cos(a));
+    for (int col = 0; col < 40; ++col) {
+      const int c = row % 2 ? 39 - col : col;
+      Eigen::Matrix3d R;
+      R.col(2) = -normal;
+      R.col(0) = Eigen::Vector3d::UnitY();
+      R.col(1) = R.col(2).cross(R.col(0));
+      Waypoint w;
+      w.T_world_tool.linear() = R;
+      w.T_world_tool.translation() =
+          centre + (0.2 + 0.01) * normal + Eigen::Vector3d(0, -0.2 + 0.01 * c, 0);
+      w.row = row;
+      w.col = c;
+      path.waypoints.push_back(w);
+    }
+  }
+  const PathSolution s = solve_path(robot, probe_cell(), path, PathSolveOptions{});
+  ASSERT_TRUE(s.unreachable.empty());
+  ASSERT_EQ(s.runs.size(), 1u);
+  // The middle rows pass the wrist singularity (probe axis along the forearm),
+  // where no turn about a probe on the flange axis helps: J4 swings there.
+  // Every large joint step must be reported (near-singular or a wrap), and the
+  // rows away from it must be smooth.
+  auto is_reported = [&](int i) {
+    const auto has = [](const std::vector<int>& v, int k) {
+      return std::find(v.begin(), v.end(), k) != v.end();
+    };
+    return has(s.near_singular, i) || has(s.near_singular, i - 1) || has(s.wraps, i);
+  };
+  int smooth_rows_checked = 0;
+  for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
+    EXPECT_EQ(configuration_index(s.waypoints[i].configuration), s.runs[0].configuration_index);
+    if (i == 0) continue;
+    double step = 0.0;
+    for (int j = 0; j < 6; ++j)
+      step = std::max(step, std::abs(s.waypoints[i].q[j] - s.waypoints[i - 1].q[j]));
+    // One row change is 5 degrees of probe tilt, one column 10 mm.
+    if (step > 0.35) {
+      EXPECT_TRUE(is_reported(static_cast<int>(i))) << i << " step " << step;
+    }
+    if (path.waypoints[i].row < 4) {
+      EXPECT_LT(step, 0.35) << i;
+      ++smooth_rows_checked;
+    }
+  }
+  EXPECT_GT(smooth_rows_checked, 150);
+  EXPECT_FALSE(s.near_singular.empty());  // the planted singular band is found
+  // Parallel solving is deterministic.
+  const PathSolution again = solve_path(robot, probe_cell(), path, PathSolveOptions{});
+  for (std::size_t i = 0; i < path.waypoints.size(); ++i)
+    EXPECT_EQ(again.waypoints[i].q, s.waypoints[i].q);
+}
+
+TEST(SolvePath, ANonFinitePoseIsUnreachableNotACrash) {
+  const RobotModel robot = robot_preset("arcmate100ib");
+  Toolpath path = panel_path();
+  path.waypoints[10].T_world_tool.translation().x() = std::nan("");
+  const PathSolution s = solve_path(robot, probe_cell(), path, PathSolveOptions{});
+  ASSERT_EQ(s.unreachable.size(), 1u);
+  EXPECT_EQ(s.unreachable[0], 10);
+  EXPECT_EQ(s.waypoints[10].failure, ReachFailure::workspace);
 }
 
 TEST(SolvePath, BadOptionsNameTheYamlField) {

@@ -48,6 +48,9 @@ struct WaypointJoints {
   int limit_margin_joint = -1;
   bool is_near_singular = false;  ///< wrist_angle_rad < wrist_margin_rad even after the search
   bool is_near_limit = false;     ///< limit_margin_rad < joint_margin_rad
+  /// A joint had to turn back by about a full revolution from the previous
+  /// waypoint of its run (it reached its limit): the controller stops to unwind.
+  bool is_wrap = false;
 };
 
 /// A run of consecutive waypoints that keeps one configuration: same segment
@@ -67,19 +70,24 @@ struct PathSolution {
   int unreachable_surface = 0;     ///< how many of those are surface waypoints
   std::vector<int> near_singular;  ///< reachable but still within the wrist margin
   std::vector<int> near_limit;     ///< reachable but within the joint margin
+  std::vector<int> wraps;          ///< waypoints with is_wrap
   int tool_z_turned = 0;           ///< waypoints solved with a tool-z turn
 };
 
 /// Solves every waypoint of `path` (T_world_tool) for `robot` standing in
-/// `cell`. Within a run (SegmentRun) it keeps the branch (front/up/flip) that
-/// reaches the most waypoints well (away from singularity and limits), and at
-/// each waypoint takes the joint equivalents (multiples of 2 pi) closest to the
-/// previous waypoint's joints. Where the nominal orientation of that branch is
-/// unreachable, near-singular or near a limit and the tool z is free, it
-/// searches turns 0, +-step, +-2 step, ... up to the range and keeps the first
-/// that is good, else the best one (largest of the smaller of the two
-/// margin ratios). Parallel over waypoints (TBB). Throws OptionError from
-/// options.validate()/cell.validate(); never throws per waypoint.
+/// `cell`. Within a run (SegmentRun) it keeps one branch (front/up/flip): the
+/// one that reaches the most waypoints as given, then meets the fewest joint
+/// wraps (a joint stopped by its limit), then has the most waypoints away from
+/// the singularity and limit margins. At each waypoint it takes the joint
+/// equivalents (multiples of 2 pi) closest to the previous waypoint's joints.
+/// In each row (consecutive waypoints of a run with one row id) where that
+/// branch is unreachable, near-singular or near a limit and the tool z is
+/// free, it tries turns 0, +step, -step, +2 step, ... up to the range, one turn
+/// for the whole row so the wrist does not swing along it, and keeps the first
+/// that makes the row good, else the best (most reached, then the largest
+/// worst margin ratio). Parallel over waypoints and rows (TBB). Throws
+/// OptionError from options.validate()/cell.validate(); never throws per
+/// waypoint.
 PathSolution solve_path(const RobotModel& robot, const CellFrames& cell, const Toolpath& path,
                         const PathSolveOptions& options);
 
