@@ -137,7 +137,8 @@ class MedianReporter : public benchmark::ConsoleReporter {
       if (run.aggregate_name == "median") seconds[name] = s;
       if (run.aggregate_name.empty()) seconds.try_emplace(name, s);
       const auto v = run.counters.find("violations");
-      if (v != run.counters.end()) violations[name] = v->second.value;
+      const bool is_value = run.aggregate_name.empty() || run.aggregate_name == "median";
+      if (v != run.counters.end() && is_value) violations[name] = v->second.value;
     }
     ConsoleReporter::ReportRuns(runs);
   }

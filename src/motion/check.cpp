@@ -162,11 +162,23 @@ class Checker {
     ++t.poses;
     for (int b = 0; b < bodies_; ++b) {
       char state = inside[b];
+      double radius = probe_.query_radius_m;
+      Eigen::Vector3d last = Eigen::Vector3d::Zero();
       for (size_t k = 0; k < probe_.a_m.size(); ++k) {
         const double a = probe_.a_m[k];
         const Eigen::Vector3d x = axis_point(T, a);
-        const SignedDistance sd = cell_.signed_distance(b, x, probe_.query_radius_m);
+        // The distance is 1-Lipschitz: the nearest face is at most the last
+        // sample's distance plus the step away, so a smaller ball (far fewer
+        // triangles on a dense mesh) still finds it exactly.
+        if (k > 0) radius = std::min(probe_.query_radius_m, radius + (x - last).norm() + 1e-6);
+        last = x;
+        SignedDistance sd = cell_.signed_distance(b, x, radius);
         ++t.queries;
+        if (!sd.is_near && radius < probe_.query_radius_m) {  // float round-off at the rim
+          sd = cell_.signed_distance(b, x, probe_.query_radius_m);
+          ++t.queries;
+        }
+        radius = sd.is_near ? sd.distance_m : probe_.query_radius_m;
         // Signed distance: the closest face's side when the closest point is
         // inside a face, else the side carried along the chain.
         if (sd.side != 0) state = sd.side < 0 ? 1 : 0;

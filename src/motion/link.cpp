@@ -1,6 +1,8 @@
 #include "nde5d/motion/link.hpp"
 
 #include <spdlog/fmt/fmt.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -47,11 +49,15 @@ class ClearanceTest {
 
   /// The first body the straight move a -> b collides with, or -1. A TCP
   /// that starts inside a body counts: no chain of samples would notice it.
-  [[nodiscard]] int move_hits(const Pose& a, const Pose& b, bool contact) const {
+  /// `ends_are_clear`: a and b were checked already (scan waypoints).
+  [[nodiscard]] int move_hits(const Pose& a, const Pose& b, bool contact,
+                              bool ends_are_clear = false) const {
     for (int k = 0; k < cell_.body_count(); ++k)
       if (cell_.is_inside(k, a.translation(), -a.linear().col(2))) return k;
     const int steps = move_steps(a, b, o_.probe, h_);
-    for (int j = 0; j <= steps; ++j) {
+    const int first = ends_are_clear ? 1 : 0;
+    const int last = ends_are_clear ? steps - 1 : steps;
+    for (int j = first; j <= last; ++j) {
       const int hit = pose_hits(interpolate(a, b, static_cast<double>(j) / steps), contact);
       if (hit >= 0) return hit;
     }
@@ -272,9 +278,9 @@ class Linker {
 
   LinkResult run(const Toolpath& in) {
     std::vector<std::vector<Waypoint>> runs = split_runs(in);
-    for (auto& run : runs) check_scan_poses(run);
+    check_scan_poses(runs);
     std::vector<std::vector<Waypoint>> fixed;
-    for (auto& run : runs) fix_run(run, fixed);
+    for (auto& run : runs) fix_run(run, scan_moves_that_cut(run), fixed);
 
     std::optional<Pose> from;  // where the tool is
     Eigen::Vector3d from_up = Eigen::Vector3d::Zero();
@@ -319,20 +325,43 @@ class Linker {
     return runs;
   }
 
-  void check_scan_poses(const std::vector<Waypoint>& run) const {
-    for (const Waypoint& w : run) {
-      const int hit = scan_test_.pose_hits(w.T_world_tool, true);
-      if (hit >= 0)
-        throw LinkError(fmt::format(
-            "motion: {} col {}: the probe body does not fit at this surface waypoint (it comes "
-            "within clearance of {}); plan without it or change the probe",
-            where(w), w.col, cell_.name(hit)));
+  // Every surface waypoint's pose, in parallel; the first (in path order)
+  // that does not fit is the error.
+  void check_scan_poses(const std::vector<std::vector<Waypoint>>& runs) const {
+    std::vector<const Waypoint*> all;
+    for (const auto& run : runs)
+      for (const Waypoint& w : run) all.push_back(&w);
+    std::vector<int> hits(all.size(), -1);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, all.size(), 64),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        for (size_t i = r.begin(); i != r.end(); ++i)
+                          hits[i] = scan_test_.pose_hits(all[i]->T_world_tool, true);
+                      });
+    for (size_t i = 0; i < all.size(); ++i) {
+      if (hits[i] < 0) continue;
+      const Waypoint& w = *all[i];
+      throw LinkError(fmt::format(
+          "motion: {} col {}: the probe body does not fit at this surface waypoint (it comes "
+          "within clearance of {}); plan without it or change the probe",
+          where(w), w.col, cell_.name(hits[i])));
     }
   }
 
+  // Scan moves between checked scan poses: the TCP line and the swept body.
   [[nodiscard]] bool scan_move_is_bad(const Waypoint& a, const Waypoint& b) const {
     return scan_test_.line_cuts_part(a.T_world_tool.translation(), b.T_world_tool.translation()) ||
-           scan_test_.move_hits(a.T_world_tool, b.T_world_tool, true) >= 0;
+           scan_test_.move_hits(a.T_world_tool, b.T_world_tool, true, true) >= 0;
+  }
+
+  // Flag i: the move from run[i] to run[i + 1] cuts; computed in parallel.
+  [[nodiscard]] std::vector<char> scan_moves_that_cut(const std::vector<Waypoint>& run) const {
+    std::vector<char> bad(run.size() > 0 ? run.size() - 1 : 0, 0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, bad.size(), 64),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        for (size_t i = r.begin(); i != r.end(); ++i)
+                          bad[i] = scan_move_is_bad(run[i], run[i + 1]) ? 1 : 0;
+                      });
+    return bad;
   }
 
   // A surface waypoint between a and b: the part's closest point to the
@@ -368,7 +397,7 @@ class Linker {
   // nullopt when halving `max_subdivisions` times does not get there.
   [[nodiscard]] std::optional<std::vector<Waypoint>> subdivide(const Waypoint& a, const Waypoint& b,
                                                                int depth) const {
-    if (!scan_move_is_bad(a, b)) return std::vector<Waypoint>{};
+    if (depth > 0 && !scan_move_is_bad(a, b)) return std::vector<Waypoint>{};
     if (o_.row_fix == RowFix::split || depth >= o_.max_subdivisions) return std::nullopt;
     const std::optional<Waypoint> m = project_between(a, b);
     if (!m) return std::nullopt;
@@ -381,10 +410,12 @@ class Linker {
     return left;
   }
 
-  void fix_run(const std::vector<Waypoint>& run, std::vector<std::vector<Waypoint>>& out) {
+  void fix_run(const std::vector<Waypoint>& run, const std::vector<char>& cuts,
+               std::vector<std::vector<Waypoint>>& out) {
     out.push_back({run.front()});
     for (size_t i = 1; i < run.size(); ++i) {
-      const std::optional<std::vector<Waypoint>> inserted = subdivide(run[i - 1], run[i], 0);
+      std::optional<std::vector<Waypoint>> inserted = std::vector<Waypoint>{};
+      if (cuts[i - 1] != 0) inserted = subdivide(run[i - 1], run[i], 0);
       if (!inserted) {
         ++result_.report.rows_split;
         out.push_back({});
