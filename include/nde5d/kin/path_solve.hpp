@@ -41,7 +41,9 @@ struct WaypointJoints {
   Configuration configuration;  ///< of q (the segment's, when reachable)
   bool is_reachable = false;
   ReachFailure failure = ReachFailure::workspace;
-  int limit_joint = -1;           ///< the joint out of its limits (joint_limit), 0-based
+  /// The joint (0-based) out of its limits in the segment's branch, when that
+  /// is why it failed (failure joint_limit, or configuration), else -1.
+  int limit_joint = -1;
   double tool_z_rad = 0.0;        ///< turn about the tool z applied (0 = nominal)
   double wrist_angle_rad = 0.0;   ///< |theta5| of q
   double limit_margin_rad = 0.0;  ///< smallest joint distance to a limit
