@@ -124,6 +124,32 @@ TEST(PostFanuc, RowEndsStopExactlyAndTheOutputSwitchesThere) {
   EXPECT_NE(ls.find("CONFIG : 'N U T, 0, 0, 0'"), std::string::npos);
 }
 
+// Target 8 of the sample: back, elbow down, flipped, joints 3 and 4 negative,
+// joint 1 in its second quadrant, 4 in its -3rd, 6 in its third.
+TEST(PostConfiguration, KukaStatusTurnAndAbbConfdataFollowTheBranchAndJoints) {
+  const ProgramFiles kuka = write_program(sample_program(), sample_options(Format::kuka_krl));
+  const std::string& dat = kuka.at("nde_sample.dat");
+  const std::string xp9 = dat.substr(dat.find("DECL E6POS XP9="));
+  EXPECT_NE(xp9.find(",S 5,T 12,"), std::string::npos) << xp9.substr(0, xp9.find('\n'));
+  const std::string xp1 = dat.substr(dat.find("DECL E6POS XP1="));
+  EXPECT_NE(xp1.find(",S 2,T 16,"), std::string::npos);  // front, up, no flip; joint 5 < 0
+  const ProgramFiles abb = write_program(sample_program(), sample_options(Format::abb_rapid));
+  const std::string& mod = abb.at("nde_sample.mod");
+  const std::string p9 = mod.substr(mod.find("CONST robtarget p9 "));
+  EXPECT_NE(p9.find("],[1,-3,2,7],"), std::string::npos) << p9.substr(0, p9.find('\n'));
+  EXPECT_NE(mod.find("ConfL \\On;"), std::string::npos);
+  // Without joints the quadrants are unknown and configuration checks go off.
+  Program no_joints = sample_program();
+  for (Target& t : no_joints.targets) t.joints_rad.reset();
+  const std::string mod2 =
+      write_program(no_joints, sample_options(Format::abb_rapid)).at("nde_sample.mod");
+  EXPECT_NE(mod2.find("],[0,0,0,7],"), std::string::npos);
+  EXPECT_NE(mod2.find("ConfL \\Off;"), std::string::npos);
+  const std::string dat2 =
+      write_program(no_joints, sample_options(Format::kuka_krl)).at("nde_sample.dat");
+  EXPECT_EQ(dat2.find(",T "), std::string::npos);
+}
+
 TEST(PostFanuc, LongProgramsSplitIntoCalledPartsWithinTheLineLimit) {
   PostOptions o = sample_options(Format::fanuc_ls);
   o.fanuc_max_lines = 20;
