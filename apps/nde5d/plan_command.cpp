@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "job_flags.hpp"
 #include "nde5d/pipeline/plan_stage.hpp"
+#include "nde5d/pipeline/run_stage.hpp"
 
 namespace nde5d::cli {
 
@@ -48,12 +49,26 @@ void add_plan_command(CLI::App& app, Action& action) {
   cmd->callback([flags, &action] { action = [flags] { run_plan(*flags); }; });
 }
 
+void run_job(const JobFlags& f) {
+  const pipeline::Job job = pipeline::load_job(f.job_file(), f.overrides());
+  const pipeline::RunSummary s = pipeline::run_job(job, f.out, terminal_progress().get());
+  if (s.reconstruct)
+    spdlog::info("reconstructed: {} views used, {} refused; mesh of {} triangles",
+                 s.reconstruct->views_used, s.reconstruct->views_refused,
+                 s.reconstruct->mesh.triangles.size());
+  if (s.plan)
+    spdlog::info("planned: {} waypoints, path {:.6f} m ({:.6f} m on the surface)",
+                 s.plan->path.waypoints.size(), s.plan->length.total_m(), s.plan->length.surface_m);
+  spdlog::info("wrote {}/report.json and the stages' files", f.out);
+}
+
 void add_run_command(CLI::App& app, Action& action) {
   auto flags = std::make_shared<JobFlags>();
-  CLI::App* cmd = app.add_subcommand("run", "Run a job file: every stage it has a section for");
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Run a job file: every stage it has a section for, into one folder");
   cmd->add_option("job", flags->job, "Job file (YAML)")->required()->check(CLI::ExistingFile);
   add_job_flags(*cmd, flags, {}, false);
-  cmd->callback([flags, &action] { action = [flags] { run_plan(*flags); }; });
+  cmd->callback([flags, &action] { action = [flags] { run_job(*flags); }; });
 }
 
 }  // namespace nde5d::cli

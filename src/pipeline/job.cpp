@@ -11,6 +11,7 @@
 #include "nde5d/core/error.hpp"
 #include "nde5d/core/units.hpp"
 #include "nde5d/pipeline/reconstruct_stage.hpp"
+#include "nde5d/pipeline/run_stage.hpp"
 #include "options_json.hpp"
 #include "yaml_fields.hpp"
 
@@ -128,7 +129,8 @@ order::OrderOptions decode_order(const YAML::Node& o) {
   return opt;
 }
 
-PlanJob decode(const YAML::Node& root, const fs::path& base_dir) {
+// With `has_reconstruction`, `nde5d run` plans on the reconstructed mesh when there is no mesh:.
+PlanJob decode(const YAML::Node& root, const fs::path& base_dir, bool has_reconstruction = false) {
   PlanJob job;
   if (!root || root.IsNull()) throw OptionError("job", "is empty");
   check_keys(root, "", {"mesh", "plan", "order", "reconstruct"});
@@ -181,7 +183,7 @@ PlanJob decode(const YAML::Node& root, const fs::path& base_dir) {
     job.order = choice<order::RowOrder>(
         p["order"], "plan.order",
         {{"zigzag", order::RowOrder::zigzag}, {"line_by_line", order::RowOrder::line_by_line}});
-  plan::validate(job.plan, job.mesh.has_value());
+  plan::validate(job.plan, job.mesh.has_value() || has_reconstruction);
   return job;
 }
 
@@ -310,6 +312,22 @@ auto decode_naming_file(const std::optional<fs::path>& job_file, F&& decoder) {
 }
 
 }  // namespace
+
+Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override>& overrides) {
+  const auto [root, base_dir] = load_tree(job_file, overrides);
+  return decode_naming_file(job_file, [&] {
+    Job job;
+    if (!root.IsMap() || (!root["plan"] && !root["reconstruct"]))
+      throw OptionError("job", "has neither a reconstruct: nor a plan: section; nothing to run");
+    if (root["reconstruct"]) job.reconstruct = decode_reconstruct(root["reconstruct"], base_dir);
+    if (root["plan"]) {
+      job.plan = decode(root, base_dir, job.reconstruct.has_value());
+    } else {
+      check_keys(root, "", {"reconstruct"});  // mesh: or order: mean nothing without a plan
+    }
+    return job;
+  });
+}
 
 PlanJob load_plan_job(const std::optional<fs::path>& job_file,
                       const std::vector<Override>& overrides) {

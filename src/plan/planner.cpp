@@ -53,7 +53,10 @@ void validate(const PlanOptions& options, bool has_mesh, const std::string& pref
                       std::isfinite((*a.step_m)[0]) && std::isfinite((*a.step_m)[1])))
       throw OptionError(field + ".step", "both steps must be finite and > 0");
     if (a.mode == ApproachMode::raycast) {
-      if (!has_mesh) throw OptionError(field, "a raycast approach needs a mesh (mesh.path)");
+      if (!has_mesh)
+        throw OptionError(
+            field,
+            "a raycast approach needs a mesh (mesh.path, or in a run a reconstruct: section)");
       if (!(a.max_distance_m > 0.0)) throw OptionError(field + ".max_distance", "must be > 0");
     }
     const auto [rows, cols] = grid_counts(a);

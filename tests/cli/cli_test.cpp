@@ -13,6 +13,7 @@
 #include "nde5d/depth/virtual_camera.hpp"
 #include "nde5d/io/depth_io.hpp"
 #include "nde5d/io/mesh_io.hpp"
+#include "nde5d/io/toolpath_io.hpp"
 
 namespace {
 
@@ -378,6 +379,49 @@ TEST(CliReconstruct, PartOnATableBecomesAMeshThatPlans) {
   ASSERT_EQ(p.exit_code, 0) << p.err;
   const auto plan = nlohmann::json::parse(read(dir / "plan" / "report.json"));
   EXPECT_GT(plan["hits"].get<int>(), 0.95 * plan["rays"].get<int>());
+}
+
+TEST(CliRun, ReconstructsThenPlansOnTheReconstructionIntoOneFolder) {
+  const fs::path dir = scratch("runchain");
+  write_capture(dir / "capture", part_on_table(true));
+  write(dir / "job.yaml", R"(reconstruct:
+  capture: capture
+  filters: {threshold: [0.2, 2.0]}
+  clean: {crop: {min: [-0.2, -0.15, 0.01], max: [0.2, 0.15, 0.2]}}
+  surface: {voxel: 5 mm, normal_radius: 15 mm, poisson_depth: 7, max_distance: 8 mm}
+plan:
+  approaches:
+    - {origin: [0, 0, 0.5], look_at: [0, 0, 0], size: [0.2, 0.1], step: [20 mm, 10 mm]}
+  standoff: 5 mm
+)");
+  const fs::path out = dir / "out";
+  const Result r = run("run " + (dir / "job.yaml").string() + " --out " + out.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* file : {"mesh.ply", "cloud.ply", "toolpath.csv", "toolpath.json", "report.json"})
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  const auto report = nlohmann::json::parse(read(out / "report.json"));
+  EXPECT_EQ(report["reconstruct"]["views_used"], 3);
+  EXPECT_EQ(report["hits"], report["rays"]);  // every ray lands on the reconstructed box top
+  EXPECT_GT(report["waypoints"].get<int>(), 40);
+  for (const char* stage : {"load_and_filter", "surface", "raycast", "write"})
+    EXPECT_TRUE(report["timings"].contains(stage)) << stage;
+  // The box top is 50 mm up: the plan sits at the 5 mm standoff above it.
+  const nde5d::Toolpath path = nde5d::io::toolpath_from_csv(read(out / "toolpath.csv"), "csv");
+  ASSERT_EQ(path.waypoints.size(), report["waypoints"].get<size_t>());
+  for (const nde5d::Waypoint& w : path.waypoints) ASSERT_NEAR(w.position().z(), 0.055, 0.003);
+}
+
+TEST(CliRunBadInput, NothingToRunOrNothingToPlanOn) {
+  const fs::path dir = scratch("runbad");
+  const fs::path out = dir / "out";
+  write(dir / "empty.yaml", "mesh: {path: x.ply}\n");
+  expect_bad_input(run("run " + (dir / "empty.yaml").string() + " --out " + out.string(), dir),
+                   "nothing to run", out);
+  write(dir / "nomesh.yaml",
+        "plan:\n  approaches:\n    - {origin: [0, 0, 1], look_at: [0, 0, 0], size: [1, 1], "
+        "resolution: [3, 3]}\n");
+  expect_bad_input(run("run " + (dir / "nomesh.yaml").string() + " --out " + out.string(), dir),
+                   "a raycast approach needs a mesh", out);
 }
 
 TEST(CliReconstructBadInput, MissingFieldsAndFiles) {
