@@ -240,11 +240,19 @@ TEST(Check, ProbeTooLongForThePocketIsFound) {
   }
 }
 
+// The linked path with its second transit waypoint lifted to z = 0.45 m,
+// 5 cm above the workspace box.
+Toolpath lifted_transit(const Linked& l, size_t& k) {
+  Toolpath p = l.linked.path;
+  k = index_of(p, WaypointKind::transit, 1);
+  p.waypoints[k].T_world_tool.translation().z() = 0.45;
+  return p;
+}
+
 TEST(Check, PointOutsideTheWorkspaceIsFound) {
   const Linked& l = linked();
-  Toolpath p = l.linked.path;
-  const size_t k = index_of(p, WaypointKind::transit, 1);
-  p.waypoints[k].T_world_tool.translation().z() = 0.45;
+  size_t k = 0;
+  const Toolpath p = lifted_transit(l, k);
   const Certificate c = check_path(p, l.cell, l.options.safety);
   ASSERT_TRUE(has(c, k, false, ViolationKind::outside_workspace)) << describe(c);
   EXPECT_NEAR(c.violations.front().distance_m, 0.05, 1e-12);
@@ -331,9 +339,8 @@ TEST(Check, SamplingMissesAtMostTheStatedBound) {
 
 TEST(Check, CertificateJsonSaysWhatTheValueSays) {
   const Linked& l = linked();
-  Toolpath p = l.linked.path;
-  const size_t k = index_of(p, WaypointKind::transit, 1);
-  p.waypoints[k].T_world_tool.translation().z() = 0.45;
+  size_t k = 0;
+  const Toolpath p = lifted_transit(l, k);
   const Certificate c = check_path(p, l.cell, l.options.safety);
   const auto j = nlohmann::json::parse(certificate_to_json(c, l.options.safety));
   EXPECT_EQ(j["format"], "nde5d.certificate");

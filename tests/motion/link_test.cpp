@@ -41,6 +41,22 @@ std::string describe(const Certificate& c) {
   return s;
 }
 
+// The real planner: one row along world x through the origin, seen from
+// above, `points` over `length_m`, standoff 5 mm.
+Toolpath planned_row(const Mesh& mesh, double length_m, int points, plan::Orientation orientation) {
+  plan::Approach a;
+  a.T_world_approach = plan::look_at_frame({0, 0, 0.5}, {0, 0, 0}, {1, 0, 0}, "test");
+  a.width_m = 0.0;
+  a.height_m = length_m;
+  a.resolution = std::array{1, points};
+  plan::PlanOptions po;
+  po.standoff_m = 0.005;
+  po.orientation = orientation;
+  po.approaches = {a};
+  const raycast::Scene scene(mesh);
+  return plan::plan_toolpath(&mesh, &scene, po).path;
+}
+
 TEST(Link, LeadsRunAlongTheNormalAndHomeOpensAndClosesThePath) {
   const fixtures::RobotCell rc = fixtures::robot_cell();
   const Cell cell(rc.panel, {{"table", rc.table}, {"vice", rc.vice}});
@@ -109,27 +125,17 @@ TEST(Link, LinkingItsOwnOutputChangesNothing) {
 TEST(Link, RowAcrossTheRidgeIsSplitOrSubdividedAndCertified) {
   const fixtures::RobotCell rc = fixtures::robot_cell();
   const Cell cell(rc.panel, {{"table", rc.table}, {"vice", rc.vice}});
-  // The real planner: one row along x across the ridge, 5 points over 12 cm.
-  plan::Approach a;
-  a.T_world_approach = plan::look_at_frame({0, 0, 0.4}, {0, 0, 0}, {1, 0, 0}, "test");
-  a.width_m = 0.0;
-  a.height_m = 0.12;
-  a.resolution = std::array{1, 5};
-  plan::PlanOptions po;
-  po.standoff_m = 0.005;
-  po.orientation = plan::Orientation::face;
-  po.approaches = {a};
-  const raycast::Scene scene(rc.panel);
-  const plan::PlanResult planned = plan::plan_toolpath(&rc.panel, &scene, po);
-  ASSERT_EQ(planned.path.waypoints.size(), 5u);
+  // One row along x across the ridge, 5 points over 12 cm.
+  const Toolpath planned = planned_row(rc.panel, 0.12, 5, plan::Orientation::face);
+  ASSERT_EQ(planned.waypoints.size(), 5u);
   LinkOptions o = base_options();
-  const Certificate raw = check_path(planned.path, cell, o.safety);
+  const Certificate raw = check_path(planned, cell, o.safety);
   size_t cuts = 0;
   for (const Violation& v : raw.violations) cuts += v.kind == ViolationKind::segment_cuts_part;
   ASSERT_GE(cuts, 2u) << "the row must cut the ridge's two walls: " << describe(raw);
   for (const RowFix fix : {RowFix::subdivide, RowFix::split}) {
     o.row_fix = fix;
-    const LinkResult r = link_toolpath(planned.path, cell, o);
+    const LinkResult r = link_toolpath(planned, cell, o);
     EXPECT_GE(r.report.rows_split, 2) << static_cast<int>(fix);
     const Certificate c = check_path(r.path, cell, o.safety);
     EXPECT_TRUE(c.ok()) << describe(c);
@@ -142,28 +148,19 @@ TEST(Link, SubdivisionFollowsACurvedSurface) {
   // surface by more than the tolerance; inserted points on the surface fix it.
   const Mesh sphere = fixtures::icosphere(0.1, 5);
   const Cell cell(sphere, {});
-  plan::Approach a;
-  a.T_world_approach = plan::look_at_frame({0, 0, 0.5}, {0, 0, 0}, {1, 0, 0}, "test");
-  a.width_m = 0.0;
-  a.height_m = 0.12;
-  a.resolution = std::array{1, 4};
-  plan::PlanOptions po;
-  po.standoff_m = 0.005;
-  po.approaches = {a};
-  const raycast::Scene scene(sphere);
-  const plan::PlanResult planned = plan::plan_toolpath(&sphere, &scene, po);
+  const Toolpath planned = planned_row(sphere, 0.12, 4, plan::Orientation::interpolated);
   LinkOptions o = base_options();
   o.safety.probe.radius_m = 0.003;
   o.safety.clearance_m = 0.002;
   o.max_subdivisions = 4;
-  const Certificate raw = check_path(planned.path, cell, o.safety);
+  const Certificate raw = check_path(planned, cell, o.safety);
   ASSERT_FALSE(raw.ok());
-  const LinkResult r = link_toolpath(planned.path, cell, o);
+  const LinkResult r = link_toolpath(planned, cell, o);
   EXPECT_GT(r.report.waypoints_inserted, 0);
   EXPECT_EQ(r.report.rows_split, 0);
   const Certificate c = check_path(r.path, cell, o.safety);
   EXPECT_TRUE(c.ok()) << describe(c);
-  EXPECT_EQ(c.on_surface, planned.path.waypoints.size() + r.report.waypoints_inserted);
+  EXPECT_EQ(c.on_surface, planned.waypoints.size() + r.report.waypoints_inserted);
 }
 
 // Small cells with seeded random boxes between two rows: the linker's
