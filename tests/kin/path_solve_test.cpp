@@ -268,6 +268,28 @@ TEST(SolvePath, BadOptionsNameTheYamlField) {
   }
 }
 
+TEST(Frames, UserFrameMakesWaypointsControllerTargets) {
+  const RobotModel robot = robot_preset("arcmate100ib");
+  CellFrames cell;
+  cell.T_world_base = Pose(Eigen::Translation3d(-0.6, 0.2, -0.4)) *
+                      Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ());
+  cell.T_flange_tool = Pose(Eigen::Translation3d(0.01, 0.0, 0.15));
+  const Joints q{0.3, 0.4, -0.2, 0.5, -0.9, 1.2};
+  const Pose T_world_tool = world_tool_pose(robot, cell, q);
+  // In the controller's world frame (450 mm above base_link on a Fanuc), the
+  // tool pose is the user frame applied to the waypoint.
+  const Pose T_controller_tool =
+      robot.T_base_controller.inverse() * forward(robot, q) * cell.T_flange_tool;
+  const Pose via_user = controller_user_frame(robot, cell) * T_world_tool;
+  EXPECT_LT((via_user.matrix() - T_controller_tool.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(robot.T_base_controller.translation().z(), 0.45, 1e-15);
+  // And the flange target inverts the cell frames.
+  EXPECT_LT((base_flange_target(cell, T_world_tool).matrix() - forward(robot, q).matrix())
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-12);
+}
+
 TEST(Timing, TrapezoidMatchesTheClosedForm) {
   // v^2/a = 1: at d = 1 the profile is just triangular; above, a cruise phase.
   EXPECT_NEAR(trapezoid_time_s(1.0, 2.0, 4.0), 1.0, 1e-15);
@@ -323,6 +345,9 @@ TEST(Timing, ScanRowsAtScanSpeedAndSegmentsAddUp) {
 
   o.scan_speed_mps = 0.0;
   EXPECT_THROW(estimate_time(robot, path, s, o), OptionError);
+  Toolpath shorter = path;
+  shorter.waypoints.pop_back();
+  EXPECT_THROW(estimate_time(robot, shorter, s, TimingOptions{}), InputError);
 }
 
 }  // namespace
