@@ -62,5 +62,6 @@ nde5d_test(kin_tests
 add_dependencies(kin_tests nde5d)
 nde5d_test(motion_tests
   SOURCES motion/check_test.cpp motion/link_test.cpp motion/check_cli_test.cpp
+          motion/real_part_test.cpp
   LIBS nde5d::motion nde5d::plan nde5d::order nde5d::io)
 add_dependencies(motion_tests nde5d)
