@@ -107,8 +107,11 @@ nde5d_module(post
 nde5d_module(pipeline
   SOURCES src/pipeline/job.cpp src/pipeline/order_stage.cpp src/pipeline/plan_stage.cpp
           src/pipeline/reconstruct_section.cpp src/pipeline/reconstruct_stage.cpp
-          src/pipeline/report.cpp src/pipeline/run_stage.cpp src/pipeline/yaml_fields.cpp
+          src/pipeline/motion_section.cpp src/pipeline/report.cpp src/pipeline/robot_section.cpp
+          src/pipeline/run_stage.cpp
+          src/pipeline/solve_report.cpp src/pipeline/yaml_fields.cpp
   PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan nde5d::depth nde5d::recon
+         nde5d::kin nde5d::motion nde5d::post
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
 

@@ -29,6 +29,25 @@ constexpr FieldFlag kPlanFields[] = {
     {"--mode", "plan.approaches[0].mode", FieldFlag::value, "raycast | gantry"},
 };
 
+// A linked path must be safe: its violations fail the command (exit 3, with
+// every output written to look at). An unlinked one only warns.
+void judge_certificate(const pipeline::PlanSummary& s, const std::string& out) {
+  if (!s.is_checked || s.violations == 0) {
+    if (s.is_checked) spdlog::info("certificate: no violations");
+    return;
+  }
+  if (!s.is_linked) {
+    spdlog::warn(
+        "certificate: {} violations on the unlinked path (row changes and transits are straight "
+        "moves); add a motion: section to link and certify it; see {}/certificate.json",
+        s.violations, out);
+    return;
+  }
+  spdlog::error("certificate: {} violations on the linked path; see {}/certificate.json",
+                s.violations, out);
+  throw ExitStatus{3};
+}
+
 void run_plan(const JobFlags& f) {
   const pipeline::PlanJob job = pipeline::load_plan_job(f.job_file(), f.overrides());
   const pipeline::PlanSummary s = pipeline::run_plan(job, f.out, terminal_progress().get());
@@ -37,6 +56,7 @@ void run_plan(const JobFlags& f) {
       s.rays, s.path.waypoints.size(), s.misses, s.back_faces, s.length.total_m(),
       s.length.surface_m);
   spdlog::info("wrote {}/toolpath.csv, toolpath.json, report.json", f.out);
+  judge_certificate(s, f.out);
 }
 
 }  // namespace
@@ -59,7 +79,13 @@ void run_job(const JobFlags& f) {
   if (s.plan)
     spdlog::info("planned: {} waypoints, path {:.6f} m ({:.6f} m on the surface)",
                  s.plan->path.waypoints.size(), s.plan->length.total_m(), s.plan->length.surface_m);
-  spdlog::info("wrote {}/report.json and the stages' files", f.out);
+  if (s.reconstruct) spdlog::info("wrote {}/mesh.ply, cloud.ply", f.out);
+  if (s.plan) spdlog::info("wrote {}/toolpath.csv, toolpath.json, certificate.json", f.out);
+  if (s.robot)
+    spdlog::info("robot: {} unreachable waypoints; scan time {:.1f} s; wrote {}/joints.csv",
+                 s.unreachable, s.scan_time_s, f.out);
+  spdlog::info("wrote {}/report.json", f.out);
+  if (s.plan) judge_certificate(*s.plan, f.out);
 }
 
 void add_run_command(CLI::App& app, Action& action) {

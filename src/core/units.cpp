@@ -65,4 +65,18 @@ double parse_duration(std::string_view text, const std::string& field) {
   throw OptionError(field, "unknown time unit '" + std::string(unit) + "' (expected s, ms or min)");
 }
 
+double parse_speed(std::string_view text, const std::string& field) {
+  const auto [value, unit] = split_number(text, field);
+  if (unit.empty()) return value;
+  const size_t slash = unit.find('/');
+  if (slash == std::string_view::npos || trim(unit.substr(slash + 1)) != "s")
+    throw OptionError(field, "unknown speed unit '" + std::string(unit) +
+                                 "' (expected m/s, mm/s, cm/s, in/s or ft/s)");
+  try {
+    return value * length_scale(trim(unit.substr(0, slash)));
+  } catch (const InputError& e) {
+    throw OptionError(field, e.what());
+  }
+}
+
 }  // namespace nde5d::units

@@ -133,7 +133,8 @@ order::OrderOptions decode_order(const YAML::Node& o) {
 PlanJob decode(const YAML::Node& root, const fs::path& base_dir, bool has_reconstruction = false) {
   PlanJob job;
   if (!root || root.IsNull()) throw OptionError("job", "is empty");
-  check_keys(root, "", {"mesh", "plan", "order", "reconstruct"});
+  check_keys(root, "",
+             {"mesh", "plan", "order", "reconstruct", "motion", "obstacles", "robot", "post"});
   if (root["order"]) job.organize = decode_order(root["order"]);
   if (root["mesh"]) {
     const YAML::Node m = root["mesh"];
@@ -184,6 +185,8 @@ PlanJob decode(const YAML::Node& root, const fs::path& base_dir, bool has_recons
         p["order"], "plan.order",
         {{"zigzag", order::RowOrder::zigzag}, {"line_by_line", order::RowOrder::line_by_line}});
   plan::validate(job.plan, job.mesh.has_value() || has_reconstruction);
+  if (root["obstacles"]) job.obstacles = decode_obstacles(root["obstacles"], base_dir);
+  if (root["motion"]) job.motion = decode_motion(root["motion"], job.plan.standoff_m);
   return job;
 }
 
@@ -323,8 +326,17 @@ Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override
     if (root["plan"]) {
       job.plan = decode(root, base_dir, job.reconstruct.has_value());
     } else {
-      check_keys(root, "", {"reconstruct"});  // mesh: or order: mean nothing without a plan
+      check_keys(root, "", {"reconstruct"});  // the other sections need a plan
     }
+    if (root["robot"]) job.robot = decode_robot(root["robot"], base_dir);
+    if (root["post"]) {
+      if (!job.robot)
+        throw OptionError("post", "needs a robot: section (joints and configurations)");
+      job.post = decode_post(root["post"]);
+    }
+    if (job.plan && job.plan->organize && job.plan->organize->weight == order::Weight::time &&
+        !job.robot)
+      throw OptionError("order.weight", "time needs a robot: section to time the moves");
     return job;
   });
 }

@@ -6,6 +6,9 @@
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/staged_output.hpp"
 #include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/motion/cell.hpp"
+#include "nde5d/motion/check.hpp"
+#include "nde5d/motion/link.hpp"
 #include "nde5d/order/organizer.hpp"
 #include "nde5d/order/raster_order.hpp"
 #include "nde5d/plan/planner.hpp"
@@ -71,6 +74,53 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
     summary.path = order::organize(std::move(summary.path), options, &order_report);
     report["order"] = order_report_json(order_report);
   }
+  if (mesh) {
+    // Link the rows into a path the robot can run, and certify it: the
+    // checker re-derives every distance from the meshes.
+    scene.reset();
+    std::vector<motion::NamedMesh> obstacles;
+    for (const MeshSource& o : job.obstacles) {
+      timings.start("load");
+      obstacles.push_back(
+          {o.path.filename().string(), io::read_mesh(o.path, {units::length_scale(o.units)})});
+      report["inputs"]["obstacles"].push_back(describe_input(o.path));
+    }
+    timings.start("bvh");
+    const motion::Cell cell(std::move(*mesh), std::move(obstacles));
+    mesh.reset();
+    motion::SafetyOptions safety;
+    safety.standoff_m = job.plan.standoff_m;
+    if (job.motion) safety = job.motion->link.safety;
+    if (job.motion && job.motion->is_linked) {
+      timings.start("link");
+      motion::LinkResult linked = motion::link_toolpath(summary.path, cell, job.motion->link);
+      summary.path = std::move(linked.path);
+      const motion::LinkReport& l = linked.report;
+      report["link"] = {{"rows_entered", l.rows_entered},
+                        {"transits_direct", l.transits_direct},
+                        {"transits_retracted", l.transits_retracted},
+                        {"candidates_checked", l.candidates_checked},
+                        {"scan_moves_subdivided", l.scan_moves_subdivided},
+                        {"waypoints_inserted", l.waypoints_inserted},
+                        {"rows_split", l.rows_split},
+                        {"transit_length_m", l.transit_length_m}};
+    }
+    timings.start("check");
+    const motion::Certificate c = motion::check_path(summary.path, cell, safety);
+    outcome.certificate_json = motion::certificate_to_json(c, safety);
+    summary.is_checked = true;
+    summary.is_linked = job.motion && job.motion->is_linked;
+    summary.violations = c.violations.size();
+    nlohmann::json certificate = nlohmann::json::parse(outcome.certificate_json);
+    certificate.erase("violations");  // all of them are in certificate.json
+    certificate["violation_count"] = c.violations.size();
+    certificate["probe"] = job.motion ? "motion.probe" : "default (no motion: section)";
+    report["certificate"] = std::move(certificate);
+    if (!c.ok() && !summary.is_linked)
+      report["warnings"].push_back(
+          "the path is not linked (no motion: section, or motion.link: false): its row changes "
+          "and transits are straight moves, and the certificate lists where they are unsafe");
+  }
   summary.length = path_length(summary.path);
 
   nlohmann::json approaches = nlohmann::json::array();
@@ -102,9 +152,10 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
   return outcome;
 }
 
-void stage_toolpath(io::StagedOutput& out, const Toolpath& path) {
-  out.stage("toolpath.csv", io::toolpath_to_csv(path));
-  out.stage("toolpath.json", io::toolpath_to_json(path));
+void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned) {
+  out.stage("toolpath.csv", io::toolpath_to_csv(planned.summary.path));
+  out.stage("toolpath.json", io::toolpath_to_json(planned.summary.path));
+  if (!planned.certificate_json.empty()) out.stage("certificate.json", planned.certificate_json);
 }
 
 PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, Progress* progress) {
@@ -114,7 +165,7 @@ PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, P
   PlanOutcome outcome = plan_part(job, std::nullopt, {}, timings, report);
   timings.start("write");
   io::StagedOutput out(out_dir);
-  stage_toolpath(out, outcome.summary.path);
+  stage_toolpath(out, outcome);
   report["timings"] = timings.finish();
   out.stage("report.json", report.dump(2) + "\n");
   out.commit();

@@ -1,7 +1,9 @@
 #include "nde5d/pipeline/run_stage.hpp"
 
 #include "job_sections.hpp"
+#include "nde5d/post/from_path.hpp"
 #include "options_json.hpp"
+#include "solve_json.hpp"
 #include "stages.hpp"
 
 namespace nde5d::pipeline {
@@ -23,14 +25,49 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     // A job with its own mesh plans on that; otherwise on the reconstruction.
     std::optional<Mesh> mesh;
     if (!job.plan->mesh && reconstruction) mesh = reconstruction->summary.mesh;
-    planned = plan_part(*job.plan, std::move(mesh), {}, timings, report);
+    // With a robot, `order.weight: time` weighs moves by the arm's travel time.
+    TimeWeight time_weight;
+    if (job.robot)
+      time_weight = [&r = *job.robot](const Toolpath& rows) {
+        return kin::time_weight(r.robot, r.cell, rows, r.solve, r.timing);
+      };
+    planned = plan_part(*job.plan, std::move(mesh), time_weight, timings, report);
     summary.plan = planned->summary;
+  }
+
+  std::optional<kin::PathSolution> solution;
+  if (job.robot && planned) {
+    timings.start("solve");
+    const RobotJob& r = *job.robot;
+    const Toolpath& path = planned->summary.path;
+    solution = kin::solve_path(r.robot, r.cell, path, r.solve);
+    const kin::ScanTime time = kin::estimate_time(r.robot, path, *solution, r.timing);
+    report["robot"] = solve_json(path, r.robot, *solution, time, r.solve, r.timing);
+    report["robot"]["model"] = r.model;
+    summary.robot = true;
+    summary.scan_time_s = time.total_s();
+    summary.unreachable = solution->unreachable.size();
+  }
+
+  post::ProgramFiles program;
+  if (job.post && solution) {
+    timings.start("post");
+    post::PostOptions options = *job.post;
+    post::set_cell_frames(options, job.robot->robot, job.robot->cell);
+    program = post::write_program(
+        post::program_from_solution(planned->summary.path, *solution, job.robot->robot), options);
+    report["post"] = {{"format", post::to_string(options.format)},
+                      {"program", options.program_name}};
+    for (const auto& [name, text] : program) report["post"]["files"].push_back(name);
   }
 
   timings.start("write");
   io::StagedOutput out(out_dir);
   if (reconstruction) stage_reconstruction(out, *reconstruction);
-  if (planned) stage_toolpath(out, planned->summary.path);
+  if (planned) stage_toolpath(out, *planned);
+  if (solution)
+    out.stage("joints.csv", joints_csv(planned->summary.path, job.robot->robot, *solution));
+  for (const auto& [name, text] : program) out.stage(name, text);
   report["timings"] = timings.finish();
   out.stage("report.json", report.dump(2) + "\n");
   out.commit();

@@ -20,16 +20,19 @@ using TimeWeight = std::function<order::Cost::Function(const Toolpath&)>;
 
 struct PlanOutcome {
   PlanSummary summary;
-  std::optional<Mesh> mesh;  ///< the part planned on (absent for gantry-only jobs)
+  std::optional<Mesh> mesh;      ///< during planning: the part planned on
+  std::string certificate_json;  ///< the path's certificate (empty without a mesh)
 };
 
-/// Plans on `mesh` (or the job's mesh file when not given), orders rows and
-/// organizes, adding counts, lengths and the order's candidates to `report`.
+/// Plans on `mesh` (or the job's mesh file when not given), orders rows,
+/// organizes, links (with a motion: section) and certifies the path against
+/// the part and the obstacles, adding counts, lengths, the order's
+/// candidates, the linking moves and the certificate's summary to `report`.
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> mesh, const TimeWeight& time_weight,
                       Timings& timings, nlohmann::json& report);
 
-/// toolpath.csv and toolpath.json.
-void stage_toolpath(io::StagedOutput& out, const Toolpath& path);
+/// toolpath.csv, toolpath.json and certificate.json.
+void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned);
 
 struct ReconstructOutcome {
   ReconstructSummary summary;

@@ -97,4 +97,18 @@ fs::path path_in(const YAML::Node& node, const std::string& field, const fs::pat
   return p.is_relative() ? base_dir / p : p;
 }
 
+Pose frame(const YAML::Node& node, const std::string& field) {
+  check_keys(node, field, {"xyz", "rpy", "rotation"});
+  if (node["rpy"] && node["rotation"])
+    throw OptionError(field, "give at most one of rpy and rotation");
+  Pose T = Pose::Identity();
+  if (node["xyz"]) T.translation() = point(node["xyz"], field + ".xyz");
+  if (node["rpy"]) {
+    const auto a = sequence<3>(node["rpy"], field + ".rpy", angle);
+    T.linear() = angles::from_fanuc_wpr({a[0], a[1], a[2]});
+  }
+  if (node["rotation"]) T.linear() = rotation(node["rotation"], field + ".rotation");
+  return T;
+}
+
 }  // namespace nde5d::pipeline::yaml

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "nde5d/core/error.hpp"
+#include "nde5d/core/toolpath.hpp"
 
 namespace nde5d::pipeline::yaml {
 
@@ -33,6 +34,9 @@ Eigen::Vector3d direction(const YAML::Node& node, const std::string& field);
 /// {quaternion: [w, x, y, z]}, {rxyz: [...]} (the thesis' convention),
 /// {wpr: [...]} (Fanuc) or {abc: [...]} (KUKA); angles accept "deg".
 Eigen::Matrix3d rotation(const YAML::Node& node, const std::string& field);
+/// A rigid frame: {xyz: [x, y, z], rpy: [r, p, y]} (URDF <origin>, R = Rz Ry Rx)
+/// or {xyz: [...], rotation: {quaternion | rxyz | wpr | abc}}.
+Pose frame(const YAML::Node& node, const std::string& field);
 /// A path, relative ones resolved against the job file's folder.
 std::filesystem::path path_in(const YAML::Node& node, const std::string& field,
                               const std::filesystem::path& base_dir);

@@ -33,6 +33,15 @@ TEST(CoreUnits, DurationsConvertToSeconds) {
   EXPECT_THROW(parse_duration("3 h", "t"), OptionError);
 }
 
+TEST(CoreUnits, SpeedsConvertToMetresPerSecond) {
+  EXPECT_DOUBLE_EQ(parse_speed("0.05", "v"), 0.05);
+  EXPECT_DOUBLE_EQ(parse_speed("50 mm/s", "v"), 0.05);
+  EXPECT_DOUBLE_EQ(parse_speed("2 in/s", "v"), 0.0508);
+  EXPECT_THROW(parse_speed("50 mm", "v"), OptionError);
+  EXPECT_THROW(parse_speed("50 mm/min", "v"), OptionError);
+  EXPECT_THROW(parse_speed("50 yd/s", "v"), OptionError);
+}
+
 TEST(CoreUnits, BadTextNamesTheField) {
   const auto message = [](auto f) -> std::string {
     try {

@@ -21,4 +21,7 @@ double parse_angle(std::string_view text, const std::string& field);
 /// Parses "10", "10 s", "500 ms", "2 min" into seconds (a bare number is seconds).
 double parse_duration(std::string_view text, const std::string& field);
 
+/// "50 mm/s", "0.05 m/s" or a plain number of m/s. Throws OptionError(field).
+double parse_speed(std::string_view text, const std::string& field);
+
 }  // namespace nde5d::units

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "nde5d/motion/link.hpp"
 #include "nde5d/order/organizer.hpp"
 #include "nde5d/order/raster_order.hpp"
 #include "nde5d/plan/planner.hpp"
@@ -21,6 +22,12 @@ struct MeshSource {
   std::string units = "m";     ///< m | mm | cm | in | ft
 };
 
+/// The `motion:` section: linking moves and the safety rules they keep.
+struct MotionJob {
+  bool is_linked = true;     ///< motion.link: add home, lead, retract and transit moves
+  motion::LinkOptions link;  ///< its `safety` is also what the certificate checks
+};
+
 /// Everything `nde5d plan` needs.
 struct PlanJob {
   std::optional<MeshSource> mesh;  ///< absent for gantry-only jobs
@@ -28,6 +35,10 @@ struct PlanJob {
   order::RowOrder order = order::RowOrder::zigzag;
   /// The job's `order:` section, if any: the planned rows are then organized.
   std::optional<order::OrderOptions> organize;
+  std::vector<MeshSource> obstacles;  ///< `obstacles:` table, vice, holder (world frame)
+  /// Without it the path is not linked, and is certified with the default
+  /// probe (motion::SafetyOptions) at plan.standoff.
+  std::optional<MotionJob> motion;
 };
 
 /// Everything `nde5d order` needs.

@@ -16,10 +16,14 @@ struct PlanSummary {
   long hits = 0;
   long misses = 0;
   long back_faces = 0;
+  bool is_linked = false;   ///< linking moves were added (motion: section)
+  bool is_checked = false;  ///< the path was certified (it has a part mesh)
+  size_t violations = 0;    ///< of the certificate
 };
 
-/// Reads the mesh (if the job has one), plans, orders, and writes
-/// `toolpath.csv`, `toolpath.json` and `report.json` into `out_dir`, all or
+/// Reads the mesh (if the job has one), plans, orders, links and certifies,
+/// and writes `toolpath.csv`, `toolpath.json`, `certificate.json` (with a
+/// mesh) and `report.json` into `out_dir`, all or
 /// none (io::StagedOutput), reporting each stage (load, bvh, raycast, order,
 /// write) to `progress`. Throws FileError / OptionError for bad input.
 PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir,

@@ -1,0 +1,25 @@
+#pragma once
+// What `nde5d solve` and `nde5d run` write about a robot's joint solution.
+
+#include <string>
+
+#include "nde5d/core/toolpath.hpp"
+#include "nde5d/kin/path_solve.hpp"
+#include "nde5d/kin/robot.hpp"
+#include "nde5d/kin/timing.hpp"
+
+namespace nde5d::pipeline {
+
+/// joints.csv: per waypoint its kind, segment, row, whether it is reachable,
+/// the joints in degrees (model and controller convention), configuration,
+/// turns, tool-z turn, wrist angle and joint-limit margin, or why it failed.
+std::string joints_csv(const Toolpath& path, const kin::RobotModel& robot,
+                       const kin::PathSolution& solution);
+
+/// solve.json: reachability summary, every unreachable waypoint, near-singular
+/// and near-limit lists, configuration per segment, the scan time, options.
+std::string solve_report_text(const Toolpath& path, const kin::RobotModel& robot,
+                              const kin::PathSolution& solution, const kin::ScanTime& time,
+                              const kin::PathSolveOptions& solve, const kin::TimingOptions& timing);
+
+}  // namespace nde5d::pipeline
