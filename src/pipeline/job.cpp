@@ -85,14 +85,10 @@ order::OrderOptions decode_order(const YAML::Node& o) {
     }
   }
   if (o["weight"]) {
-    const std::string w = scalar(o["weight"], "order.weight");
-    if (w == "time")
-      throw OptionError(
-          "order.weight",
-          "time needs a robot model (kinematics), which this build does not have yet");
-    opt.weight = choice<order::Weight>(
-        o["weight"], "order.weight",
-        {{"distance", order::Weight::distance}, {"pose", order::Weight::pose}});
+    opt.weight = choice<order::Weight>(o["weight"], "order.weight",
+                                       {{"distance", order::Weight::distance},
+                                        {"pose", order::Weight::pose},
+                                        {"time", order::Weight::time}});
   }
   if (o["lambda"]) {
     // metres per radian; a bare number, or e.g. "5 cm" (per radian).
@@ -341,10 +337,21 @@ Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override
   });
 }
 
+// Only `nde5d run` has the robot that times the moves.
+void refuse_time_weight(const std::optional<order::OrderOptions>& o) {
+  if (o && o->weight == order::Weight::time)
+    throw OptionError("order.weight",
+                      "time needs the job's robot: section; run the job with `nde5d run`");
+}
+
 PlanJob load_plan_job(const std::optional<fs::path>& job_file,
                       const std::vector<Override>& overrides) {
   const auto [root, base_dir] = load_tree(job_file, overrides);
-  return decode_naming_file(job_file, [&] { return decode(root, base_dir); });
+  return decode_naming_file(job_file, [&] {
+    PlanJob job = decode(root, base_dir);
+    refuse_time_weight(job.organize);
+    return job;
+  });
 }
 
 ReconstructJob load_reconstruct_job(const std::optional<fs::path>& job_file,
@@ -367,6 +374,7 @@ OrderJob load_order_job(const std::optional<fs::path>& job_file,
       throw OptionError("order.toolpath", "is required (the toolpath.csv to order)");
     OrderJob job;
     job.options = decode_order(o);
+    refuse_time_weight(job.options);
     job.toolpath = scalar(o["toolpath"], "order.toolpath");
     if (job.toolpath.is_relative()) job.toolpath = base_dir / job.toolpath;
     return job;

@@ -85,7 +85,7 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
           {o.path.filename().string(), io::read_mesh(o.path, {units::length_scale(o.units)})});
       report["inputs"]["obstacles"].push_back(describe_input(o.path));
     }
-    timings.start("bvh");
+    timings.start("cell");  // the part's and obstacles' scenes for linking and checking
     const motion::Cell cell(std::move(*mesh), std::move(obstacles));
     mesh.reset();
     motion::SafetyOptions safety;

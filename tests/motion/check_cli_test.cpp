@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -58,7 +59,8 @@ struct Files {
 const Files& files() {
   static const Files f = [] {
     Files f;
-    f.dir = fs::path(::testing::TempDir()) / "nde5d_check_cli";
+    // One folder per process: CTest runs this suite's tests in parallel.
+    f.dir = fs::path(::testing::TempDir()) / ("nde5d_check_cli_" + std::to_string(::getpid()));
     fs::remove_all(f.dir);
     fs::create_directories(f.dir);
     const fixtures::RobotCell rc = fixtures::robot_cell();

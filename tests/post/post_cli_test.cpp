@@ -27,7 +27,10 @@ std::string slurp(const fs::path& path) {
 class PostCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "nde5d_post_cli";
+    // One folder per test: CTest runs the tests of this suite in parallel.
+    dir_ = fs::path(::testing::TempDir()) /
+           (std::string("nde5d_post_cli_") +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     Toolpath path;
