@@ -250,11 +250,17 @@ TEST(Examples, EveryShippedJobRuns) {
     if (!fs::exists(e.path() / "job.yaml")) continue;
     ++jobs;
     const fs::path out = dir / e.path().filename();
-    const Result r =
-        run("plan --job " + (e.path() / "job.yaml").string() + " --out " + out.string(), dir);
+    const Result r = run("run " + (e.path() / "job.yaml").string() + " --out " + out.string(), dir);
     ASSERT_EQ(r.exit_code, 0) << e.path() << ": " << r.err;
     const auto report = nlohmann::json::parse(read(out / "report.json"));
     EXPECT_GT(report["waypoints"].get<int>(), 0) << e.path();
+    // A job that links its path must certify it clean, and a robot reach it all.
+    if (report.contains("link")) {
+      EXPECT_EQ(report["certificate"]["violation_count"], 0) << e.path();
+    }
+    if (report.contains("robot")) {
+      EXPECT_EQ(report["robot"]["unreachable_count"], 0) << e.path();
+    }
   }
   EXPECT_GE(jobs, 1);
 }

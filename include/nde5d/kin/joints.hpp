@@ -8,7 +8,7 @@
 namespace nde5d::kin {
 
 /// Joint angles, radians, joint 1 first, in the robot model's convention
-/// (the URDF/OPW one; `post` converts to a controller's where they differ).
+/// (the URDF/OPW one; kin::to_controller gives a controller's where they differ).
 using Joints = std::array<double, 6>;
 
 /// The branch of a spherical-wrist arm's inverse kinematics, as controllers
