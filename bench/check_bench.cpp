@@ -17,6 +17,7 @@
 
 #include "fixtures/cell.hpp"
 #include "fixtures/shapes.hpp"
+#include "interleaved.hpp"
 #include "nde5d/motion/check.hpp"
 #include "nde5d/motion/link.hpp"
 #include "nde5d/order/raster_order.hpp"
@@ -147,19 +148,8 @@ class MedianReporter : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<char*> args(argv, argv + argc);
-  std::string reps = "--benchmark_repetitions=5";
-  std::string only = "--benchmark_report_aggregates_only=true";
-  std::string interleave = "--benchmark_enable_random_interleaving=true";
-  bool has_reps = false;
-  for (char* a : args) has_reps |= std::string(a).rfind("--benchmark_repetitions", 0) == 0;
-  if (!has_reps) {
-    args.push_back(reps.data());
-    args.push_back(only.data());
-    args.push_back(interleave.data());
-  }
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
+  nde5d::bench::initialize_interleaved(argc, argv, 5);
+
   Setup& s = setup();  // built before timing starts
   MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);

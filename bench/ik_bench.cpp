@@ -16,6 +16,7 @@
 #include <random>
 #include <thread>
 
+#include "interleaved.hpp"
 #include "nde5d/kin/path_solve.hpp"
 #include "nde5d/kin/presets.hpp"
 #include "nde5d/kin/robot.hpp"
@@ -193,14 +194,8 @@ class Medians : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<char*> args(argv, argv + argc);
-  std::string reps = "--benchmark_repetitions=5", only = "--benchmark_report_aggregates_only=true",
-              interleave = "--benchmark_enable_random_interleaving=true";
-  bool has_reps = false;
-  for (char* a : args) has_reps |= std::string(a).rfind("--benchmark_repetitions", 0) == 0;
-  if (!has_reps) args.insert(args.end(), {reps.data(), only.data(), interleave.data()});
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
+  nde5d::bench::initialize_interleaved(argc, argv, 5);
+
   Medians m;
   benchmark::RunSpecifiedBenchmarks(&m);
 

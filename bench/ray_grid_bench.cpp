@@ -13,6 +13,7 @@
 
 #include "bare_embree.hpp"
 #include "fixtures/shapes.hpp"
+#include "interleaved.hpp"
 #include "nde5d/plan/planner.hpp"
 
 namespace {
@@ -104,21 +105,8 @@ class MedianReporter : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<char*> args(argv, argv + argc);
-  std::string reps = "--benchmark_repetitions=7";
-  std::string only = "--benchmark_report_aggregates_only=true";
-  // Interleaved repetitions: a burst of load on the shared machine hits
-  // the reference and the planner alike, so the ratio holds.
-  std::string interleave = "--benchmark_enable_random_interleaving=true";
-  bool has_reps = false;
-  for (char* a : args) has_reps |= std::string(a).rfind("--benchmark_repetitions", 0) == 0;
-  if (!has_reps) {
-    args.push_back(reps.data());
-    args.push_back(only.data());
-    args.push_back(interleave.data());
-  }
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
+  nde5d::bench::initialize_interleaved(argc, argv, 7);
+
   MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
 
