@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "nde5d/core/error.hpp"
+#include "nde5d/raycast/scene.hpp"
 
 namespace nde5d::motion {
 
@@ -11,7 +12,34 @@ struct Cell::Impl {
   std::vector<std::string> names;
   std::vector<Mesh> meshes;
   std::vector<raycast::Scene> scenes;
+  // Per body: the faces around each vertex, and per face whether a face
+  // sharing a vertex with it faces the other way (normals more than 90
+  // degrees apart: a sharp crease or a face folded back over its neighbour).
+  std::vector<std::vector<std::vector<int>>> vertex_faces;
+  std::vector<std::vector<char>> folded;
 };
+
+namespace {
+
+void index_folds(const Mesh& mesh, std::vector<std::vector<int>>& vertex_faces,
+                 std::vector<char>& folded) {
+  vertex_faces.assign(mesh.vertices.size(), {});
+  const int faces = static_cast<int>(mesh.triangles.size());
+  for (int f = 0; f < faces; ++f)
+    for (int k = 0; k < 3; ++k) vertex_faces[mesh.triangles[f][k]].push_back(f);
+  std::vector<Eigen::Vector3d> normal(mesh.triangles.size());
+  for (int f = 0; f < faces; ++f) normal[f] = face_normal_area(mesh, f).normalized();
+  folded.assign(mesh.triangles.size(), 0);
+  for (int f = 0; f < faces; ++f)
+    for (int k = 0; k < 3 && folded[f] == 0; ++k)
+      for (const int g : vertex_faces[mesh.triangles[f][k]])
+        if (normal[f].dot(normal[g]) < 0.0) {
+          folded[f] = 1;
+          break;
+        }
+}
+
+}  // namespace
 
 Cell::Cell(Mesh part, std::vector<NamedMesh> obstacles) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
@@ -24,6 +52,9 @@ Cell::Cell(Mesh part, std::vector<NamedMesh> obstacles) : impl_(std::make_unique
   for (size_t i = 0; i < s.meshes.size(); ++i) {
     if (s.meshes[i].empty()) throw InputError(s.names[i] + ": mesh has no triangles");
     s.scenes.emplace_back(s.meshes[i]);
+    s.vertex_faces.emplace_back();
+    s.folded.emplace_back();
+    index_folds(s.meshes[i], s.vertex_faces.back(), s.folded.back());
   }
 }
 
@@ -47,10 +78,32 @@ SignedDistance Cell::signed_distance(int body, const Eigen::Vector3d& p, double 
   // face's normal; then the normal tells the side. At an edge or a vertex
   // (or when p is on the surface) it does not, and the side stays unknown.
   // The tolerance covers the single-precision copy of the mesh in the scene.
-  const Eigen::Vector3d n = face_normal_area(impl_->meshes[body], c.face).normalized();
-  const double along = (p - c.point).dot(n);
-  if (c.distance > 1e-7 && std::abs(along) >= (1.0 - 1e-4) * c.distance)
-    out.side = along < 0.0 ? -1 : 1;
+  const Mesh& mesh = impl_->meshes[body];
+  const auto side_of = [&](int face, const Eigen::Vector3d& q, double distance) {
+    const double along = (p - q).dot(face_normal_area(mesh, face).normalized());
+    if (distance > 1e-7 && std::abs(along) >= (1.0 - 1e-4) * distance) return along < 0.0 ? -1 : 1;
+    return 0;
+  };
+  out.side = side_of(c.face, c.point, c.distance);
+  // A face folded back over its neighbour (a sliver a mesh simplifier turned
+  // over) puts two faces at the same closest point with opposite normals;
+  // which one the query returns is arbitrary, so the side is unknown there
+  // and left to the caller like at an edge.
+  if (out.side != 0 && impl_->folded[body][c.face] != 0) {
+    const double tolerance_m = 1e-6 + 1e-4 * c.distance;
+    for (int k = 0; k < 3 && out.side != 0; ++k)
+      for (const int g : impl_->vertex_faces[body][mesh.triangles[c.face][k]]) {
+        if (g == c.face) continue;
+        const Eigen::Vector3i& t = mesh.triangles[g];
+        const Eigen::Vector3d q = raycast::closest_point_on_triangle(
+            p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
+        const double d = (p - q).norm();
+        if (d <= c.distance + tolerance_m && side_of(g, q, d) == -out.side) {
+          out.side = 0;
+          break;
+        }
+      }
+  }
   return out;
 }
 

@@ -213,9 +213,8 @@ class Checker {
       sample_pose(T, contact, inside, worst, nullptr, t, {i, true});
     }
     emit_body(t, i, true, worst);
-    const bool is_scan = a.kind == WaypointKind::surface && b.kind == WaypointKind::surface &&
-                         a.segment == b.segment && a.row == b.row;
-    if (is_scan) check_scan_line(i, a.T_world_tool.translation(), b.T_world_tool.translation(), t);
+    if (is_scan_move(a, b))
+      check_scan_line(i, a.T_world_tool.translation(), b.T_world_tool.translation(), t);
   }
 
   // A scan move's TCP line: it must not cross the part, and no point of it

@@ -20,31 +20,31 @@ void require(bool ok, const std::string& field, const std::string& what, double 
 // the air: a sample must clear `need + h`, so every point of the swept axis
 // (within h of a sample) clears `need`. Near the part on scan and lead moves
 // it asks what the design allows: the nose outside the part, the shaft at
-// clearance at the sampled axis points.
+// clearance at the sampled axis points. Inside or outside follows the rule
+// of the certificate (safety.hpp): the side of the closest face where it is
+// known, else the side carried along the chain of samples from the TCP,
+// whose side comes from a ray along the tool axis. A sample inside a body
+// is a hit however far it is from the surface.
 class ClearanceTest {
  public:
   ClearanceTest(const Cell& cell, const SafetyOptions& o, double extra_m)
       : cell_(cell), o_(o), h_(o.sample_spacing_m()), extra_m_(extra_m) {
     const double face = o.probe.tcp_offset_m;
-    const int n = std::max(1, static_cast<int>(std::ceil(o.probe.length_m / h_)));
-    for (int k = 0; k <= n; ++k) axis_m_.push_back(face + o.probe.length_m * k / n);
+    // The chain: TCP, then at most h apart to the face and along the body.
+    axis_m_.push_back(0.0);
+    const auto fill = [&](double from, double to) {
+      const int n = static_cast<int>(std::ceil((to - from) / h_));
+      for (int k = 1; k <= n; ++k) axis_m_.push_back(from + (to - from) * k / n);
+    };
+    fill(0.0, face);
+    fill(face, face + o.probe.length_m);
     nose_end_m_ = face + o.nose_m();
   }
 
   /// The first body a pose collides with, or -1.
   [[nodiscard]] int pose_hits(const Pose& T, bool contact) const {
-    const double need = o_.probe.radius_m + o_.clearance_m + extra_m_;
-    for (int b = 0; b < cell_.body_count(); ++b) {
-      const bool near_part_ok = contact && b == 0;
-      const double need_b = near_part_ok ? need : need + h_;
-      for (const double a : axis_m_) {
-        const SignedDistance sd = cell_.signed_distance(b, axis_point(T, a), need_b + h_);
-        if (!sd.is_near) continue;
-        const bool is_nose = near_part_ok && a < nose_end_m_;
-        if (is_nose ? sd.side < 0 : sd.distance_m < need_b) return b;
-      }
-    }
-    return -1;
+    std::vector<char> inside = tcp_inside(T);
+    return pose_hits(T, contact, inside);
   }
 
   /// The first body the straight move a -> b collides with, or -1. A TCP
@@ -52,13 +52,14 @@ class ClearanceTest {
   /// `ends_are_clear`: a and b were checked already (scan waypoints).
   [[nodiscard]] int move_hits(const Pose& a, const Pose& b, bool contact,
                               bool ends_are_clear = false) const {
+    std::vector<char> inside = tcp_inside(a);
     for (int k = 0; k < cell_.body_count(); ++k)
-      if (cell_.is_inside(k, a.translation(), -a.linear().col(2))) return k;
+      if (inside[k] != 0) return k;
     const int steps = move_steps(a, b, o_.probe, h_);
     const int first = ends_are_clear ? 1 : 0;
     const int last = ends_are_clear ? steps - 1 : steps;
     for (int j = first; j <= last; ++j) {
-      const int hit = pose_hits(interpolate(a, b, static_cast<double>(j) / steps), contact);
+      const int hit = pose_hits(interpolate(a, b, static_cast<double>(j) / steps), contact, inside);
       if (hit >= 0) return hit;
     }
     return -1;
@@ -82,6 +83,37 @@ class ClearanceTest {
   const SafetyOptions& o_;
   const double h_;
   const double extra_m_;
+  [[nodiscard]] std::vector<char> tcp_inside(const Pose& T) const {
+    std::vector<char> inside(cell_.body_count());
+    for (int b = 0; b < cell_.body_count(); ++b)
+      inside[b] = cell_.is_inside(b, T.translation(), -T.linear().col(2)) ? 1 : 0;
+    return inside;
+  }
+
+  // Samples the chain of one pose; `inside` holds each body's side at the
+  // previous pose's TCP and is left at this pose's TCP.
+  [[nodiscard]] int pose_hits(const Pose& T, bool contact, std::vector<char>& inside) const {
+    const double need = o_.probe.radius_m + o_.clearance_m + extra_m_;
+    for (int b = 0; b < cell_.body_count(); ++b) {
+      const bool near_part_ok = contact && b == 0;
+      const double need_b = near_part_ok ? need : need + h_;
+      char state = inside[b];
+      for (size_t k = 0; k < axis_m_.size(); ++k) {
+        const double a = axis_m_[k];
+        // Radius >= h: no face lies unseen between two samples of the chain.
+        const SignedDistance sd = cell_.signed_distance(b, axis_point(T, a), need_b + h_);
+        if (sd.side != 0) state = sd.side < 0 ? 1 : 0;
+        if (k == 0) inside[b] = state;
+        if (a < o_.probe.tcp_offset_m) continue;  // TCP to face: not body
+        if (state != 0) return b;                 // inside, however deep
+        if (!sd.is_near) continue;
+        const bool is_nose = near_part_ok && a < nose_end_m_;
+        if (!is_nose && sd.distance_m < need_b) return b;
+      }
+    }
+    return -1;
+  }
+
   std::vector<double> axis_m_;
   double nose_end_m_ = 0.0;
 };
@@ -313,13 +345,18 @@ class Linker {
   }
 
  private:
-  static std::vector<std::vector<Waypoint>> split_runs(const Toolpath& in) {
+  // Runs of scan moves: a new run at a new (segment, row) and at a gap of
+  // columns within a row (is_scan_move), which is left and re-entered.
+  std::vector<std::vector<Waypoint>> split_runs(const Toolpath& in) {
     std::vector<std::vector<Waypoint>> runs;
     for (const Waypoint& w : in.waypoints) {
       if (w.kind != WaypointKind::surface) continue;
-      if (runs.empty() || runs.back().back().segment != w.segment ||
-          runs.back().back().row != w.row)
+      if (runs.empty() || !is_scan_move(runs.back().back(), w)) {
+        if (!runs.empty() && runs.back().back().segment == w.segment &&
+            runs.back().back().row == w.row)
+          ++result_.report.row_gaps;
         runs.emplace_back();
+      }
       runs.back().push_back(w);
     }
     return runs;

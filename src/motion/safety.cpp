@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "nde5d/core/error.hpp"
@@ -96,9 +97,14 @@ int move_steps(const Pose& a, const Pose& b, const ProbeModel& probe, double spa
   return static_cast<int>(std::clamp(steps, 1.0, 1e7));
 }
 
+bool is_scan_move(const Waypoint& a, const Waypoint& b) {
+  return a.kind == WaypointKind::surface && b.kind == WaypointKind::surface &&
+         a.segment == b.segment && a.row == b.row && std::abs(a.col - b.col) <= 1;
+}
+
 bool is_contact_move(const Waypoint& a, const Waypoint& b) {
   using K = WaypointKind;
-  if (a.kind == K::surface && b.kind == K::surface) return a.segment == b.segment && a.row == b.row;
+  if (a.kind == K::surface && b.kind == K::surface) return is_scan_move(a, b);
   return (a.kind == K::surface && b.kind == K::retract) ||
          (a.kind == K::approach && b.kind == K::surface);
 }

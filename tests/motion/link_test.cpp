@@ -304,6 +304,81 @@ TEST(Link, ProbeThatDoesNotFitAtAWaypointIsAnError) {
   }
 }
 
+// A plate (normal +z) with a flap folded back over it along its y = -0.1
+// edge: consistently wound, so its normal points down, lifted 0.5 um so it
+// is strictly the closest face for points above it. Mesh simplifiers leave
+// such slivers; the REACH panel has two at its side flanges.
+Mesh plate_with_folded_flap() {
+  Mesh m;
+  m.vertices = {
+      {-0.1, -0.1, 0.0}, {0.1, -0.1, 0.0}, {0.1, 0.1, 0.0}, {-0.1, 0.1, 0.0}, {0.0, -0.06, 5e-7}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}, {1, 0, 4}};
+  return m;
+}
+
+TEST(Link, FaceFoldedOverItsNeighbourDoesNotPutThePointAboveItInside) {
+  const Cell cell(plate_with_folded_flap(), {});
+  // Above the flap: the flap (facing down) and the plate (facing up) meet
+  // the point at the same distance; the side is unknown, not "inside".
+  const SignedDistance above = cell.signed_distance(0, {0.0, -0.08, 0.01}, 0.05);
+  ASSERT_TRUE(above.is_near);
+  EXPECT_NEAR(above.distance_m, 0.01, 1e-6);
+  EXPECT_EQ(above.side, 0);
+  // Away from the flap the plate's side is known on both sides.
+  EXPECT_EQ(cell.signed_distance(0, {0.0, 0.05, 0.01}, 0.05).side, 1);
+  EXPECT_EQ(cell.signed_distance(0, {0.0, 0.05, -0.01}, 0.05).side, -1);
+}
+
+TEST(Link, RowOverAFoldedFaceLinksAndCertifiesClean) {
+  // Before the fix the flap's sign put the nose "inside" the plate: the
+  // checker called a scan at standoff a collision (the linker, which only
+  // looks within radius + clearance + h, missed it where the sign flipped
+  // farther out, as on the REACH panel).
+  const Cell cell(plate_with_folded_flap(), {});
+  LinkOptions o = base_options();
+  o.safety.probe = {0.002, 0.02, 0.0};
+  Toolpath p;
+  for (int k = 0; k <= 8; ++k)
+    p.waypoints.push_back(surface_at({-0.04 + 0.01 * k, -0.08, 0.0}, 0.005, 0, k));
+  const Certificate planned = check_path(p, cell, o.safety);
+  EXPECT_TRUE(planned.ok()) << describe(planned);
+  const LinkResult r = link_toolpath(p, cell, o);
+  const Certificate c = check_path(r.path, cell, o.safety);
+  EXPECT_TRUE(c.ok()) << describe(c);
+}
+
+TEST(Link, GapOfColumnsInARowIsLeftAndReEntered) {
+  // A row over a plate whose columns 3..6 missed (as past a panel's edge):
+  // col 2 -> col 7 is not a scan move. The linker leaves the row there and
+  // the checker judges that move by the non-contact rule.
+  const Mesh plate = fixtures::plane(1.0, 1.0, 4, 4);
+  const Cell cell(plate, {});
+  const LinkOptions o = base_options();
+  Toolpath p;
+  for (const int col : {0, 1, 2, 7, 8, 9})
+    p.waypoints.push_back(surface_at({0.0, -0.1 + 0.02 * col, 0.0}, 0.005, 0, col));
+  EXPECT_FALSE(is_scan_move(p.waypoints[2], p.waypoints[3]));
+  EXPECT_TRUE(is_scan_move(p.waypoints[1], p.waypoints[2]));
+  // Straight across the gap at standoff: the nose is within clearance of the part.
+  const Certificate raw = check_path(p, cell, o.safety);
+  ASSERT_FALSE(raw.ok());
+  for (const Violation& v : raw.violations) {
+    EXPECT_EQ(v.waypoint, 2u) << describe(raw);
+    EXPECT_TRUE(v.is_move) << describe(raw);
+  }
+  const LinkResult r = link_toolpath(p, cell, o);
+  EXPECT_EQ(r.report.row_gaps, 1);
+  EXPECT_EQ(r.report.rows_entered, 2);
+  const auto& w = r.path.waypoints;
+  for (size_t i = 0; i + 1 < w.size(); ++i) {
+    if (w[i].kind == WaypointKind::surface && w[i].col == 2) {
+      EXPECT_EQ(w[i + 1].kind, WaypointKind::retract) << i;
+    }
+  }
+  const Certificate c = check_path(r.path, cell, o.safety);
+  EXPECT_TRUE(c.ok()) << describe(c);
+}
+
 TEST(Link, BadOptionsNameTheirField) {
   const Mesh plate = fixtures::plane(1.0, 1.0, 4, 4);
   const Cell cell(plate, {});

@@ -99,6 +99,9 @@ struct LinkReport {
   int scan_moves_subdivided = 0;  ///< cutting scan moves fixed by inserted waypoints
   int waypoints_inserted = 0;     ///< surface waypoints inserted by subdivision
   int rows_split = 0;             ///< cutting scan moves fixed by a retract
+  /// Gaps of columns within a row (missed rays, dropped waypoints): the row
+  /// is left and re-entered there, like a split.
+  int row_gaps = 0;
   double transit_length_m = 0.0;  ///< length of every linking move
 };
 

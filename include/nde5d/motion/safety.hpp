@@ -95,8 +95,15 @@ Pose interpolate(const Pose& a, const Pose& b, double t);
 /// >= 1.
 int move_steps(const Pose& a, const Pose& b, const ProbeModel& probe, double spacing_m);
 
+/// Whether a -> b is a scan move: two surface waypoints of the same segment
+/// and row whose columns differ by at most 1. A move across a gap of columns
+/// (rays that missed the part, or waypoints the planner dropped) leaves the
+/// row and re-enters it: it is not a scan move, and the linker gives it a
+/// lead-out, a transit and a lead-in.
+bool is_scan_move(const Waypoint& a, const Waypoint& b);
+
 /// Whether the probe may touch the part near its nose on the move from a to b
-/// (a scan move within one row, or a lead move into or out of a row).
+/// (a scan move, or a lead move into or out of a row).
 bool is_contact_move(const Waypoint& a, const Waypoint& b);
 
 }  // namespace nde5d::motion
