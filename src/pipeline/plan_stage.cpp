@@ -103,6 +103,7 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
                         {"scan_moves_subdivided", l.scan_moves_subdivided},
                         {"waypoints_inserted", l.waypoints_inserted},
                         {"rows_split", l.rows_split},
+                        {"row_gaps", l.row_gaps},
                         {"transit_length_m", l.transit_length_m}};
     }
     timings.start("check");
