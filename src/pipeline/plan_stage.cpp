@@ -164,12 +164,8 @@ PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, P
   nlohmann::json report = {
       {"command", "plan"}, {"software", software()}, {"options", to_json(job)}};
   PlanOutcome outcome = plan_part(job, std::nullopt, {}, timings, report);
-  timings.start("write");
-  io::StagedOutput out(out_dir);
-  stage_toolpath(out, outcome);
-  report["timings"] = timings.finish();
-  out.stage("report.json", report.dump(2) + "\n");
-  out.commit();
+  write_outputs(out_dir, report, timings,
+                [&](io::StagedOutput& out) { stage_toolpath(out, outcome); });
   return std::move(outcome.summary);
 }
 

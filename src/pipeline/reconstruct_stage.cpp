@@ -270,12 +270,8 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesys
   nlohmann::json report = {
       {"command", "reconstruct"}, {"software", software()}, {"options", to_json(job)}};
   ReconstructOutcome outcome = reconstruct_part(job, timings, report);
-  timings.start("write");
-  io::StagedOutput out(out_dir);
-  stage_reconstruction(out, outcome);
-  report["timings"] = timings.finish();
-  out.stage("report.json", report.dump(2) + "\n");
-  out.commit();
+  write_outputs(out_dir, report, timings,
+                [&](io::StagedOutput& out) { stage_reconstruction(out, outcome); });
   return std::move(outcome.summary);
 }
 

@@ -1,4 +1,5 @@
 #include "report.hpp"
+#include "stages.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -34,6 +35,16 @@ nlohmann::json Timings::finish() {
   nlohmann::json out = seconds_;
   out["total"] = std::chrono::duration<double>(Clock::now() - first_).count();
   return out;
+}
+
+void write_outputs(const std::filesystem::path& out_dir, nlohmann::json& report, Timings& timings,
+                   const std::function<void(io::StagedOutput&)>& stage) {
+  timings.start("write");
+  io::StagedOutput out(out_dir);
+  stage(out);
+  report["timings"] = timings.finish();
+  out.stage("report.json", report.dump(2) + "\n");
+  out.commit();
 }
 
 nlohmann::json describe_input(const std::filesystem::path& path) {

@@ -61,16 +61,13 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     for (const auto& [name, text] : program) report["post"]["files"].push_back(name);
   }
 
-  timings.start("write");
-  io::StagedOutput out(out_dir);
-  if (reconstruction) stage_reconstruction(out, *reconstruction);
-  if (planned) stage_toolpath(out, *planned);
-  if (solution)
-    out.stage("joints.csv", joints_csv(planned->summary.path, job.robot->robot, *solution));
-  for (const auto& [name, text] : program) out.stage(name, text);
-  report["timings"] = timings.finish();
-  out.stage("report.json", report.dump(2) + "\n");
-  out.commit();
+  write_outputs(out_dir, report, timings, [&](io::StagedOutput& out) {
+    if (reconstruction) stage_reconstruction(out, *reconstruction);
+    if (planned) stage_toolpath(out, *planned);
+    if (solution)
+      out.stage("joints.csv", joints_csv(planned->summary.path, job.robot->robot, *solution));
+    for (const auto& [name, text] : program) out.stage(name, text);
+  });
   return summary;
 }
 

@@ -46,4 +46,9 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
 /// mesh.ply and cloud.ply.
 void stage_reconstruction(io::StagedOutput& out, const ReconstructOutcome& r);
 
+/// Writes into `out_dir` the files `stage` adds and then report.json with
+/// the timings (the "write" stage included): all of them or none.
+void write_outputs(const std::filesystem::path& out_dir, nlohmann::json& report, Timings& timings,
+                   const std::function<void(io::StagedOutput&)>& stage);
+
 }  // namespace nde5d::pipeline
