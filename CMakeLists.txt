@@ -117,6 +117,7 @@ target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSI
 
 # The CLI: one source per subcommand.
 add_executable(nde5d
+  apps/nde5d/cell_flags.cpp
   apps/nde5d/job_flags.cpp
   apps/nde5d/check_command.cpp
   apps/nde5d/main.cpp
