@@ -56,8 +56,9 @@ endfunction()
 
 nde5d_module(core
   SOURCES src/core/angles.cpp src/core/mesh.cpp src/core/progress.cpp src/core/toolpath.cpp
-          src/core/units.cpp
-  PUBLIC Eigen3::Eigen)
+          src/core/schema.cpp src/core/units.cpp src/core/value.cpp
+  PUBLIC Eigen3::Eigen
+  PRIVATE yaml-cpp)
 nde5d_module(io
   SOURCES src/io/depth_io.cpp src/io/mesh_io.cpp src/io/mesh_repair.cpp src/io/ply_writer.cpp
           src/io/staged_output.cpp
@@ -71,56 +72,60 @@ nde5d_module(raycast
 nde5d_module(order
   SOURCES src/order/cost.cpp src/order/greedy.cpp src/order/held_karp.cpp src/order/kd_tree.cpp
           src/order/local_search.cpp src/order/organizer.cpp src/order/raster_order.cpp
-          src/order/segment_order.cpp src/order/solve.cpp src/order/tsplib.cpp
+          src/order/options_schema.cpp src/order/segment_order.cpp src/order/solve.cpp
+          src/order/tsplib.cpp
   PUBLIC nde5d::core
   PRIVATE TBB::tbb)
 find_package(urdfdom REQUIRED)  # liburdfdom-dev: URDF chains for the FK cross-check
 nde5d_module(kin
-  SOURCES src/kin/controller.cpp src/kin/frames.cpp src/kin/opw.cpp src/kin/presets.cpp
+  SOURCES src/kin/controller.cpp src/kin/frames.cpp src/kin/options_schema.cpp src/kin/opw.cpp
+          src/kin/presets.cpp
           src/kin/path_solve.cpp src/kin/robot.cpp src/kin/robot_yaml.cpp src/kin/timing.cpp
           src/kin/urdf_chain.cpp
   PUBLIC nde5d::core
   PRIVATE urdfdom::urdfdom_model yaml-cpp TBB::tbb)
 nde5d_module(depth
-  SOURCES src/depth/deproject.cpp src/depth/filters.cpp src/depth/virtual_camera.cpp
+  SOURCES src/depth/deproject.cpp src/depth/filters.cpp src/depth/options_schema.cpp
+          src/depth/virtual_camera.cpp
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
 nde5d_module(plan
-  SOURCES src/plan/frame.cpp src/plan/gantry_grid.cpp src/plan/planner.cpp src/plan/ray_grid.cpp
+  SOURCES src/plan/frame.cpp src/plan/gantry_grid.cpp src/plan/options_schema.cpp src/plan/planner.cpp
+          src/plan/ray_grid.cpp
           src/plan/shading_normals.cpp src/plan/surface_frame.cpp
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
 nde5d_module(motion
   SOURCES src/motion/safety.cpp src/motion/cell.cpp src/motion/check.cpp
-          src/motion/certificate_json.cpp src/motion/link.cpp
+          src/motion/certificate_json.cpp src/motion/link.cpp src/motion/options_schema.cpp
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json spdlog::spdlog)
 nde5d_module(recon
-  SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/registration.cpp src/recon/surface.cpp
+  SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/options_schema.cpp
+          src/recon/registration.cpp src/recon/surface.cpp
   PUBLIC nde5d::core nde5d::depth nde5d::raycast
   PRIVATE Open3D::Open3D TBB::tbb)
 nde5d_module(post
   SOURCES src/post/abb_rapid.cpp src/post/common.cpp src/post/fanuc_ls.cpp src/post/kuka_krl.cpp
-          src/post/from_path.cpp src/post/program.cpp src/post/program_csv.cpp src/post/robodk.cpp
+          src/post/from_path.cpp src/post/options_schema.cpp src/post/program.cpp
+          src/post/program_csv.cpp src/post/robodk.cpp
           src/post/urscript.cpp
   PUBLIC nde5d::core nde5d::kin)
 nde5d_module(pipeline
-  SOURCES src/pipeline/job.cpp src/pipeline/order_stage.cpp src/pipeline/plan_stage.cpp
-          src/pipeline/reconstruct_section.cpp src/pipeline/reconstruct_stage.cpp
-          src/pipeline/motion_section.cpp src/pipeline/report.cpp src/pipeline/robot_section.cpp
-          src/pipeline/run_stage.cpp
-          src/pipeline/solve_report.cpp src/pipeline/yaml_fields.cpp
+  SOURCES src/pipeline/job.cpp src/pipeline/job_schema.cpp src/pipeline/order_stage.cpp
+          src/pipeline/plan_stage.cpp src/pipeline/reconstruct_stage.cpp src/pipeline/report.cpp
+          src/pipeline/robot_stage.cpp src/pipeline/run_stage.cpp src/pipeline/solve_report.cpp
   PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan nde5d::depth nde5d::recon
          nde5d::kin nde5d::motion nde5d::post
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
 
 # The CLI: one source per subcommand.
 add_executable(nde5d
-  apps/nde5d/cell_flags.cpp
   apps/nde5d/job_flags.cpp
   apps/nde5d/check_command.cpp
   apps/nde5d/main.cpp
+  apps/nde5d/options_command.cpp
   apps/nde5d/order_command.cpp
   apps/nde5d/plan_command.cpp
   apps/nde5d/post_command.cpp

@@ -6,7 +6,7 @@
 // The single-thread figures are CPU time (the machine is shared, and wall
 // time there measures the neighbours); the path figure is wall time.
 //
-//   build-kin/bench/bench_ik [--benchmark_repetitions=N] [google-benchmark flags]
+//   build/bench/bench_ik [--benchmark_repetitions=N] [google-benchmark flags]
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>

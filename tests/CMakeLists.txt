@@ -20,8 +20,8 @@ function(nde5d_test name)
 endfunction()
 
 nde5d_test(core_tests
-  SOURCES core/angles_test.cpp core/mesh_test.cpp core/progress_test.cpp core/toolpath_test.cpp
-          core/units_test.cpp
+  SOURCES core/angles_test.cpp core/mesh_test.cpp core/progress_test.cpp core/schema_test.cpp
+          core/toolpath_test.cpp core/units_test.cpp core/value_test.cpp
   LIBS nde5d::core)
 nde5d_test(io_tests
   SOURCES io/depth_io_test.cpp io/mesh_io_test.cpp io/ply_writer_test.cpp io/toolpath_io_test.cpp
@@ -45,8 +45,8 @@ nde5d_test(plan_tests
   SOURCES plan/ray_grid_test.cpp plan/gantry_grid_test.cpp plan/real_mesh_test.cpp
   LIBS nde5d::plan nde5d::order nde5d::io)
 nde5d_test(pipeline_tests
-  SOURCES pipeline/chain_job_test.cpp pipeline/job_test.cpp pipeline/progress_test.cpp
-          pipeline/reconstruct_real_test.cpp
+  SOURCES pipeline/chain_job_test.cpp pipeline/job_test.cpp pipeline/options_test.cpp
+          pipeline/progress_test.cpp pipeline/reconstruct_real_test.cpp
   LIBS nde5d::pipeline)
 nde5d_test(cli_tests
   SOURCES cli/cli_test.cpp

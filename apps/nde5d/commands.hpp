@@ -36,6 +36,9 @@ void add_solve_command(CLI::App& app, Action& action);
 /// `nde5d post`: a robot program (Fanuc, KUKA, ABB, UR, RoboDK, CSV) for a toolpath.
 void add_post_command(CLI::App& app, Action& action);
 
+/// `nde5d options [SECTION]`: every job-file option from the schemas.
+void add_options_command(CLI::App& app, Action& action);
+
 /// `nde5d tsp FILE.tsp`: solves a TSPLIB instance, to check against published optima.
 void add_tsp_command(CLI::App& app, Action& action);
 

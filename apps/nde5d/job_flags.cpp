@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <iostream>
 
 #include "nde5d/core/error.hpp"
@@ -13,33 +14,78 @@ std::vector<pipeline::Override> JobFlags::overrides() const {
   std::vector<pipeline::Override> out;
   for (const auto& [path, value] : fields)
     if (!value.empty()) out.push_back({path, value});
+  out.insert(out.end(), extra.begin(), extra.end());
   for (const std::string& s : sets) {
     const size_t eq = s.find('=');
     if (eq == std::string::npos || eq == 0)
       throw OptionError("--set", "expected path=value, got '" + s + "'");
     out.push_back({s.substr(0, eq), s.substr(eq + 1)});
   }
+  for (const auto& [path, value] : defaults) out.push_back({path, value, true});
   return out;
+}
+
+void JobFlags::rename(const OptionError& e) const {
+  if (!e.file().empty()) return;  // the job file's line, not a flag
+  // The flag's field itself, or a part of it (`robot.base.xyz[1]`).
+  const auto rename_under = [&](const std::string& field, const std::string& flag) {
+    if (e.field() == field || e.field().starts_with(field + "[") ||
+        e.field().starts_with(field + "."))
+      throw e.renamed(flag + e.field().substr(field.size()));
+  };
+  for (const auto& [field, flag] : flag_of_field) {
+    const bool was_given = std::any_of(fields.begin(), fields.end(), [&](const auto& f) {
+      return f.first == field && !f.second.empty();
+    });
+    if (was_given) rename_under(field, flag);
+  }
+  for (const auto& [field, flag] : extra_flags) rename_under(field, flag);
 }
 
 std::optional<std::filesystem::path> JobFlags::job_file() const {
   return job.empty() ? std::nullopt : std::optional<std::filesystem::path>(job);
 }
 
+namespace {
+
+// The flag's help from its field's schema row: what it means, its kind and default.
+std::string flag_help(const FieldFlag& f, const JobFlags& flags) {
+  const schema::Doc* doc = pipeline::find_option(f.path);
+  NDE5D_ASSERT(doc != nullptr);  // every flag is a job-file field
+  if (doc->key != f.path) {      // a part of a pose: --base-xyz, --tool-rpy
+    const bool is_xyz = std::string_view(f.path).ends_with(".xyz");
+    return doc->help + ": " +
+           (is_xyz ? "x,y,z (m, or e.g. '500 mm')"
+                   : "roll,pitch,yaw about fixed x, y, z (rad, or e.g. '90 deg'), R = Rz Ry Rx");
+  }
+  if (f.kind == FieldFlag::toggle_off) return "Not: " + doc->help;
+  std::string default_text = doc->default_text;
+  for (const auto& [path, value] : flags.defaults)
+    if (path == f.path) default_text = value;
+  std::string help = doc->help;
+  if (help.ends_with(" (required)") && !default_text.empty()) help.resize(help.size() - 11);
+  return help + " [" + doc->kind + (default_text.empty() ? "" : ", default " + default_text) + "]";
+}
+
+}  // namespace
+
 void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
-                   std::span<const FieldFlag> fields, bool has_job) {
+                   std::span<const FieldFlag> fields, bool has_job, bool is_out_required) {
   if (has_job)
     cmd.add_option("--job", flags->job, "Job file (YAML); flags override its fields")
         ->check(CLI::ExistingFile);
-  cmd.add_option("--out", flags->out, "Output folder")->required();
+  CLI::Option* out = cmd.add_option("--out", flags->out, "Output folder");
+  if (is_out_required) out->required();
   flags->fields.resize(fields.size());
   for (size_t i = 0; i < fields.size(); ++i) {
     const FieldFlag& f = fields[i];
     flags->fields[i].first = f.path;
-    const std::string help = std::string(f.help) + " (job: " + f.path + ")";
-    if (f.kind == FieldFlag::toggle) {
+    flags->flag_of_field.emplace_back(f.path, f.flag);
+    const std::string help = flag_help(f, *flags) + " (job: " + f.path + ")";
+    if (f.kind == FieldFlag::toggle || f.kind == FieldFlag::toggle_off) {
+      const char* value = f.kind == FieldFlag::toggle ? "true" : "false";
       cmd.add_flag_callback(
-          f.flag, [flags, i] { flags->fields[i].second = "true"; }, help);
+          f.flag, [flags, i, value] { flags->fields[i].second = value; }, help);
       continue;
     }
     const bool is_list = f.kind == FieldFlag::list;

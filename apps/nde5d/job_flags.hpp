@@ -13,11 +13,13 @@
 
 namespace nde5d::cli {
 
+/// A flag that sets one job-file field; its help, unit and default come
+/// from that field's schema.
 struct FieldFlag {
   const char* flag;                        ///< "--standoff"
   const char* path;                        ///< "plan.standoff"
-  enum Kind { value, list, toggle } kind;  ///< list: "1,2" -> [1,2]; toggle: no value, sets true
-  const char* help;
+  /// list: "1,2" -> [1,2]; toggle: no value, sets true; toggle_off: sets false.
+  enum Kind { value, list, toggle, toggle_off } kind;
 };
 
 struct JobFlags {
@@ -25,18 +27,44 @@ struct JobFlags {
   std::string out;                                          ///< --out DIR
   std::vector<std::pair<std::string, std::string>> fields;  ///< path, value ("" = not given)
   std::vector<std::string> sets;                            ///< --set path=value
+  /// The command's own defaults (path, value), used where the job and the
+  /// flags leave the field unset.
+  std::vector<std::pair<std::string, std::string>> defaults;
+  /// Overrides a command builds from flags that are not one field each
+  /// (`nde5d check --workspace-box`), applied before --set, and the flag
+  /// that set each field (field, flag).
+  std::vector<pipeline::Override> extra;
+  std::vector<std::pair<std::string, std::string>> extra_flags;
 
   /// The overrides in the order the job decoder applies them. Throws OptionError.
   [[nodiscard]] std::vector<pipeline::Override> overrides() const;
+  /// Runs `load`; an OptionError naming a field set by a flag is thrown
+  /// again naming the flag the user typed.
+  template <typename F>
+  auto naming_flags(F&& load) const {
+    try {
+      return load();
+    } catch (const OptionError& e) {
+      rename(e);
+      throw;
+    }
+  }
+  /// (job-file field, flag) of each field flag, filled by add_job_flags.
+  std::vector<std::pair<std::string, std::string>> flag_of_field;
   [[nodiscard]] std::optional<std::filesystem::path> job_file() const;
+
+ private:
+  void rename(const OptionError& e) const;
 };
 
 /// A progress display on stderr when stderr is a terminal and messages are
 /// not silenced (--quiet); nullptr otherwise (pipes, files, CI logs).
 std::unique_ptr<Progress> terminal_progress();
 
-/// Adds --job (unless `has_job` is false), --out, every field flag and --set to `cmd`.
+/// Adds --job (unless `has_job` is false), --out (required unless
+/// `is_out_required` is false), every field flag and --set to `cmd`.
 void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
-                   std::span<const FieldFlag> fields, bool has_job = true);
+                   std::span<const FieldFlag> fields, bool has_job = true,
+                   bool is_out_required = true);
 
 }  // namespace nde5d::cli

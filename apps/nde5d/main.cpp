@@ -35,14 +35,20 @@ int main(int argc, char** argv) {
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "Print errors only");
   nde5d::cli::Action action;
-  nde5d::cli::add_reconstruct_command(app, action);
-  nde5d::cli::add_plan_command(app, action);
-  nde5d::cli::add_run_command(app, action);
-  nde5d::cli::add_order_command(app, action);
-  nde5d::cli::add_solve_command(app, action);
-  nde5d::cli::add_tsp_command(app, action);
-  nde5d::cli::add_post_command(app, action);
-  nde5d::cli::add_check_command(app, action);
+  try {  // a flag without a schema row is a bug, reported like any other
+    nde5d::cli::add_reconstruct_command(app, action);
+    nde5d::cli::add_plan_command(app, action);
+    nde5d::cli::add_run_command(app, action);
+    nde5d::cli::add_order_command(app, action);
+    nde5d::cli::add_solve_command(app, action);
+    nde5d::cli::add_tsp_command(app, action);
+    nde5d::cli::add_post_command(app, action);
+    nde5d::cli::add_check_command(app, action);
+    nde5d::cli::add_options_command(app, action);
+  } catch (const std::exception& e) {
+    print_causes(e);
+    return 1;
+  }
 
   try {
     app.parse(argc, argv);

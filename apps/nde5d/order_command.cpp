@@ -9,18 +9,16 @@ namespace nde5d::cli {
 namespace {
 
 constexpr FieldFlag kOrderFields[] = {
-    {"--toolpath", "order.toolpath", FieldFlag::value, "toolpath.csv to reorder"},
-    {"--method", "order.method", FieldFlag::value,
-     "auto | zigzag | line_by_line | greedy | local_search | exact"},
-    {"--weight", "order.weight", FieldFlag::value, "distance | pose"},
-    {"--lambda", "order.lambda", FieldFlag::value, "Pose weight: metres per radian of rotation"},
-    {"--closed", "order.closed", FieldFlag::toggle, "Return to the first waypoint"},
-    {"--keep-end", "order.keep_end", FieldFlag::toggle, "The last waypoint stays last"},
-    {"--keep", "order.keep", FieldFlag::value, "nothing | segments | rows: runs kept intact"},
-    {"--time", "order.time_limit", FieldFlag::value, "Local-search budget, e.g. 10 or '2 min'"},
-    {"--seed", "order.seed", FieldFlag::value, "Random seed of the local search"},
-    {"--max-kicks", "order.max_kicks", FieldFlag::value,
-     "Kick budget; with it the result is the same on every machine"},
+    {"--toolpath", "order.toolpath", FieldFlag::value},
+    {"--method", "order.method", FieldFlag::value},
+    {"--weight", "order.weight", FieldFlag::value},
+    {"--lambda", "order.lambda", FieldFlag::value},
+    {"--closed", "order.closed", FieldFlag::toggle},
+    {"--keep-end", "order.keep_end", FieldFlag::toggle},
+    {"--keep", "order.keep", FieldFlag::value},
+    {"--time", "order.time_limit", FieldFlag::value},
+    {"--seed", "order.seed", FieldFlag::value},
+    {"--max-kicks", "order.max_kicks", FieldFlag::value},
 };
 
 void run_order(const JobFlags& f) {

@@ -10,23 +10,21 @@ namespace nde5d::cli {
 namespace {
 
 constexpr FieldFlag kPlanFields[] = {
-    {"--mesh", "mesh.path", FieldFlag::value, "Part mesh (PLY, OBJ, STL, OFF)"},
-    {"--units", "mesh.units", FieldFlag::value, "Mesh file units: m | mm | cm | in | ft"},
-    {"--standoff", "plan.standoff", FieldFlag::value, "Probe lift-off, e.g. 0.005 or '5 mm'"},
-    {"--orientation", "plan.orientation", FieldFlag::value, "interpolated | face | ray | fixed"},
-    {"--order", "plan.order", FieldFlag::value, "zigzag | line_by_line"},
-    {"--back-faces", "plan.back_faces", FieldFlag::value, "skip | keep"},
-    {"--crease-angle", "plan.crease_angle", FieldFlag::value,
-     "Normals do not blend across sharper edges"},
-    {"--origin", "plan.approaches[0].origin", FieldFlag::list, "Approach centre x,y,z"},
-    {"--look-at", "plan.approaches[0].look_at", FieldFlag::list,
-     "Point the rays travel toward x,y,z"},
-    {"--up", "plan.approaches[0].up", FieldFlag::list, "Approach y axis hint x,y,z"},
-    {"--size", "plan.approaches[0].size", FieldFlag::list, "Approach rectangle width,height"},
-    {"--resolution", "plan.approaches[0].resolution", FieldFlag::list, "Rows,points per row"},
-    {"--step", "plan.approaches[0].step", FieldFlag::list, "Row spacing,point spacing"},
-    {"--max-distance", "plan.approaches[0].max_distance", FieldFlag::value, "Ray length"},
-    {"--mode", "plan.approaches[0].mode", FieldFlag::value, "raycast | gantry"},
+    {"--mesh", "mesh.path", FieldFlag::value},
+    {"--units", "mesh.units", FieldFlag::value},
+    {"--standoff", "plan.standoff", FieldFlag::value},
+    {"--orientation", "plan.orientation", FieldFlag::value},
+    {"--order", "plan.order", FieldFlag::value},
+    {"--back-faces", "plan.back_faces", FieldFlag::value},
+    {"--crease-angle", "plan.crease_angle", FieldFlag::value},
+    {"--origin", "plan.approaches[0].origin", FieldFlag::list},
+    {"--look-at", "plan.approaches[0].look_at", FieldFlag::list},
+    {"--up", "plan.approaches[0].up", FieldFlag::list},
+    {"--size", "plan.approaches[0].size", FieldFlag::list},
+    {"--resolution", "plan.approaches[0].resolution", FieldFlag::list},
+    {"--step", "plan.approaches[0].step", FieldFlag::list},
+    {"--max-distance", "plan.approaches[0].max_distance", FieldFlag::value},
+    {"--mode", "plan.approaches[0].mode", FieldFlag::value},
 };
 
 // A linked path must be safe: its violations fail the command (exit 3, with

@@ -9,14 +9,11 @@ namespace nde5d::cli {
 namespace {
 
 constexpr FieldFlag kReconstructFields[] = {
-    {"--capture", "reconstruct.capture", FieldFlag::value, "Folder with capture.yaml"},
-    {"--reference", "reconstruct.reference", FieldFlag::value,
-     "Truth mesh: report accuracy and completeness"},
-    {"--empty-scene", "reconstruct.clean.empty_scene", FieldFlag::value,
-     "Capture folder of the cell without the part"},
-    {"--poisson-depth", "reconstruct.surface.poisson_depth", FieldFlag::value,
-     "Octree depth of the Poisson solve"},
-    {"--voxel", "reconstruct.surface.voxel", FieldFlag::value, "Downsampling grid, e.g. '5 mm'"},
+    {"--capture", "reconstruct.capture", FieldFlag::value},
+    {"--reference", "reconstruct.reference", FieldFlag::value},
+    {"--empty-scene", "reconstruct.clean.empty_scene", FieldFlag::value},
+    {"--poisson-depth", "reconstruct.surface.poisson_depth", FieldFlag::value},
+    {"--voxel", "reconstruct.surface.voxel", FieldFlag::value},
 };
 
 void run_reconstruct(const JobFlags& f) {

@@ -7,15 +7,12 @@
 namespace nde5d {
 
 namespace {
-constexpr std::array<std::string_view, 5> kKindNames = {"surface", "approach", "retract", "transit",
-                                                        "home"};
 }  // namespace
 
-std::string_view to_string(WaypointKind kind) { return kKindNames.at(static_cast<size_t>(kind)); }
+std::string_view to_string(WaypointKind kind) { return enum_name(kind); }
 
 WaypointKind waypoint_kind_from_string(std::string_view name) {
-  for (size_t i = 0; i < kKindNames.size(); ++i)
-    if (kKindNames[i] == name) return static_cast<WaypointKind>(i);
+  if (const auto kind = enum_from_name<WaypointKind>(name)) return *kind;
   throw InputError("unknown waypoint kind '" + std::string(name) +
                    "' (expected surface, approach, retract, transit or home)");
 }

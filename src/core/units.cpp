@@ -79,4 +79,40 @@ double parse_speed(std::string_view text, const std::string& field) {
   }
 }
 
+double parse_acceleration(std::string_view text, const std::string& field) {
+  const auto [value, unit] = split_number(text, field);
+  if (unit.empty()) return value;
+  const size_t slash = unit.find('/');
+  const std::string_view per = slash == std::string_view::npos ? "" : trim(unit.substr(slash + 1));
+  if (per != "s^2" && per != "s2" && per != "s²")
+    throw OptionError(field, "unknown acceleration unit '" + std::string(unit) +
+                                 "' (expected m/s^2, mm/s^2, ...)");
+  try {
+    return value * length_scale(trim(unit.substr(0, slash)));
+  } catch (const InputError& e) {
+    throw OptionError(field, e.what());
+  }
+}
+
+double parse_number(std::string_view text, const std::string& field) {
+  const auto [value, unit] = split_number(text, field);
+  if (!unit.empty())
+    throw OptionError(field, "expected a plain number (no unit), got '" + std::string(trim(text)) +
+                                 "'");
+  return value;
+}
+
+long long parse_integer(std::string_view text, const std::string& field, long long lo,
+                        long long hi) {
+  const std::string_view t = trim(text);
+  long long value = 0;
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
+  if (ec == std::errc::result_out_of_range || (ec == std::errc() && (value < lo || value > hi)))
+    throw OptionError(field, "must be a whole number in " + std::to_string(lo) + " .. " +
+                                 std::to_string(hi) + ", got '" + std::string(t) + "'");
+  if (ec != std::errc() || end != t.data() + t.size())
+    throw OptionError(field, "expected a whole number, got '" + std::string(t) + "'");
+  return value;
+}
+
 }  // namespace nde5d::units

@@ -9,6 +9,7 @@
 #include <span>
 
 #include "nde5d/core/error.hpp"
+#include "nde5d/core/schema.hpp"
 #include "nde5d/core/units.hpp"
 
 namespace nde5d::kin {
@@ -101,7 +102,7 @@ OpwParameters read_opw(const YAML::Node& geometry, const std::string& gfield,
   p.offsets_rad = six(root, offsets_key, offsets_key, angle_rad);
   p.sign_corrections =
       six(root, signs_key, signs_key, [](const YAML::Node& n, const std::string& f) {
-        return parse_value(n, f, [](const std::string& t) { return std::stod(t); });
+        return parse_value(n, f, [&](const std::string& t) { return units::parse_number(t, f); });
       });
   return p;
 }
@@ -129,10 +130,6 @@ auto with_path(const std::string& path, Body body) {
     throw FileError(path, e.what());
   } catch (const YAML::Exception& e) {
     throw FileError(path, e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
-  } catch (const std::invalid_argument&) {
-    throw FileError(path, "a number cannot be read");
-  } catch (const std::out_of_range&) {
-    throw FileError(path, "a number is out of range");
   }
 }
 
@@ -162,15 +159,22 @@ RobotModel read_robot_yaml(const std::string& path) {
     if (const YAML::Node c = root["controller"]) {
       if (!c.IsMap()) throw FieldError{"controller", "expected a mapping" + where(c)};
       if (c["j23_factor"])
-        r.controller.j23_factor = parse_value(c["j23_factor"], "controller.j23_factor",
-                                              [](const std::string& t) { return std::stod(t); });
+        r.controller.j23_factor =
+            parse_value(c["j23_factor"], "controller.j23_factor", [](const std::string& t) {
+              return units::parse_number(t, "controller.j23_factor");
+            });
       if (c["signs"])
         r.controller.signs =
             six(c, "signs", "controller.signs", [](const YAML::Node& n, const std::string& f) {
-              return parse_value(n, f, [](const std::string& t) { return std::stod(t); });
+              return parse_value(n, f, [&](const std::string& t) { return units::parse_number(t, f); });
             });
       if (c["offsets"])
         r.controller.offsets_rad = six(c, "offsets", "controller.offsets", angle_rad);
+      if (c["base_to_world"] && c["base_to_world_xyz"])
+        throw FieldError{"controller.base_to_world", "give it or base_to_world_xyz, not both"};
+      if (const YAML::Node pose = c["base_to_world"])  // the one pose grammar (core/schema.hpp)
+        r.T_base_controller = schema::parse_pose(
+            parse_yaml(YAML::Dump(pose), "controller.base_to_world"), "controller.base_to_world");
       if (const YAML::Node xyz = c["base_to_world_xyz"]) {
         if (!xyz.IsSequence() || xyz.size() != 3)
           throw FieldError{"controller.base_to_world_xyz", "expected [x, y, z]" + where(xyz)};

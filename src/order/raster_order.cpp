@@ -8,12 +8,11 @@
 namespace nde5d::order {
 
 std::string_view to_string(RowOrder order) {
-  return order == RowOrder::zigzag ? "zigzag" : "line_by_line";
+  return enum_name(order);
 }
 
 RowOrder row_order_from_string(std::string_view name) {
-  if (name == "zigzag") return RowOrder::zigzag;
-  if (name == "line_by_line") return RowOrder::line_by_line;
+  if (const auto order = enum_from_name<RowOrder>(name)) return *order;
   throw InputError("unknown row order '" + std::string(name) +
                    "' (expected zigzag or line_by_line)");
 }

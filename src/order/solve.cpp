@@ -10,8 +10,6 @@
 namespace nde5d::order {
 
 namespace {
-constexpr std::array<std::string_view, 6> kMethodNames = {"zigzag",       "line_by_line", "greedy",
-                                                          "local_search", "exact",        "auto"};
 // Where iterated local search starts. From a nearest-neighbour tour it
 // settles into deeper basins than from a random one: on pr439 the greedy
 // start stays 1.86 % above the optimum for any seed and budget, a random
@@ -32,11 +30,10 @@ std::vector<int> local_search_start(const Cost& cost, int start, unsigned seed) 
 
 }  // namespace
 
-std::string_view to_string(Method method) { return kMethodNames.at(static_cast<size_t>(method)); }
+std::string_view to_string(Method method) { return enum_name(method); }
 
 Method method_from_string(std::string_view name) {
-  for (size_t i = 0; i < kMethodNames.size(); ++i)
-    if (kMethodNames[i] == name) return static_cast<Method>(i);
+  if (const auto method = enum_from_name<Method>(name)) return *method;
   throw InputError("unknown order method '" + std::string(name) +
                    "' (expected zigzag, line_by_line, greedy, local_search, exact or auto)");
 }

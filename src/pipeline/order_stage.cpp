@@ -2,7 +2,7 @@
 
 #include "nde5d/io/staged_output.hpp"
 #include "nde5d/io/toolpath_io.hpp"
-#include "options_json.hpp"
+#include "job_schema.hpp"
 #include "report.hpp"
 
 namespace nde5d::pipeline {
@@ -11,7 +11,7 @@ OrderSummary run_order(const OrderJob& job, const std::filesystem::path& out_dir
   Timings timings;
   nlohmann::json report = {{"command", "order"},
                            {"software", software()},
-                           {"options", {{"order", to_json(job.options)}}}};
+                           {"options", {{"order", to_json(order_section_schema().encode(job))}}}};
   timings.start("load");
   Toolpath in = io::toolpath_from_csv(io::read_text_file(job.toolpath), job.toolpath.string());
   report["inputs"]["toolpath"] = describe_input(job.toolpath);

@@ -13,7 +13,7 @@
 #include "nde5d/order/raster_order.hpp"
 #include "nde5d/plan/planner.hpp"
 #include "nde5d/raycast/scene.hpp"
-#include "options_json.hpp"
+#include "job_schema.hpp"
 #include "report.hpp"
 #include "stages.hpp"
 
@@ -162,7 +162,7 @@ void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned) {
 PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, Progress* progress) {
   Timings timings(progress);
   nlohmann::json report = {
-      {"command", "plan"}, {"software", software()}, {"options", to_json(job)}};
+      {"command", "plan"}, {"software", software()}, {"options", to_json(encode_plan_job(job))}};
   PlanOutcome outcome = plan_part(job, std::nullopt, {}, timings, report);
   write_outputs(out_dir, report, timings,
                 [&](io::StagedOutput& out) { stage_toolpath(out, outcome); });

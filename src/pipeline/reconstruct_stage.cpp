@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "job_sections.hpp"
+#include "job_schema.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/depth/deproject.hpp"
 #include "nde5d/io/depth_io.hpp"
@@ -268,7 +268,7 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesys
                                    Progress* progress) {
   Timings timings(progress);
   nlohmann::json report = {
-      {"command", "reconstruct"}, {"software", software()}, {"options", to_json(job)}};
+      {"command", "reconstruct"}, {"software", software()}, {"options", {{"reconstruct", to_json(reconstruct_section_schema().encode(job))}}}};
   ReconstructOutcome outcome = reconstruct_part(job, timings, report);
   write_outputs(out_dir, report, timings,
                 [&](io::StagedOutput& out) { stage_reconstruction(out, outcome); });

@@ -1,8 +1,7 @@
 #include "nde5d/pipeline/run_stage.hpp"
 
-#include "job_sections.hpp"
 #include "nde5d/post/from_path.hpp"
-#include "options_json.hpp"
+#include "job_schema.hpp"
 #include "solve_json.hpp"
 #include "stages.hpp"
 
@@ -10,18 +9,18 @@ namespace nde5d::pipeline {
 
 RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progress* progress) {
   Timings timings(progress);
-  nlohmann::json report = {{"command", "run"}, {"software", software()}};
+  nlohmann::json report = {
+      {"command", "run"}, {"software", software()}, {"options", to_json(encode_job(job))}};
   RunSummary summary;
   std::optional<ReconstructOutcome> reconstruction;
   if (job.reconstruct) {
-    nlohmann::json section = {{"options", to_json(*job.reconstruct)}};
+    nlohmann::json section = nlohmann::json::object();
     reconstruction = reconstruct_part(*job.reconstruct, timings, section);
     report["reconstruct"] = std::move(section);
     summary.reconstruct = reconstruction->summary;
   }
   std::optional<PlanOutcome> planned;
   if (job.plan) {
-    report["options"] = to_json(*job.plan);
     // A job with its own mesh plans on that; otherwise on the reconstruction.
     std::optional<Mesh> mesh;
     if (!job.plan->mesh && reconstruction) mesh = reconstruction->summary.mesh;
@@ -42,7 +41,7 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     const Toolpath& path = planned->summary.path;
     solution = kin::solve_path(r.robot, r.cell, path, r.solve);
     const kin::ScanTime time = kin::estimate_time(r.robot, path, *solution, r.timing);
-    report["robot"] = solve_json(path, r.robot, *solution, time, r.solve, r.timing);
+    report["robot"] = solve_json(path, r.robot, *solution, time);
     report["robot"]["model"] = r.model;
     summary.robot = true;
     summary.scan_time_s = time.total_s();
@@ -52,13 +51,8 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
   post::ProgramFiles program;
   if (job.post && solution) {
     timings.start("post");
-    post::PostOptions options = *job.post;
-    post::set_cell_frames(options, job.robot->robot, job.robot->cell);
-    program = post::write_program(
-        post::program_from_solution(planned->summary.path, *solution, job.robot->robot), options);
-    report["post"] = {{"format", post::to_string(options.format)},
-                      {"program", options.program_name}};
-    for (const auto& [name, text] : program) report["post"]["files"].push_back(name);
+    program = write_robot_program(planned->summary.path, *solution, *job.robot, *job.post);
+    report["post"] = program_report(*job.post, program);
   }
 
   write_outputs(out_dir, report, timings, [&](io::StagedOutput& out) {
@@ -69,6 +63,20 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     for (const auto& [name, text] : program) out.stage(name, text);
   });
   return summary;
+}
+
+post::ProgramFiles write_robot_program(const Toolpath& path, const kin::PathSolution& solution,
+                                      const RobotJob& robot, post::PostOptions options) {
+  post::set_cell_frames(options, robot.robot, robot.cell);
+  return post::write_program(post::program_from_solution(path, solution, robot.robot), options);
+}
+
+nlohmann::json program_report(const post::PostOptions& options, const post::ProgramFiles& files) {
+  nlohmann::json out = {{"format", post::to_string(options.format)},
+                        {"program", options.program_name},
+                        {"files", nlohmann::json::array()}};
+  for (const auto& [name, text] : files) out["files"].push_back(name);
+  return out;
 }
 
 }  // namespace nde5d::pipeline

@@ -1,5 +1,5 @@
 #pragma once
-// Private to pipeline: solve.json as a JSON value, for report.json's robot section.
+// Private to pipeline: solve.json as a JSON value, also report.json's robot section.
 
 #include <nlohmann/json.hpp>
 
@@ -7,9 +7,9 @@
 
 namespace nde5d::pipeline {
 
+/// Reachability, the lists, configuration per segment and the scan time
+/// (the options are report.json's `options.robot`).
 nlohmann::ordered_json solve_json(const Toolpath& path, const kin::RobotModel& robot,
-                                  const kin::PathSolution& solution, const kin::ScanTime& time,
-                                  const kin::PathSolveOptions& solve,
-                                  const kin::TimingOptions& timing);
+                                  const kin::PathSolution& solution, const kin::ScanTime& time);
 
 }  // namespace nde5d::pipeline

@@ -51,8 +51,7 @@ std::string joints_csv(const Toolpath& path, const kin::RobotModel& robot,
 }
 
 nlohmann::ordered_json solve_json(const Toolpath& path, const kin::RobotModel& robot,
-                                  const kin::PathSolution& s, const kin::ScanTime& t,
-                                  const kin::PathSolveOptions& so, const kin::TimingOptions& to) {
+                                  const kin::PathSolution& s, const kin::ScanTime& t) {
   nlohmann::ordered_json j;
   j["robot"] = robot.name;
   j["joint_units"] = "deg in joints.csv; j = model (URDF) convention, c = controller's";
@@ -101,20 +100,8 @@ nlohmann::ordered_json solve_json(const Toolpath& path, const kin::RobotModel& r
     segs.push_back({{"segment", g.segment}, {"scan_s", g.scan_s}, {"move_s", g.move_s}});
   time["segments"] = segs;
   j["time"] = time;
-  j["options"] = {{"wrist_margin_deg", so.wrist_margin_rad * kDeg},
-                  {"joint_margin_deg", so.joint_margin_rad * kDeg},
-                  {"tool_z_free", so.is_tool_z_free},
-                  {"tool_z_range_deg", so.tool_z_range_rad * kDeg},
-                  {"tool_z_step_deg", so.tool_z_step_rad * kDeg},
-                  {"scan_speed_mps", to.scan_speed_mps},
-                  {"joint_speed_scale", to.joint_speed_scale}};
   return j;
 }
 
-std::string solve_report_text(const Toolpath& path, const kin::RobotModel& robot,
-                              const kin::PathSolution& s, const kin::ScanTime& t,
-                              const kin::PathSolveOptions& so, const kin::TimingOptions& to) {
-  return solve_json(path, robot, s, t, so, to).dump(2) + "\n";
-}
 
 }  // namespace nde5d::pipeline

@@ -11,6 +11,8 @@
 #include "nde5d/order/cost.hpp"
 #include "nde5d/pipeline/plan_stage.hpp"
 #include "nde5d/pipeline/reconstruct_stage.hpp"
+#include "nde5d/pipeline/run_stage.hpp"
+#include "nde5d/post/program.hpp"
 #include "report.hpp"
 
 namespace nde5d::pipeline {
@@ -45,6 +47,14 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
 
 /// mesh.ply and cloud.ply.
 void stage_reconstruction(io::StagedOutput& out, const ReconstructOutcome& r);
+
+/// The robot program of a solved path, in the cell's user and tool frames.
+/// Throws InputError naming the first unreachable waypoint.
+post::ProgramFiles write_robot_program(const Toolpath& path, const kin::PathSolution& solution,
+                                      const RobotJob& robot, post::PostOptions options);
+
+/// report.json's `post`: format, program name, files.
+nlohmann::json program_report(const post::PostOptions& options, const post::ProgramFiles& files);
 
 /// Writes into `out_dir` the files `stage` adds and then report.json with
 /// the timings (the "write" stage included): all of them or none.

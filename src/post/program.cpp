@@ -16,10 +16,6 @@ namespace nde5d::post {
 
 namespace {
 
-constexpr std::array<std::string_view, 6> kFormatNames = {"fanuc-ls", "kuka-krl", "abb-rapid",
-                                                          "urscript", "robodk",   "csv"};
-constexpr std::array<std::string_view, 5> kKindKeys = {"surface", "approach", "retract", "transit",
-                                                       "home"};
 
 bool is_alpha(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -97,11 +93,10 @@ void check_rigid(const Pose& T, const std::string& field) {
 
 }  // namespace
 
-std::string_view to_string(Format format) { return kFormatNames[static_cast<int>(format)]; }
+std::string_view to_string(Format format) { return enum_name(format); }
 
 Format format_from_string(std::string_view name, const std::string& field) {
-  for (std::size_t i = 0; i < kFormatNames.size(); ++i)
-    if (kFormatNames[i] == name) return static_cast<Format>(i);
+  if (const auto format = enum_from_name<Format>(name)) return *format;
   throw OptionError(field, "unknown format '" + std::string(name) +
                                "' (fanuc-ls, kuka-krl, abb-rapid, urscript, robodk, csv)");
 }
@@ -111,11 +106,10 @@ std::vector<Format> all_formats() {
           Format::urscript, Format::robodk,   Format::csv};
 }
 
-std::string_view to_string(MoveType move) { return move == MoveType::joint ? "joint" : "linear"; }
+std::string_view to_string(MoveType move) { return enum_name(move); }
 
 MoveType move_type_from_string(std::string_view name, const std::string& field) {
-  if (name == "joint") return MoveType::joint;
-  if (name == "linear") return MoveType::linear;
+  if (const auto move = enum_from_name<MoveType>(name)) return *move;
   throw OptionError(field, "unknown move type '" + std::string(name) + "' (joint, linear)");
 }
 
@@ -162,7 +156,7 @@ void PostOptions::validate() const {
   check_range(acceleration_mps2, 0.0, true, 100.0, "post.acceleration", " m/s^2");
   check_range(joint_acceleration_radps2, 0.0, true, 100.0, "post.joint_acceleration", " rad/s^2");
   for (std::size_t k = 0; k < motion.size(); ++k) {
-    const std::string prefix = "post." + std::string(kKindKeys[k]) + ".";
+    const std::string prefix = "post." + std::string(to_string(static_cast<WaypointKind>(k))) + ".";
     if (motion[k].move != MoveType::joint && motion[k].move != MoveType::linear)
       throw OptionError(prefix + "move", "is neither joint nor linear");
     check_range(motion[k].blend_m, 0.0, false, 1.0, prefix + "blend", " m");

@@ -94,7 +94,7 @@ TEST(Cli, PlansTheThesisPanelAndWritesEveryOutput) {
   EXPECT_NEAR(report["path_length_m"]["total"].get<double>(), 24.0, 24e-9);
   for (const char* stage : {"load", "raycast", "order", "write"})
     EXPECT_TRUE(report["timings"].contains(stage)) << stage;
-  EXPECT_DOUBLE_EQ(report["options"]["plan"]["standoff_m"].get<double>(), 0.005);
+  EXPECT_DOUBLE_EQ(report["options"]["plan"]["standoff"].get<double>(), 0.005);
   const std::string csv = read(f.out / "toolpath.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 331);
   EXPECT_EQ(nlohmann::json::parse(read(f.out / "toolpath.json"))["waypoints"].size(), 330u);
@@ -481,6 +481,71 @@ TEST(CliReconstructBadInput, MissingFieldsAndFiles) {
   expect_bad_input(
       run("reconstruct --capture " + (dir / "real").string() + " --out " + out.string(), dir),
       "not registered", out);
+}
+
+}  // namespace
+
+namespace {
+
+// report.json's `options`, saved as a job file, reproduces the run: the
+// command rerun from it (with only --out changed) writes the same bytes.
+void expect_reruns_identically(const std::string& command, const std::string& first_args,
+                               const fs::path& dir, const fs::path& out,
+                               const std::vector<std::string>& files) {
+  const Result first = run(command + " " + first_args + " --out " + out.string(), dir);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const auto report = nlohmann::json::parse(read(out / "report.json"));
+  ASSERT_TRUE(report.contains("options"));
+  const fs::path job = dir / (command + "_rerun.yaml");
+  write(job, report["options"].dump(2));  // JSON is YAML
+  const fs::path again = dir / (command + "_rerun");
+  const std::string rerun_args = command == "run" ? job.string() : "--job " + job.string();
+  const Result second = run(command + " " + rerun_args + " --out " + again.string(), dir);
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  for (const std::string& file : files)
+    EXPECT_EQ(read(out / file), read(again / file)) << command << ": " << file << " differs";
+  auto options_again = nlohmann::json::parse(read(again / "report.json"))["options"];
+  EXPECT_EQ(report["options"], options_again) << command << ": the options echo changed";
+}
+
+TEST(CliRerun, PlanFromItsReportsOptions) {
+  const Fixture f = make_fixture("rerun_plan");
+  // make_fixture's flags end in the approach; drop its --out for the helper's.
+  const std::string flags = "--mesh " + f.mesh.string() +
+                            " --origin 0,0,1 --look-at 0,0,0 --up 0,1,0 --size 2,2 "
+                            "--resolution 11,30 --standoff '5 mm' --crease-angle '40 deg'";
+  expect_reruns_identically("plan", flags, f.dir, f.out,
+                            {"toolpath.csv", "toolpath.json", "certificate.json"});
+}
+
+TEST(CliRerun, OrderFromItsReportsOptions) {
+  const Fixture f = make_fixture("rerun_order");
+  ASSERT_EQ(run(f.flags, f.dir).exit_code, 0);
+  // A kick budget, not a time budget, so that both runs search the same.
+  expect_reruns_identically(
+      "order",
+      "--toolpath " + (f.out / "toolpath.csv").string() + " --max-kicks 40 --time 60 --seed 7",
+      f.dir, f.dir / "ordered", {"toolpath.csv", "toolpath.json"});
+}
+
+TEST(CliRerun, ReconstructFromItsReportsOptions) {
+  const fs::path dir = scratch("rerun_reconstruct");
+  write_capture(dir / "capture", part_on_table(true));
+  write(dir / "job.yaml", R"(reconstruct:
+  capture: capture
+  filters: {threshold: [0.2, 2.0], spatial: {alpha: 0.5}}
+  clean: {crop: {min: [-0.2, -0.15, 0.01], max: [0.2, 0.15, 0.2]}, outliers: {neighbours: 10}}
+  surface: {voxel: 5 mm, normal_radius: 15 mm, poisson_depth: 7, max_distance: 8 mm}
+)");
+  expect_reruns_identically("reconstruct", "--job " + (dir / "job.yaml").string(), dir,
+                            dir / "out", {"mesh.ply", "cloud.ply"});
+}
+
+TEST(CliRerun, RunOfTheCellExampleFromItsReportsOptions) {
+  const fs::path dir = scratch("rerun_run");
+  expect_reruns_identically(
+      "run", (fs::path(NDE5D_SOURCE_DIR) / "examples" / "cell" / "job.yaml").string(), dir,
+      dir / "out", {"toolpath.csv", "toolpath.json", "certificate.json", "joints.csv"});
 }
 
 }  // namespace

@@ -136,6 +136,17 @@ TEST_F(RobotFiles, YamlRobotEqualsThePreset) {
   EXPECT_NEAR(y.T_base_controller.translation().z(), 0.45, 1e-15);
 }
 
+// The controller frame takes the one pose grammar; the old translation key still reads.
+TEST_F(RobotFiles, ControllerFrameTakesThePoseGrammar) {
+  std::string text = kGoodYaml;
+  const std::string old_key = "base_to_world_xyz: [0, 0, 450 mm]";
+  text.replace(text.find(old_key), old_key.size(),
+               "base_to_world: {xyz: [0, 0, 450 mm], rpy: [0, 0, 90 deg]}");
+  const RobotModel y = load_robot(write("posed.yaml", text));
+  EXPECT_NEAR(y.T_base_controller.translation().z(), 0.45, 1e-15);
+  EXPECT_NEAR(y.T_base_controller.linear()(1, 0), 1.0, 1e-15);  // x turned onto y
+}
+
 TEST_F(RobotFiles, EachBadYamlNamesFileAndField) {
   const std::string good = kGoodYaml;
   auto variant = [&](const std::string& from, const std::string& to) {
@@ -154,6 +165,10 @@ TEST_F(RobotFiles, EachBadYamlNamesFileAndField) {
       {variant("150 deg/s", "-150 deg/s"), "joint_limits.velocity[0]"},
       {variant("150 deg/s", "150 furlongs"), "joint_limits.velocity[0]"},
       {variant("j23_factor: 1", "j23_factor: 3"), "controller.j23_factor"},
+      {variant("j23_factor: 1", "j23_factor: 1abc"), "controller.j23_factor"},
+      {variant("[1, 1, -1, -1, -1, -1]", "[1, 1, -1, -1, -1, 1x]"), "sign_corrections[5]"},
+      {variant("base_to_world_xyz: [0, 0, 450 mm]", "base_to_world: {xyz: [0, 0], rpy: [0, 0, 0]}"),
+       "controller.base_to_world.xyz"},
       {variant("joint_limits:", "limits:"), "joint_limits: missing"},
       {"opw: [1, 2", "not valid YAML"},
       {"- just\n- a list\n", "top level"},

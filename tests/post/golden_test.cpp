@@ -1,6 +1,6 @@
 // Golden files: the sample program through each writer must give exactly the
 // bytes in tests/data/post/<format>/. After a deliberate format change,
-// regenerate them with NDE5D_UPDATE_GOLDEN=1 build-post/tests/post_tests
+// regenerate them with NDE5D_UPDATE_GOLDEN=1 build/tests/post_tests
 // --gtest_filter='PostGolden*' and review the diff.
 
 #include <gtest/gtest.h>

@@ -28,12 +28,39 @@ class FileError : public InputError {
   FileError(const std::string& path, const std::string& what) : InputError(path + ": " + what) {}
 };
 
-/// An option out of range or of the wrong type. The message starts with the
-/// option's dotted name as written in the job file (e.g. `plan.standoff`).
+/// An option out of range or of the wrong type. It holds the option's dotted
+/// name as written in the job file (`plan.standoff`), the message, and the
+/// file it came from (if any) apart: context is added by prefixing the field
+/// (`within`) or naming the file (`in_file`), never by rewriting the message.
+/// what() is "[file: ]field: message".
 class OptionError : public InputError {
  public:
-  OptionError(const std::string& field, const std::string& what)
-      : InputError(field + ": " + what) {}
+  OptionError(const std::string& field, const std::string& message, const std::string& file = "")
+      : InputError((file.empty() ? "" : file + ": ") + field + ": " + message),
+        field_(field),
+        message_(message),
+        file_(file) {}
+  [[nodiscard]] const std::string& field() const { return field_; }
+  [[nodiscard]] const std::string& message() const { return message_; }
+  [[nodiscard]] const std::string& file() const { return file_; }
+  /// The same error one level down: `within("reconstruct")` turns
+  /// `filters.spatial.alpha` into `reconstruct.filters.spatial.alpha`.
+  [[nodiscard]] OptionError within(const std::string& prefix) const {
+    if (prefix.empty()) return *this;
+    const bool is_index = !field_.empty() && field_.front() == '[';
+    return {prefix + (field_.empty() || is_index ? "" : ".") + field_, message_, file_};
+  }
+  /// The same error, raised while reading `file`.
+  [[nodiscard]] OptionError in_file(const std::string& file) const {
+    return {field_, message_, file};
+  }
+  /// The same error under another name (a CLI flag for its job-file field).
+  [[nodiscard]] OptionError renamed(const std::string& field) const {
+    return {field, message_, file_};
+  }
+
+ private:
+  std::string field_, message_, file_;
 };
 
 /// A broken internal invariant: a bug in nde5d, never the user's input.

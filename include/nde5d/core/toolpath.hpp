@@ -1,6 +1,11 @@
 #pragma once
 // Waypoints and toolpaths (ARCHITECTURE.md, "Core types and conventions").
 
+#include <array>
+#include <string_view>
+#include <utility>
+
+#include "nde5d/core/enum_names.hpp"
 #include <Eigen/Geometry>
 #include <string>
 #include <string_view>
@@ -55,3 +60,13 @@ struct PathLength {
 PathLength path_length(const Toolpath& path);
 
 }  // namespace nde5d
+
+template <>
+struct nde5d::EnumNames<nde5d::WaypointKind> {
+  static constexpr std::array<std::pair<nde5d::WaypointKind, std::string_view>, 5> names{{
+      {nde5d::WaypointKind::surface, "surface"},
+      {nde5d::WaypointKind::approach, "approach"},
+      {nde5d::WaypointKind::retract, "retract"},
+      {nde5d::WaypointKind::transit, "transit"},
+      {nde5d::WaypointKind::home, "home"}}};
+};

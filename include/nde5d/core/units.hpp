@@ -24,4 +24,17 @@ double parse_duration(std::string_view text, const std::string& field);
 /// "50 mm/s", "0.05 m/s" or a plain number of m/s. Throws OptionError(field).
 double parse_speed(std::string_view text, const std::string& field);
 
+/// "2.5 m/s^2", "500 mm/s^2" or a plain number of m/s². Throws OptionError(field).
+double parse_acceleration(std::string_view text, const std::string& field);
+
+/// A plain finite number: "0.3", "1e-3". Units are refused ("30 cm" is not a
+/// ratio), and so is trailing text ("1abc"). Throws OptionError(field).
+double parse_number(std::string_view text, const std::string& field);
+
+/// A whole number within [lo, hi], range-checked before any narrowing
+/// ("4294967298" is refused for a 32-bit field, never wrapped to 2).
+/// Throws OptionError(field).
+long long parse_integer(std::string_view text, const std::string& field, long long lo,
+                        long long hi);
+
 }  // namespace nde5d::units

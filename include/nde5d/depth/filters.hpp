@@ -5,6 +5,11 @@
 // of its input's valid values. Recommended order: decimation -> threshold ->
 // depth_to_disparity -> spatial -> temporal -> disparity_to_depth -> hole_fill.
 
+#include <array>
+#include <string_view>
+#include <utility>
+
+#include "nde5d/core/enum_names.hpp"
 #include <cstdint>
 #include <vector>
 
@@ -78,3 +83,11 @@ enum class HoleFill { fill_from_left = 0, farthest_from_around = 1, nearest_from
 DepthImage hole_fill(const DepthImage& in, HoleFill mode);
 
 }  // namespace nde5d::depth
+
+template <>
+struct nde5d::EnumNames<nde5d::depth::HoleFill> {
+  static constexpr std::array<std::pair<nde5d::depth::HoleFill, std::string_view>, 3> names{{
+      {nde5d::depth::HoleFill::fill_from_left, "fill_from_left"},
+      {nde5d::depth::HoleFill::farthest_from_around, "farthest_from_around"},
+      {nde5d::depth::HoleFill::nearest_from_around, "nearest_from_around"}}};
+};

@@ -12,7 +12,8 @@ namespace nde5d::kin {
 
 /// Reads an nde5d robot file: name, opw {a1 a2 b c1 c2 c3 c4}, offsets,
 /// sign_corrections, joint_limits {lower upper velocity [acceleration]},
-/// optional controller {j23_factor signs offsets base_to_world_xyz}.
+/// optional controller {j23_factor signs offsets, base_to_world (a pose,
+/// schema::parse_pose's grammar) or base_to_world_xyz (a translation)}.
 /// Throws FileError "<path>: <field>: ..." (with the YAML line where known)
 /// when the file is missing, not YAML, or a field is missing, malformed or out
 /// of range (RobotModel::validate's checks, fields named as in the file).

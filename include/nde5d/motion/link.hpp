@@ -3,6 +3,11 @@
 // transits that become retracts ("jumps") when a straight move would pass
 // closer than the clearance to the part or an obstacle.
 
+#include <array>
+#include <string_view>
+#include <utility>
+
+#include "nde5d/core/enum_names.hpp"
 #include <optional>
 #include <string>
 #include <vector>
@@ -127,3 +132,10 @@ struct LinkResult {
 LinkResult link_toolpath(const Toolpath& path, const Cell& cell, const LinkOptions& options);
 
 }  // namespace nde5d::motion
+
+template <>
+struct nde5d::EnumNames<nde5d::motion::RowFix> {
+  static constexpr std::array<std::pair<nde5d::motion::RowFix, std::string_view>, 2> names{{
+      {nde5d::motion::RowFix::subdivide, "subdivide"},
+      {nde5d::motion::RowFix::split, "split"}}};
+};

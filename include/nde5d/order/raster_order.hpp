@@ -3,6 +3,11 @@
 // zig-zag / boustrophedon (Algorithm 4.2). The full organizer (greedy,
 // local search, exact) builds on these as its baseline.
 
+#include <array>
+#include <string_view>
+#include <utility>
+
+#include "nde5d/core/enum_names.hpp"
 #include <string_view>
 
 #include "nde5d/core/toolpath.hpp"
@@ -26,3 +31,10 @@ RowOrder row_order_from_string(std::string_view name);
 Toolpath order_rows(Toolpath path, RowOrder order);
 
 }  // namespace nde5d::order
+
+template <>
+struct nde5d::EnumNames<nde5d::order::RowOrder> {
+  static constexpr std::array<std::pair<nde5d::order::RowOrder, std::string_view>, 2> names{{
+      {nde5d::order::RowOrder::zigzag, "zigzag"},
+      {nde5d::order::RowOrder::line_by_line, "line_by_line"}}};
+};

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "nde5d/core/schema.hpp"
 #include "nde5d/motion/link.hpp"
 #include "nde5d/order/organizer.hpp"
 #include "nde5d/order/raster_order.hpp"
@@ -52,6 +53,9 @@ struct OrderJob {
 struct Override {
   std::string path;
   std::string value;
+  /// A command's own default (`nde5d solve`'s robot): set only where neither
+  /// the job file nor an earlier override gives the field.
+  bool only_if_absent = false;
 };
 
 /// Reads the job file (if any), applies the overrides in order, and decodes.
@@ -66,5 +70,17 @@ PlanJob load_plan_job(const std::optional<std::filesystem::path>& job_file,
 /// are ignored). Throws like load_plan_job; `order.toolpath` is required.
 OrderJob load_order_job(const std::optional<std::filesystem::path>& job_file,
                         const std::vector<Override>& overrides);
+
+/// Every option of the job file, section by section, from the schemas:
+/// what docs/job-file.md's tables, `nde5d options` and the flags' help show.
+std::vector<std::pair<std::string, std::vector<schema::Doc>>> job_options();
+
+/// The row of one option by its dotted path (`plan.approaches[0].origin`;
+/// list indices are ignored; a part of a pose, `robot.base.xyz`, gives the
+/// pose's row), or nullptr if there is none.
+const schema::Doc* find_option(const std::string& path);
+
+/// One section's options as the markdown table docs/job-file.md holds.
+std::string options_markdown(const std::string& section);
 
 }  // namespace nde5d::pipeline

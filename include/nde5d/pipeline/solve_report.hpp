@@ -16,10 +16,5 @@ namespace nde5d::pipeline {
 std::string joints_csv(const Toolpath& path, const kin::RobotModel& robot,
                        const kin::PathSolution& solution);
 
-/// solve.json: reachability summary, every unreachable waypoint, near-singular
-/// and near-limit lists, configuration per segment, the scan time, options.
-std::string solve_report_text(const Toolpath& path, const kin::RobotModel& robot,
-                              const kin::PathSolution& solution, const kin::ScanTime& time,
-                              const kin::PathSolveOptions& solve, const kin::TimingOptions& timing);
 
 }  // namespace nde5d::pipeline

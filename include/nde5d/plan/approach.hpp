@@ -3,6 +3,11 @@
 // cast onto the part (the thesis' "ray plane", §4.1.2.1) or which is itself
 // the toolpath (a 2D gantry raster, Algorithms 4.1 and 4.2).
 
+#include <array>
+#include <string_view>
+#include <utility>
+
+#include "nde5d/core/enum_names.hpp"
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,3 +55,10 @@ std::vector<double> axis_samples(double size_m, std::optional<int> count,
 std::array<double, 2> grid_counts(const Approach& a);
 
 }  // namespace nde5d::plan
+
+template <>
+struct nde5d::EnumNames<nde5d::plan::ApproachMode> {
+  static constexpr std::array<std::pair<nde5d::plan::ApproachMode, std::string_view>, 2> names{{
+      {nde5d::plan::ApproachMode::raycast, "raycast"},
+      {nde5d::plan::ApproachMode::gantry, "gantry"}}};
+};

@@ -1,6 +1,11 @@
 #pragma once
 // Surface waypoints from approaches: the ray-grid planner and 2D gantry grids.
 
+#include <array>
+#include <string_view>
+#include <utility>
+
+#include "nde5d/core/enum_names.hpp"
 #include <vector>
 
 #include "nde5d/core/mesh.hpp"
@@ -78,3 +83,18 @@ ApproachStats plan_gantry_grid(const Approach& approach, const PlanOptions& opti
                                std::vector<Waypoint>& out);
 
 }  // namespace nde5d::plan
+
+template <>
+struct nde5d::EnumNames<nde5d::plan::Orientation> {
+  static constexpr std::array<std::pair<nde5d::plan::Orientation, std::string_view>, 4> names{{
+      {nde5d::plan::Orientation::interpolated, "interpolated"},
+      {nde5d::plan::Orientation::face, "face"},
+      {nde5d::plan::Orientation::ray, "ray"},
+      {nde5d::plan::Orientation::fixed, "fixed"}}};
+};
+template <>
+struct nde5d::EnumNames<nde5d::plan::BackFaces> {
+  static constexpr std::array<std::pair<nde5d::plan::BackFaces, std::string_view>, 2> names{{
+      {nde5d::plan::BackFaces::skip, "skip"},
+      {nde5d::plan::BackFaces::keep, "keep"}}};
+};

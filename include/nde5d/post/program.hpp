@@ -13,6 +13,11 @@
 // and rad, as UR controllers expect).
 
 #include <array>
+#include <string_view>
+#include <utility>
+
+#include "nde5d/core/enum_names.hpp"
+#include <array>
 #include <map>
 #include <optional>
 #include <string>
@@ -156,3 +161,20 @@ struct PrintedPrecision {
 PrintedPrecision printed_precision(Format format);
 
 }  // namespace nde5d::post
+
+template <>
+struct nde5d::EnumNames<nde5d::post::Format> {
+  static constexpr std::array<std::pair<nde5d::post::Format, std::string_view>, 6> names{{
+      {nde5d::post::Format::fanuc_ls, "fanuc-ls"},
+      {nde5d::post::Format::kuka_krl, "kuka-krl"},
+      {nde5d::post::Format::abb_rapid, "abb-rapid"},
+      {nde5d::post::Format::urscript, "urscript"},
+      {nde5d::post::Format::robodk, "robodk"},
+      {nde5d::post::Format::csv, "csv"}}};
+};
+template <>
+struct nde5d::EnumNames<nde5d::post::MoveType> {
+  static constexpr std::array<std::pair<nde5d::post::MoveType, std::string_view>, 2> names{{
+      {nde5d::post::MoveType::joint, "joint"},
+      {nde5d::post::MoveType::linear, "linear"}}};
+};

@@ -7,6 +7,11 @@
 // smoothing, subdivision, decimation to a face budget. Open3D does the work
 // inside the .cpp.
 
+#include <array>
+#include <string_view>
+#include <utility>
+
+#include "nde5d/core/enum_names.hpp"
 #include <vector>
 
 #include "nde5d/core/mesh.hpp"
@@ -67,3 +72,11 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
                          SurfaceReport* report = nullptr, Progress* progress = nullptr);
 
 }  // namespace nde5d::recon
+
+template <>
+struct nde5d::EnumNames<nde5d::recon::Smoothing> {
+  static constexpr std::array<std::pair<nde5d::recon::Smoothing, std::string_view>, 3> names{{
+      {nde5d::recon::Smoothing::none, "none"},
+      {nde5d::recon::Smoothing::laplacian, "laplacian"},
+      {nde5d::recon::Smoothing::taubin, "taubin"}}};
+};

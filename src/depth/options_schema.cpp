@@ -1,0 +1,36 @@
+#include "nde5d/depth/options_schema.hpp"
+
+namespace nde5d::depth {
+
+using schema::Range;
+using schema::Schema;
+
+const Schema<SpatialOptions>& spatial_options_schema() {
+  static const Schema<SpatialOptions> s = [] {
+    Schema<SpatialOptions> t;
+    t.number("alpha", &SpatialOptions::alpha, Range::closed(0.25, 1),
+             "Weight of the current pixel");
+    t.number("delta", &SpatialOptions::delta, Range::closed(1, 50),
+             "Edge threshold, in disparity units");
+    t.integer("iterations", &SpatialOptions::iterations, 1, 5, "Passes");
+    t.integer("hole_fill", &SpatialOptions::hole_fill, 0, 5,
+              "0 off; 1..4 radius 2^mode; 5 unlimited");
+    return t;
+  }();
+  return s;
+}
+
+const Schema<TemporalOptions>& temporal_options_schema() {
+  static const Schema<TemporalOptions> s = [] {
+    Schema<TemporalOptions> t;
+    t.number("alpha", &TemporalOptions::alpha, Range::closed(0, 1),
+             "Weight of the current frame");
+    t.number("delta", &TemporalOptions::delta, Range::closed(1, 100), "Edge threshold");
+    t.integer("persistence", &TemporalOptions::persistence, 0, 8,
+              "Persistence mode (3: valid in 2 of the last 4)");
+    return t;
+  }();
+  return s;
+}
+
+}  // namespace nde5d::depth

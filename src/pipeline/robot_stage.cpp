@@ -1,0 +1,120 @@
+#include "nde5d/pipeline/robot_stage.hpp"
+
+#include "job_schema.hpp"
+#include "job_tree.hpp"
+#include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/kin/timing.hpp"
+#include "solve_json.hpp"
+#include "stages.hpp"
+
+namespace nde5d::pipeline {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+RobotPathJob load(const std::optional<fs::path>& job_file, const std::vector<Override>& overrides,
+                  bool with_post) {
+  const auto [root, ctx] = load_tree(job_file, overrides);
+  RobotPathJob job = decode_naming_file(job_file, [&] {
+    RobotPathJob j;
+    const Value* t = root.find("toolpath");
+    if (!t) throw OptionError("toolpath", "is required (the toolpath.csv to solve)");
+    const fs::path p = schema::scalar_text(*t, "toolpath");
+    if (p.empty()) throw OptionError("toolpath", "is empty");
+    j.toolpath = p.is_relative() ? ctx.base_dir / p : p;
+    const Value* r = root.find("robot");
+    if (!r) throw OptionError("robot.model", "is required");
+    j.robot = robot_section_schema().decode(*r, "robot", ctx);
+    if (with_post)
+      if (const Value* o = root.find("post")) j.post = post_section_schema().decode(*o, "post", ctx);
+    return j;
+  });
+  decode_naming_file(job_file, [&] { load_robot_model(job.robot); });
+  return job;
+}
+
+nlohmann::json options_json(const RobotPathJob& job, bool with_post) {
+  Value v = Value::map();
+  v.set("toolpath", Value::text(job.toolpath.string()));
+  v.set("robot", robot_section_schema().encode(job.robot));
+  if (with_post) v.set("post", post_section_schema().encode(job.post));
+  return to_json(v);
+}
+
+struct Solved {
+  Toolpath path;
+  kin::PathSolution solution;
+  RobotPathSummary summary;
+};
+
+Solved solve(const RobotPathJob& job, Timings& timings, nlohmann::json& report) {
+  timings.start("load");
+  Solved s;
+  s.path = io::toolpath_from_csv(io::read_text_file(job.toolpath), job.toolpath.string());
+  report["inputs"]["toolpath"] = describe_input(job.toolpath);
+  timings.start("solve");
+  const RobotJob& r = job.robot;
+  s.solution = kin::solve_path(r.robot, r.cell, s.path, r.solve);
+  RobotPathSummary& m = s.summary;
+  m.robot = r.robot.name;
+  m.waypoints = s.path.waypoints.size();
+  m.unreachable = s.solution.unreachable.size();
+  m.unreachable_surface = static_cast<size_t>(s.solution.unreachable_surface);
+  m.tool_z_turned = static_cast<size_t>(s.solution.tool_z_turned);
+  m.near_singular = s.solution.near_singular.size();
+  m.near_limit = s.solution.near_limit.size();
+  return s;
+}
+
+}  // namespace
+
+RobotPathJob load_solve_job(const std::optional<fs::path>& job_file,
+                            const std::vector<Override>& overrides) {
+  return load(job_file, overrides, false);
+}
+
+RobotPathJob load_post_job(const std::optional<fs::path>& job_file,
+                           const std::vector<Override>& overrides) {
+  return load(job_file, overrides, true);
+}
+
+RobotPathSummary run_solve(const RobotPathJob& job, const fs::path& out_dir, Progress* progress) {
+  Timings timings(progress);
+  nlohmann::json report = {
+      {"command", "solve"}, {"software", software()}, {"options", options_json(job, false)}};
+  Solved s = solve(job, timings, report);
+  const RobotJob& r = job.robot;
+  const kin::ScanTime time = kin::estimate_time(r.robot, s.path, s.solution, r.timing);
+  s.summary.scan_time_s = time.total_s();
+  s.summary.scan_s = time.scan_s;
+  s.summary.move_s = time.move_s;
+  const nlohmann::ordered_json solved = solve_json(s.path, r.robot, s.solution, time);
+  report["robot"] = solved;
+  write_outputs(out_dir, report, timings, [&](io::StagedOutput& out) {
+    out.stage("joints.csv", joints_csv(s.path, r.robot, s.solution));
+    out.stage("solve.json", solved.dump(2) + "\n");
+  });
+  s.summary.files = {"joints.csv", "solve.json", "report.json"};
+  return s.summary;
+}
+
+RobotPathSummary run_post(const RobotPathJob& job, const fs::path& out_dir, Progress* progress) {
+  Timings timings(progress);
+  nlohmann::json report = {
+      {"command", "post"}, {"software", software()}, {"options", options_json(job, true)}};
+  Solved s = solve(job, timings, report);
+  timings.start("post");
+  const post::ProgramFiles program = write_robot_program(s.path, s.solution, job.robot, job.post);
+  report["post"] = program_report(job.post, program);
+  write_outputs(out_dir, report, timings, [&](io::StagedOutput& out) {
+    for (const auto& [name, text] : program) {
+      out.stage(name, text);
+      s.summary.files.push_back(name);
+    }
+  });
+  s.summary.files.push_back("report.json");
+  return s.summary;
+}
+
+}  // namespace nde5d::pipeline

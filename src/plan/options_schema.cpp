@@ -1,0 +1,156 @@
+#include "nde5d/plan/options_schema.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace nde5d::plan {
+
+namespace {
+
+using schema::Range;
+using schema::Schema;
+
+// The frame's origin and rotation are fields of their own because they are
+// Eigen blocks of the frame, not members.
+Schema<Approach>::Field frame_field() {
+  Schema<Approach>::Field f;
+  f.key = "origin";
+  f.kind = "[x, y, z] lengths (m)";
+  f.help = "Centre of the approach rectangle, on the probe's side of the part";
+  f.decode = [](const Value& v, Approach& a, const std::string& field, const schema::Context&) {
+    a.T_world_approach.translation() = schema::parse_point(v, field);
+  };
+  f.encode = [](const Approach& a) -> std::optional<Value> {
+    return schema::encode_vector(a.T_world_approach.translation());
+  };
+  f.is_required = true;
+  return f;
+}
+
+// origin + look_at (+ up) → the frame; refuses both or neither of look_at and rotation.
+void look_at(const Value& v, Approach& a, const std::string& field) {
+  if (v.has("look_at") == v.has("rotation"))
+    throw OptionError(field, "give exactly one of look_at and rotation");
+  if (!v.has("look_at")) {
+    if (v.has("up")) throw OptionError(field + ".up", "only goes with look_at");
+    return;
+  }
+  const Eigen::Vector3d origin = a.T_world_approach.translation();
+  const Eigen::Vector3d target = schema::parse_point(*v.find("look_at"), field + ".look_at");
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  if (const Value* u = v.find("up")) {
+    up = schema::parse_direction(*u, field + ".up");
+  } else if ((target - origin).norm() > 0 && std::abs((target - origin).normalized().z()) > 0.99) {
+    up = Eigen::Vector3d::UnitY();  // looking straight down or up: world z cannot be "up"
+  }
+  a.T_world_approach = look_at_frame(origin, target, up, field);
+}
+
+}  // namespace
+
+const Schema<Approach>& approach_schema() {
+  static const Schema<Approach> s = [] {
+    Schema<Approach> t;
+    t.field(frame_field());
+    t.read_by_after("look_at", "[x, y, z] lengths (m)",
+                    "Point the rays travel toward (or give rotation)");
+    t.read_by_after("up", "[x, y, z] direction",
+                    "With look_at: the rectangle's y axis hint (default world z; y when looking "
+                    "straight down or up)");
+    t.field({"rotation", "rotation", "",
+             "Rectangle frame in the world (rays along its -z), instead of look_at",
+             [](const Value& v, Approach& a, const std::string& field, const schema::Context&) {
+               a.T_world_approach.linear() = schema::parse_rotation(v, field);
+             },
+             [](const Approach& a) -> std::optional<Value> {
+               return schema::encode_rotation(a.T_world_approach.linear());
+             },
+             {},
+             false});
+    t.field({"size", "[width, height] lengths (m)", ">= 0",
+             "Rectangle across rows (x) and along a row (y)",
+             [](const Value& v, Approach& a, const std::string& field, const schema::Context&) {
+               if (!v.is_list() || v.size() != 2)
+                 throw OptionError(field, "expected a list of 2 values [width, height]");
+               a.width_m = units::parse_length(schema::scalar_text(v.items()[0], field + "[0]"),
+                                               field + "[0]");
+               a.height_m = units::parse_length(schema::scalar_text(v.items()[1], field + "[1]"),
+                                                field + "[1]");
+             },
+             [](const Approach& a) -> std::optional<Value> {
+               return Value::list({Value::number(a.width_m), Value::number(a.height_m)});
+             },
+             {},
+             true});
+    t.field({"resolution", "[rows, points per row] integers", "1 .. 2147483647",
+             "Grid counts, both edges included (or give step)",
+             [](const Value& v, Approach& a, const std::string& field, const schema::Context&) {
+               if (!v.is_list() || v.size() != 2)
+                 throw OptionError(field, "expected a list of 2 values [rows, points per row]");
+               std::array<int, 2> r{};
+               for (size_t i = 0; i < 2; ++i) {
+                 const std::string fi = field + "[" + std::to_string(i) + "]";
+                 r[i] = static_cast<int>(units::parse_integer(
+                     schema::scalar_text(v.items()[i], fi), fi, 1,
+                     std::numeric_limits<int>::max()));
+               }
+               a.resolution = r;
+               a.step_m.reset();
+             },
+             [](const Approach& a) -> std::optional<Value> {
+               if (!a.resolution) return std::nullopt;
+               return Value::list({Value::integer((*a.resolution)[0]),
+                                   Value::integer((*a.resolution)[1])});
+             },
+             {},
+             false});
+    t.field({"step", "[between rows, along a row] lengths (m)", "> 0",
+             "Grid spacing (or give resolution)",
+             [](const Value& v, Approach& a, const std::string& field, const schema::Context&) {
+               if (!v.is_list() || v.size() != 2)
+                 throw OptionError(field, "expected a list of 2 values [between rows, along a row]");
+               std::array<double, 2> s{};
+               for (size_t i = 0; i < 2; ++i) {
+                 const std::string fi = field + "[" + std::to_string(i) + "]";
+                 s[i] = units::parse_length(schema::scalar_text(v.items()[i], fi), fi);
+               }
+               a.step_m = s;
+               a.resolution.reset();
+             },
+             [](const Approach& a) -> std::optional<Value> {
+               if (!a.step_m) return std::nullopt;
+               return Value::list({Value::number((*a.step_m)[0]), Value::number((*a.step_m)[1])});
+             },
+             {},
+             false});
+    t.length("max_distance", &Approach::max_distance_m, Range::above(0), "Ray length");
+    t.choice("mode", &Approach::mode, "raycast: rays onto the mesh; gantry: the grid itself");
+    t.after(look_at);
+    return t;
+  }();
+  return s;
+}
+
+const Schema<PlanOptions>& plan_options_schema() {
+  static const Schema<PlanOptions> s = [] {
+    Schema<PlanOptions> t;
+    t.list("approaches", &PlanOptions::approaches, approach_schema(),
+           "Approach rectangles, each planned as one segment")
+        .required();
+    t.choice("orientation", &PlanOptions::orientation,
+             "Which normal orients the tool (tool +z = -normal)");
+    t.rotation("fixed_rotation", &PlanOptions::fixed_R_world_tool,
+               "R_world_tool of every waypoint with orientation: fixed");
+    t.length("standoff", &PlanOptions::standoff_m, Range::at_least(0),
+             "Probe lift-off along the normal");
+    t.angle("crease_angle", &PlanOptions::crease_angle_rad, Range::closed(0, std::numbers::pi),
+            "Interpolated normals do not blend across sharper edges");
+    t.choice("back_faces", &PlanOptions::back_faces, "Hits on triangles facing away from the ray");
+    t.check([](const PlanOptions& o, const std::string& field) { validate(o, true, field); });
+    return t;
+  }();
+  return s;
+}
+
+}  // namespace nde5d::plan

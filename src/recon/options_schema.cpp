@@ -1,0 +1,82 @@
+#include "nde5d/recon/options_schema.hpp"
+
+namespace nde5d::recon {
+
+using schema::Range;
+using schema::Schema;
+
+const Schema<PlaneOptions>& plane_options_schema() {
+  static const Schema<PlaneOptions> s = [] {
+    Schema<PlaneOptions> t;
+    t.length("distance", &PlaneOptions::distance_m, Range::above(0),
+             "Inlier band of the RANSAC plane");
+    t.number("min_fraction", &PlaneOptions::min_fraction, Range::closed(0, 1),
+             "A plane holding less of the cloud is kept");
+    t.integer("iterations", &PlaneOptions::iterations, 1, 100'000'000, "RANSAC iterations");
+    return t;
+  }();
+  return s;
+}
+
+const Schema<ClusterOptions>& cluster_options_schema() {
+  static const Schema<ClusterOptions> s = [] {
+    Schema<ClusterOptions> t;
+    t.length("eps", &ClusterOptions::eps_m, Range::above(0), "DBSCAN neighbourhood radius");
+    t.integer("min_points", &ClusterOptions::min_points, 1, 1'000'000'000,
+              "Points that make a core point");
+    t.integer("keep", &ClusterOptions::keep, 1, 1'000'000, "Largest clusters kept");
+    return t;
+  }();
+  return s;
+}
+
+const Schema<OutlierOptions>& outlier_options_schema() {
+  static const Schema<OutlierOptions> s = [] {
+    Schema<OutlierOptions> t;
+    t.integer("neighbours", &OutlierOptions::neighbours, 2, 1'000'000,
+              "Statistical: mean distance to this many neighbours");
+    t.number("std_ratio", &OutlierOptions::std_ratio, Range::above(0),
+             "Kept below mean + std_ratio x sigma");
+    t.length("radius", &OutlierOptions::radius_m, Range::at_least(0),
+             "Radius outliers (0: off): fewer than min_in_radius within it");
+    t.integer("min_in_radius", &OutlierOptions::min_in_radius, 1, 1'000'000,
+              "Neighbours needed within radius");
+    return t;
+  }();
+  return s;
+}
+
+const Schema<SurfaceOptions>& surface_options_schema() {
+  static const Schema<SurfaceOptions> s = [] {
+    Schema<SurfaceOptions> t;
+    t.length("voxel", &SurfaceOptions::voxel_m, Range::at_least(0),
+             "Downsampling grid (0: none)");
+    t.length("normal_radius", &SurfaceOptions::normal_radius_m, Range::above(0),
+             "Neighbourhood for normal estimation");
+    t.integer("poisson_depth", &SurfaceOptions::poisson_depth, 4, 12,
+              "Octree depth of the Poisson solve");
+    t.number("density_quantile", &SurfaceOptions::density_quantile, Range::from_below(0, 1),
+             "Trim vertices of the lowest Poisson densities, this fraction");
+    t.length("max_distance", &SurfaceOptions::max_distance_m, Range::at_least(0),
+             "Trim vertices farther than this from every point (0: keep)");
+    t.integer("outlier_neighbours", &SurfaceOptions::outlier_neighbours, 0, 1'000'000,
+              "Statistical outlier removal before Poisson (0: none)");
+    t.number("outlier_std_ratio", &SurfaceOptions::outlier_std_ratio, Range::above(0),
+             "Its std ratio");
+    t.number("min_component_fraction", &SurfaceOptions::min_component_fraction,
+             Range::from_below(0, 1), "Pieces under this fraction of the area are removed");
+    t.choice("smoothing", &SurfaceOptions::smoothing, "Mesh smoothing");
+    t.integer("smoothing_iterations", &SurfaceOptions::smoothing_iterations, 0, 1000,
+              "Smoothing passes");
+    t.number("laplacian_lambda", &SurfaceOptions::laplacian_lambda, Range::above_to(0, 1),
+             "Step of each Laplacian pass");
+    t.integer("subdivide_iterations", &SurfaceOptions::subdivide_iterations, 0, 4,
+              "Midpoint subdivisions (x4 triangles each)");
+    t.integer("max_triangles", &SurfaceOptions::max_triangles, 0, 1'000'000'000,
+              "Quadric decimation budget (0: no decimation)");
+    return t;
+  }();
+  return s;
+}
+
+}  // namespace nde5d::recon
