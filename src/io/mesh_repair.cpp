@@ -1,12 +1,13 @@
-#include "mesh_repair.hpp"
+#include "nde5d/io/mesh_repair.hpp"
 
 #include <algorithm>
-#include <bit>
-#include <cmath>
+#include <cstdint>
 #include <cstring>
-#include <numeric>
+#include <limits>
 #include <string>
+#include <tuple>
 #include <utility>
+#include <vector>
 
 #include "nde5d/core/error.hpp"
 
@@ -14,7 +15,50 @@ namespace nde5d::io {
 
 namespace {
 
-std::string str(const std::filesystem::path& p) { return p.string(); }
+// 32-bit indices keep the tables of a 10M-triangle mesh small.
+using Index = std::uint32_t;
+constexpr Index kNone = std::numeric_limits<Index>::max();
+
+/// The precondition every repair shares; see the header.
+void check_mesh(const Mesh& mesh, const char* function) {
+  const size_t nv = mesh.vertices.size();
+  // Half-edge ids (3f + k) and packed neighbours (face << 1 | bit) must fit an Index.
+  if (nv >= kNone || mesh.triangles.size() > (kNone >> 1) / 3)
+    throw InputError(std::string(function) + ": too many vertices or triangles");
+  if (!mesh.vertex_normals.empty() && mesh.vertex_normals.size() != nv)
+    throw InputError(std::string(function) + ": " + std::to_string(mesh.vertex_normals.size()) +
+                     " vertex normals for " + std::to_string(nv) + " vertices");
+  for (size_t f = 0; f < mesh.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int idx = mesh.triangles[f][k];
+      if (idx < 0 || static_cast<size_t>(idx) >= nv)
+        throw InputError(std::string(function) + ": triangle " + std::to_string(f) +
+                         " has vertex index " + std::to_string(idx) + " out of range (" +
+                         std::to_string(nv) + " vertices)");
+    }
+}
+
+/// Renumbers vertex i to index[i] (kNone: used by no triangle). New indices
+/// rise with i, so the first vertex given an index is the one kept there;
+/// a later one with the same index (a welded duplicate) is dropped.
+void renumber_vertices(Mesh& mesh, const std::vector<Index>& index) {
+  const bool has_normals = !mesh.vertex_normals.empty();
+  size_t next = 0;
+  for (size_t i = 0; i < index.size(); ++i) {
+    if (index[i] != next) continue;
+    mesh.vertices[next] = mesh.vertices[i];
+    if (has_normals) mesh.vertex_normals[next] = mesh.vertex_normals[i];
+    ++next;
+  }
+  mesh.vertices.resize(next);
+  mesh.vertices.shrink_to_fit();
+  if (has_normals) {
+    mesh.vertex_normals.resize(next);
+    mesh.vertex_normals.shrink_to_fit();
+  }
+  for (Eigen::Vector3i& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) t[k] = static_cast<int>(index[static_cast<size_t>(t[k])]);
+}
 
 std::uint64_t mix64(std::uint64_t h) {
   h ^= h >> 33;
@@ -93,117 +137,100 @@ void unite(std::vector<Index>& parent, Index a, Index b) {
 
 }  // namespace
 
-void check_raw(const std::filesystem::path& path, const RawMesh& raw) {
-  const std::string file = str(path);
-  if (raw.triangles.empty()) throw FileError(file, "no triangles in the file");
-  if (raw.vertices.size() > kMaxIndexable) throw FileError(file, "too many vertices");
-  for (size_t i = 0; i < raw.vertices.size(); ++i)
-    if (!raw.vertices[i].allFinite())
-      throw FileError(file, "vertex " + std::to_string(i) + " has a non-finite coordinate");
-  const auto n = static_cast<long long>(raw.vertices.size());
-  for (size_t f = 0; f < raw.triangles.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const long long idx = raw.triangles[f][k];
-      if (idx < 0 || idx >= n)
-        throw FileError(file, "face " + std::to_string(f) + " has vertex index " +
-                                  std::to_string(idx) + " out of range (the file has " +
-                                  std::to_string(n) + " vertices)");
-    }
+size_t weld_vertices(Mesh& mesh) {
+  check_mesh(mesh, "weld_vertices");
+  // weld_exact gives index[i] <= i, so one pass in order turns it into the
+  // new numbering: a first occurrence takes the next index, a duplicate the
+  // (already renumbered) index of its first occurrence.
+  std::vector<Index> index = weld_exact(mesh.vertices);
+  Index kept = 0;
+  for (size_t i = 0; i < index.size(); ++i) index[i] = index[i] == i ? kept++ : index[index[i]];
+  const size_t welded = index.size() - kept;
+  if (welded > 0) renumber_vertices(mesh, index);
+  return welded;
 }
 
-Mesh repair(RawMesh raw, double scale, MeshReport& report, const std::filesystem::path& path) {
-  report.vertices_in_file = raw.vertices_in_file;
-  report.triangles_in_file = raw.triangles.size();
-  std::vector<Eigen::Vector3d> vertices = std::move(raw.vertices);
-  std::vector<Eigen::Vector3i> tris = std::move(raw.triangles);
-  if (scale != 1.0)
-    for (Eigen::Vector3d& v : vertices) v *= scale;
-
-  // 1. Weld exact duplicates.
-  {
-    const std::vector<Index> rep = weld_exact(vertices);
-    for (size_t i = 0; i < rep.size(); ++i) report.vertices_welded += rep[i] != i ? 1 : 0;
-    for (Eigen::Vector3i& t : tris)
-      for (int k = 0; k < 3; ++k) t[k] = static_cast<int>(rep[static_cast<size_t>(t[k])]);
+size_t remove_degenerate_faces(Mesh& mesh) {
+  check_mesh(mesh, "remove_degenerate_faces");
+  const std::vector<Eigen::Vector3d>& vertices = mesh.vertices;
+  std::vector<Eigen::Vector3i>& tris = mesh.triangles;
+  size_t kept = 0;
+  for (const Eigen::Vector3i& t : tris) {
+    const bool repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+    const Eigen::Vector3d& p0 = vertices[static_cast<size_t>(t[0])];
+    if (repeated ||
+        (vertices[static_cast<size_t>(t[1])] - p0)
+                .cross(vertices[static_cast<size_t>(t[2])] - p0) == Eigen::Vector3d::Zero())
+      continue;
+    tris[kept++] = t;
   }
+  const size_t removed = tris.size() - kept;
+  tris.resize(kept);
+  return removed;
+}
 
-  // 2. Degenerate faces: a repeated vertex or exactly zero area.
-  {
-    size_t kept = 0;
-    for (const Eigen::Vector3i& t : tris) {
-      const bool repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
-      const Eigen::Vector3d& p0 = vertices[static_cast<size_t>(t[0])];
-      if (repeated ||
-          (vertices[static_cast<size_t>(t[1])] - p0)
-                  .cross(vertices[static_cast<size_t>(t[2])] - p0) == Eigen::Vector3d::Zero())
-        continue;
-      tris[kept++] = t;
-    }
-    report.degenerate_faces_removed = tris.size() - kept;
-    tris.resize(kept);
+size_t remove_duplicate_faces(Mesh& mesh) {
+  check_mesh(mesh, "remove_duplicate_faces");
+  const size_t nv = mesh.vertices.size();
+  std::vector<Eigen::Vector3i>& tris = mesh.triangles;
+  // Same vertex set: bucket by the smallest vertex, then sort each small
+  // bucket by the other two.
+  auto sorted = [&](Index f) {
+    Eigen::Vector3i t = tris[f];
+    if (t[0] > t[1]) std::swap(t[0], t[1]);
+    if (t[1] > t[2]) std::swap(t[1], t[2]);
+    if (t[0] > t[1]) std::swap(t[0], t[1]);
+    return t;
+  };
+  std::vector<Index> offsets, items;
+  bucket_sort(
+      tris.size(), nv,
+      [&](size_t f) { return static_cast<size_t>(sorted(static_cast<Index>(f))[0]); }, offsets,
+      items);
+  std::vector<std::uint8_t> duplicate(tris.size(), 0);
+  for (size_t b = 0; b < nv; ++b) {
+    const auto first = items.begin() + offsets[b], last = items.begin() + offsets[b + 1];
+    if (last - first < 2) continue;
+    std::sort(first, last, [&](Index x, Index y) {
+      const Eigen::Vector3i a = sorted(x), c = sorted(y);
+      return std::tie(a[1], a[2], x) < std::tie(c[1], c[2], y);
+    });
+    for (auto it = first + 1; it != last; ++it)
+      if (sorted(*it) == sorted(*(it - 1))) duplicate[*it] = 1;
   }
-  if (tris.empty())
-    throw FileError(str(path), "all " + std::to_string(report.triangles_in_file) +
-                                   " triangles are degenerate: no triangles left");
+  size_t kept = 0;
+  for (size_t f = 0; f < tris.size(); ++f)
+    if (!duplicate[f]) tris[kept++] = tris[f];
+  const size_t removed = tris.size() - kept;
+  tris.resize(kept);
+  return removed;
+}
 
-  // 3. Duplicate faces (same vertex set): bucket by the smallest vertex, then
-  //    sort each small bucket by the other two.
-  {
-    auto sorted = [&](Index f) {
-      Eigen::Vector3i t = tris[f];
-      if (t[0] > t[1]) std::swap(t[0], t[1]);
-      if (t[1] > t[2]) std::swap(t[1], t[2]);
-      if (t[0] > t[1]) std::swap(t[0], t[1]);
-      return t;
-    };
-    std::vector<Index> offsets, items;
-    bucket_sort(
-        tris.size(), vertices.size(),
-        [&](size_t f) { return static_cast<size_t>(sorted(static_cast<Index>(f))[0]); }, offsets,
-        items);
-    std::vector<std::uint8_t> duplicate(tris.size(), 0);
-    for (size_t b = 0; b < vertices.size(); ++b) {
-      const auto first = items.begin() + offsets[b], last = items.begin() + offsets[b + 1];
-      if (last - first < 2) continue;
-      std::sort(first, last, [&](Index x, Index y) {
-        const Eigen::Vector3i a = sorted(x), c = sorted(y);
-        return std::tie(a[1], a[2], x) < std::tie(c[1], c[2], y);
-      });
-      for (auto it = first + 1; it != last; ++it)
-        if (sorted(*it) == sorted(*(it - 1))) duplicate[*it] = 1;
-    }
-    size_t kept = 0;
-    for (size_t f = 0; f < tris.size(); ++f)
-      if (!duplicate[f]) tris[kept++] = tris[f];
-    report.duplicate_faces_removed = tris.size() - kept;
-    tris.resize(kept);
-  }
+size_t remove_unreferenced_vertices(Mesh& mesh) {
+  check_mesh(mesh, "remove_unreferenced_vertices");
+  std::vector<Index> index(mesh.vertices.size(), kNone);
+  for (const Eigen::Vector3i& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) index[static_cast<size_t>(t[k])] = 0;
+  Index kept = 0;
+  for (Index& i : index)
+    if (i != kNone) i = kept++;
+  const size_t removed = index.size() - kept;
+  renumber_vertices(mesh, index);
+  return removed;
+}
 
-  // 4. Drop unreferenced vertices (welded-away ones included), keeping order.
-  {
-    std::vector<Index> remap(vertices.size(), kNone);
-    for (const Eigen::Vector3i& t : tris)
-      for (int k = 0; k < 3; ++k) remap[static_cast<size_t>(t[k])] = 0;
-    size_t n = 0;
-    for (size_t i = 0; i < vertices.size(); ++i)
-      if (remap[i] != kNone) {
-        remap[i] = static_cast<Index>(n);
-        vertices[n++] = vertices[i];
-      }
-    vertices.resize(n);
-    vertices.shrink_to_fit();
-    for (Eigen::Vector3i& t : tris)
-      for (int k = 0; k < 3; ++k) t[k] = static_cast<int>(remap[static_cast<size_t>(t[k])]);
-  }
+OrientReport orient_faces(Mesh& mesh) {
+  check_mesh(mesh, "orient_faces");
+  const std::vector<Eigen::Vector3d>& vertices = mesh.vertices;
+  std::vector<Eigen::Vector3i>& tris = mesh.triangles;
   const size_t nv = vertices.size();
   const size_t nt = tris.size();
-  report.vertices = nv;
-  report.triangles = nt;
+  OrientReport report;
 
-  // 5. Edge adjacency. Half-edge h = 3f + k runs from corner k to corner k+1
-  //    of face f. A counting sort by the smaller vertex, then a sort of each
-  //    (small) bucket of packed (larger vertex, h) keys: equal runs are one
-  //    undirected edge.
+  // Edge adjacency. Half-edge h = 3f + k runs from corner k to corner k+1
+  // of face f. A counting sort by the smaller vertex, then a sort of each
+  // (small) bucket of packed (larger vertex, h) keys: equal runs are one
+  // undirected edge.
   auto from = [&](Index h) { return tris[h / 3][static_cast<int>(h % 3)]; };
   // neighbour[h] = (face across h) << 1 | (1 if it runs the edge the same way), or kNone.
   std::vector<Index> neighbour(3 * nt, kNone);
@@ -261,9 +288,9 @@ Mesh repair(RawMesh raw, double scale, MeshReport& report, const std::filesystem
   report.non_manifold_edges = non_manifold;
   report.is_closed = boundary == 0 && non_manifold == 0;
 
-  // 6. Consistent winding: BFS over manifold edges. A neighbour that runs the
-  //    shared edge the same way as its (possibly flipped) parent is flipped.
-  //    Each patch then keeps the orientation of its majority of faces.
+  // Consistent winding: BFS over manifold edges. A neighbour that runs the
+  // shared edge the same way as its (possibly flipped) parent is flipped.
+  // Each patch then keeps the orientation of its majority of faces.
   std::vector<std::uint8_t> flip(nt, 0), seen(nt, 0);
   {
     std::vector<Index> queue;
@@ -292,7 +319,7 @@ Mesh repair(RawMesh raw, double scale, MeshReport& report, const std::filesystem
     }
   }
 
-  // 7. Components; a closed one is turned outward by its signed volume.
+  // Components; a closed one is turned outward by its signed volume.
   {
     std::vector<Index> comp_of_root(nt, kNone);
     std::vector<std::uint8_t> comp_open;
@@ -335,12 +362,7 @@ Mesh repair(RawMesh raw, double scale, MeshReport& report, const std::filesystem
       ++flipped;
     }
   report.faces_flipped = flipped;
-
-  Mesh mesh;
-  mesh.vertices = std::move(vertices);
-  mesh.triangles = std::move(tris);
-  compute_vertex_normals(mesh);
-  return mesh;
+  return report;
 }
 
 }  // namespace nde5d::io
