@@ -1,15 +1,12 @@
-#include "nde5d/io/depth_io.hpp"
-
-#include <unistd.h>
+// Depth and colour frames: 16-bit depth PNGs, 8-bit colour PNGs and JPEGs.
 
 #include <turbojpeg.h>
-#include <yaml-cpp/yaml.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -18,19 +15,19 @@
 #include <limits>
 #include <memory>
 #include <new>
-#include <set>
 #include <string>
 #include <string_view>
 #include <system_error>
 #include <utility>
 #include <vector>
 
+#include "input_file.hpp"
 #include "nde5d/core/error.hpp"
+#include "nde5d/io/depth_io.hpp"
 #include "quiet_open3d.hpp"
 
 #include <open3d/geometry/Image.h>
 #include <open3d/io/ImageIO.h>
-#include <open3d/utility/Logging.h>
 
 // PNG: this file reads the signature and walks every chunk itself before
 // handing the bytes to Open3D (libpng's simplified API), for three reasons:
@@ -43,36 +40,19 @@
 //    and the bytes are decoded from memory.
 //  - A file cut short at a chunk boundary, or whose IDAT is far too small for
 //    its size, is rejected before Open3D allocates width * height pixels.
-//
-// Intrinsics and capture.yaml are parsed with yaml-cpp: JSON is YAML, and
-// yaml-cpp reads Open3D's tab-indented JSON. A quoted value ("525") is a
-// string, not a number, in both.
 
 namespace nde5d::io {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string str(const fs::path& p) { return p.string(); }
-
-/// Checks that `path` is an existing, non-empty regular file.
-void check_input_file(const fs::path& path) {
-  const std::string file = str(path);
-  std::error_code ec;
-  const auto status = fs::status(path, ec);
-  if (status.type() == fs::file_type::not_found) throw FileError(file, "no such file");
-  if (ec) throw FileError(file, "cannot access: " + ec.message());
-  if (fs::is_directory(status)) throw FileError(file, "is a directory, not a file");
-  if (!fs::is_regular_file(status)) throw FileError(file, "not a regular file");
-}
-
 std::vector<unsigned char> read_bytes(const fs::path& path) {
   check_input_file(path);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(str(path), std::string("cannot open: ") + std::strerror(errno));
+  if (!in) throw FileError(path.string(), std::string("cannot open: ") + std::strerror(errno));
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
                                    std::istreambuf_iterator<char>());
-  if (in.bad()) throw FileError(str(path), "read failed");
+  if (in.bad()) throw FileError(path.string(), "read failed");
   return bytes;
 }
 
@@ -128,7 +108,7 @@ enum class PngKind { depth16, color8 };
 /// Validates the structure of a PNG held in `bytes`; see the comment at the top.
 PngLayout check_png(const fs::path& path, std::vector<unsigned char> bytes,
                     PngKind kind = PngKind::depth16) {
-  const std::string file = str(path);
+  const std::string file = path.string();
   const size_t size = bytes.size();
   if (size == 0) throw FileError(file, "file is empty (0 bytes)");
   const size_t sig = std::min(size, kPngSignature.size());
@@ -239,208 +219,13 @@ open3d::geometry::Image decode_png(const PngLayout& png, const std::string& file
   return img;
 }
 
-// ---------------------------------------------------------------------------
-// YAML values. `where` is the dotted field name as the user wrote it.
-
-std::string at_line(const YAML::Node& node) {
-  const YAML::Mark m = node.Mark();
-  return m.is_null() || m.line < 0 ? std::string() : " (line " + std::to_string(m.line + 1) + ")";
-}
-
-[[noreturn]] void fail(const std::string& file, const std::string& where, const std::string& what,
-                       const YAML::Node& node) {
-  throw FileError(file, where + ": " + what + at_line(node));
-}
-
-/// The child `key` of `map`; throws naming the field when it is absent.
-YAML::Node required(const YAML::Node& map, const std::string& key, const std::string& file,
-                    const std::string& prefix) {
-  const YAML::Node child = map[key];
-  if (!child || child.IsNull()) fail(file, prefix + key, "missing", map);
-  return child;
-}
-
-double number(const YAML::Node& node, const std::string& file, const std::string& where) {
-  if (!node.IsScalar()) fail(file, where, "expected a number", node);
-  const std::string& text = node.Scalar();
-  if (node.Tag() == "!")
-    fail(file, where, "expected a number, got the string \"" + text + "\"", node);
-  const char* b = text.data();
-  const char* e = b + text.size();
-  if (b < e && *b == '+') ++b;
-  double value = 0.0;
-  const auto [ptr, ec] = std::from_chars(b, e, value);
-  if (ec != std::errc() || ptr != e || b == e)
-    fail(file, where, "expected a number, got '" + text + "'", node);
-  if (!std::isfinite(value)) fail(file, where, "must be finite, got '" + text + "'", node);
-  return value;
-}
-
-double positive(const YAML::Node& node, const std::string& file, const std::string& where) {
-  const double v = number(node, file, where);
-  if (!(v > 0.0)) fail(file, where, "must be positive, got '" + node.Scalar() + "'", node);
-  return v;
-}
-
-int positive_int(const YAML::Node& node, const std::string& file, const std::string& where) {
-  const double v = positive(node, file, where);
-  if (v != std::floor(v) || v > std::numeric_limits<int>::max())
-    fail(file, where, "must be a whole number of pixels, got '" + node.Scalar() + "'", node);
-  return static_cast<int>(v);
-}
-
-template <size_t N>
-std::array<double, N> numbers(const YAML::Node& node, const std::string& file,
-                              const std::string& where) {
-  if (!node.IsSequence() || node.size() != N)
-    fail(file, where, "expected a list of " + std::to_string(N) + " numbers", node);
-  std::array<double, N> out{};
-  for (size_t i = 0; i < N; ++i)
-    out[i] = number(node[i], file, where + "[" + std::to_string(i) + "]");
-  return out;
-}
-
-void check_keys(const YAML::Node& map, const std::string& file, const std::string& prefix,
-                const std::set<std::string>& allowed) {
-  for (const auto& kv : map) {
-    const std::string key = kv.first.Scalar();
-    if (allowed.count(key)) continue;
-    std::string names;
-    for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + a;
-    fail(file, prefix + key, "unknown field (known: " + names + ")", kv.first);
-  }
-}
-
-YAML::Node load_yaml(const fs::path& path) {
-  check_input_file(path);
-  try {
-    return YAML::LoadFile(str(path));
-  } catch (const YAML::ParserException& e) {
-    throw FileError(str(path), "line " + std::to_string(e.mark.line + 1) + ", column " +
-                                   std::to_string(e.mark.column + 1) + ": " + e.msg);
-  } catch (const YAML::BadFile&) {
-    throw FileError(str(path), std::string("cannot open: ") + std::strerror(errno));
-  } catch (const YAML::Exception& e) {
-    throw FileError(str(path), std::string("cannot be parsed: ") + e.what());
-  }
-}
-
-// ---------------------------------------------------------------------------
-// Intrinsics.
-
-const std::set<std::string> kIntrinsicsKeys = {"width", "height",          "fx", "fy", "cx",
-                                               "cy",    "intrinsic_matrix"};
-
-/// Decodes {width, height, intrinsic_matrix} (Open3D, column-major 3x3) or
-/// {width, height, fx, fy, cx, cy}. With both, they must agree.
-CameraIntrinsics decode_intrinsics(const YAML::Node& map, const std::string& file,
-                                   const std::string& prefix) {
-  CameraIntrinsics K;
-  K.width = positive_int(required(map, "width", file, prefix), file, prefix + "width");
-  K.height = positive_int(required(map, "height", file, prefix), file, prefix + "height");
-  const YAML::Node matrix = map["intrinsic_matrix"];
-  if (matrix && !matrix.IsNull()) {
-    const std::string where = prefix + "intrinsic_matrix";
-    const auto m = numbers<9>(matrix, file, where);
-    // Column-major: [fx 0 0 | skew fy 0 | cx cy 1].
-    for (const size_t i : {1, 2, 5})
-      if (m[i] != 0.0)
-        fail(file, where + "[" + std::to_string(i) + "]",
-             "must be 0 (Open3D's column-major [fx,0,0, 0,fy,0, cx,cy,1])", matrix);
-    if (m[3] != 0.0) fail(file, where + "[3]", "skew must be 0 (not supported)", matrix);
-    if (m[8] != 1.0) fail(file, where + "[8]", "must be 1", matrix);
-    const std::array<std::pair<const char*, double>, 4> values = {
-        {{"fx", m[0]}, {"fy", m[4]}, {"cx", m[6]}, {"cy", m[7]}}};
-    const std::array<size_t, 4> index = {0, 4, 6, 7};
-    for (size_t k = 0; k < values.size(); ++k) {
-      const auto& [name, v] = values[k];
-      if (!(v > 0.0))
-        fail(file, where + "[" + std::to_string(index[k]) + "]",
-             std::string(name) + " must be positive, got " + std::to_string(v), matrix);
-      const YAML::Node also = map[name];
-      if (also && !also.IsNull() &&
-          std::abs(number(also, file, prefix + name) - v) > 1e-9 * std::max(1.0, std::abs(v)))
-        fail(file, prefix + name, "disagrees with intrinsic_matrix", also);
-    }
-    K.fx = m[0];
-    K.fy = m[4];
-    K.cx = m[6];
-    K.cy = m[7];
-    return K;
-  }
-  const auto get = [&](const char* key) {
-    return positive(required(map, key, file, prefix), file, prefix + key);
-  };
-  K.fx = get("fx");
-  K.fy = get("fy");
-  K.cx = get("cx");
-  K.cy = get("cy");
-  return K;
-}
-
-// ---------------------------------------------------------------------------
-// Poses.
-
-Pose decode_pose(const YAML::Node& node, const std::string& file, const std::string& where) {
-  Pose T = Pose::Identity();
-  if (node.IsMap()) {
-    check_keys(node, file, where + ".", {"xyz", "quat_wxyz"});
-    const auto t = numbers<3>(required(node, "xyz", file, where + "."), file, where + ".xyz");
-    const auto q =
-        numbers<4>(required(node, "quat_wxyz", file, where + "."), file, where + ".quat_wxyz");
-    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-    if (std::abs(quat.norm() - 1.0) > 1e-6)
-      fail(file, where + ".quat_wxyz",
-           "not a unit quaternion (norm " + std::to_string(quat.norm()) + ")", node["quat_wxyz"]);
-    T.linear() = quat.normalized().toRotationMatrix();
-    T.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
-    return T;
-  }
-  if (node.IsSequence()) {
-    const auto m = numbers<16>(node, file, where);
-    Eigen::Matrix4d M;
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) M(r, c) = m[static_cast<size_t>(4 * r + c)];
-    if (M.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
-      fail(file, where, "not a rigid transform: the last row must be 0 0 0 1", node);
-    const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-    const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-    if (err > 1e-6)
-      fail(file, where,
-           "not a rigid transform: the rotation is not orthonormal (|R^T R - I| = " +
-               std::to_string(err) + "; scale or shear?)",
-           node);
-    if (R.determinant() < 0)
-      fail(file, where, "not a rigid transform: the rotation is a reflection (det -1)", node);
-    T.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
-    T.translation() = M.topRightCorner<3, 1>();
-    return T;
-  }
-  fail(file, where,
-       "expected {xyz: [x, y, z], quat_wxyz: [w, x, y, z]} or a list of 16 numbers (row-major 4x4)",
-       node);
-}
-
-fs::path relative_file(const YAML::Node& node, const fs::path& dir, const std::string& file,
-                       const std::string& where) {
-  if (!node.IsScalar() || node.Scalar().empty()) fail(file, where, "expected a file name", node);
-  fs::path p = node.Scalar();
-  if (p.is_relative()) p = dir / p;
-  p = fs::absolute(p).lexically_normal();
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) fail(file, where, "file not found: " + str(p), node);
-  return p;
-}
-
 }  // namespace
-
-// ---------------------------------------------------------------------------
 
 DepthImage read_depth_png(const fs::path& path, double depth_scale) {
   if (!(std::isfinite(depth_scale) && depth_scale > 0.0))
     throw OptionError("depth_scale", "must be a positive number of raw units per metre, got " +
                                          std::to_string(depth_scale));
-  const std::string file = str(path);
+  const std::string file = path.string();
   try {
     PngLayout png = check_png(path, read_bytes(path));
     const open3d::geometry::Image img = decode_png(png, file);
@@ -468,7 +253,7 @@ DepthImage read_depth_png(const fs::path& path, double depth_scale) {
 namespace {
 
 ColorImage decode_color_png(const fs::path& path, std::vector<unsigned char> bytes) {
-  const std::string file = str(path);
+  const std::string file = path.string();
   PngLayout png = check_png(path, std::move(bytes), PngKind::color8);
   const open3d::geometry::Image img = decode_png(png, file);
   const int channels = img.num_of_channels_;
@@ -490,7 +275,7 @@ ColorImage decode_color_png(const fs::path& path, std::vector<unsigned char> byt
 // libjpeg's own error handler exits the process on a corrupt file (Open3D
 // uses it); TurboJPEG's API returns errors instead.
 ColorImage decode_color_jpeg(const fs::path& path, const std::vector<unsigned char>& bytes) {
-  const std::string file = str(path);
+  const std::string file = path.string();
   const std::unique_ptr<void, int (*)(tjhandle)> tj(tjInitDecompress(), tjDestroy);
   if (!tj) throw FileError(file, "cannot start the JPEG decoder");
   int width = 0, height = 0, subsampling = 0, colorspace = 0;
@@ -511,7 +296,7 @@ ColorImage decode_color_jpeg(const fs::path& path, const std::vector<unsigned ch
 }  // namespace
 
 ColorImage read_color_image(const fs::path& path) {
-  const std::string file = str(path);
+  const std::string file = path.string();
   try {
     std::vector<unsigned char> bytes = read_bytes(path);
     if (bytes.empty()) throw FileError(file, "file is empty (0 bytes)");
@@ -530,10 +315,11 @@ namespace {
 
 // Writes through a temporary and a rename, so the file is whole or absent.
 void write_png_atomically(const open3d::geometry::Image& img, const fs::path& path) {
-  const std::string file = str(path);
+  const std::string file = path.string();
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw FileError(file, "directory does not exist: " + str(dir));
+  if (!fs::is_directory(dir, ec))
+    throw FileError(file, "directory does not exist: " + dir.string());
   static std::atomic<unsigned> counter{0};
   fs::path tmp = path;
   tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
@@ -541,7 +327,7 @@ void write_png_atomically(const open3d::geometry::Image& img, const fs::path& pa
     bool ok = false;
     try {
       QuietOpen3D quiet;
-      ok = open3d::io::WriteImageToPNG(str(tmp), img);
+      ok = open3d::io::WriteImageToPNG(tmp.string(), img);
     } catch (const std::exception& e) {
       throw FileError(file, std::string("cannot write the PNG: ") + e.what());
     }
@@ -559,8 +345,9 @@ void write_png_atomically(const open3d::geometry::Image& img, const fs::path& pa
 
 void write_depth_png(const DepthImage& image, const fs::path& path) {
   if (image.width <= 0 || image.height <= 0)
-    throw FileError(str(path), "cannot write an empty depth image (" + std::to_string(image.width) +
-                                   "x" + std::to_string(image.height) + ")");
+    throw FileError(path.string(), "cannot write an empty depth image (" +
+                                       std::to_string(image.width) + "x" +
+                                       std::to_string(image.height) + ")");
   const size_t n = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
   NDE5D_ASSERT(image.data.size() == n);
   open3d::geometry::Image img;
@@ -571,9 +358,9 @@ void write_depth_png(const DepthImage& image, const fs::path& path) {
 
 void write_color_png(const ColorImage& image, const fs::path& path) {
   if (image.width <= 0 || image.height <= 0)
-    throw FileError(str(path), "cannot write an empty colour image (" +
-                                   std::to_string(image.width) + "x" +
-                                   std::to_string(image.height) + ")");
+    throw FileError(path.string(), "cannot write an empty colour image (" +
+                                       std::to_string(image.width) + "x" +
+                                       std::to_string(image.height) + ")");
   const size_t n = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
   NDE5D_ASSERT(image.rgb.size() == 3 * n);
   open3d::geometry::Image img;
@@ -581,63 +368,4 @@ void write_color_png(const ColorImage& image, const fs::path& path) {
   std::memcpy(img.data_.data(), image.rgb.data(), 3 * n);
   write_png_atomically(img, path);
 }
-
-CameraIntrinsics read_intrinsics(const fs::path& path) {
-  const std::string file = str(path);
-  const YAML::Node root = load_yaml(path);
-  if (!root.IsMap())
-    throw FileError(file,
-                    "expected a mapping {width, height, fx, fy, cx, cy} or Open3D's "
-                    "{width, height, intrinsic_matrix}");
-  // The shared data's derived intrinsics.json for frames without their own
-  // calibration nests the assumed values (/work/shared/data/README.md §2c).
-  const YAML::Node assumed = root["assumed_intrinsics"];
-  if (!root["width"] && assumed && assumed.IsMap())
-    return decode_intrinsics(assumed, file, "assumed_intrinsics.");
-  return decode_intrinsics(root, file, "");
-}
-
-Capture read_capture(const fs::path& dir) {
-  const fs::path yaml_path = dir / "capture.yaml";
-  const std::string file = str(yaml_path);
-  const YAML::Node root = load_yaml(yaml_path);
-  if (!root.IsMap()) throw FileError(file, "expected a mapping with intrinsics and frames");
-  check_keys(root, file, "", {"intrinsics", "depth_scale", "frames"});
-  const fs::path base = fs::absolute(dir);
-
-  Capture capture;
-  const YAML::Node intr = required(root, "intrinsics", file, "");
-  if (intr.IsMap()) {
-    check_keys(intr, file, "intrinsics.", kIntrinsicsKeys);
-    capture.intrinsics = decode_intrinsics(intr, file, "intrinsics.");
-  } else if (intr.IsScalar()) {
-    capture.intrinsics = read_intrinsics(relative_file(intr, base, file, "intrinsics"));
-  } else {
-    fail(file, "intrinsics", "expected a file name or {width, height, fx, fy, cx, cy}", intr);
-  }
-
-  // Optional: the default (1000, millimetres) is the RealSense and Kinect one.
-  if (const YAML::Node s = root["depth_scale"]; s && !s.IsNull())
-    capture.depth_scale = positive(s, file, "depth_scale");
-
-  const YAML::Node frames = required(root, "frames", file, "");
-  if (!frames.IsSequence()) fail(file, "frames", "expected a list of frames", frames);
-  if (frames.size() == 0) fail(file, "frames", "no frames (the list is empty)", frames);
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const YAML::Node f = frames[i];
-    const std::string where = "frames[" + std::to_string(i) + "]";
-    if (!f.IsMap()) fail(file, where, "expected a mapping {depth, color, T_world_camera}", f);
-    check_keys(f, file, where + ".", {"depth", "color", "T_world_camera"});
-    CaptureFrame frame;
-    frame.depth =
-        relative_file(required(f, "depth", file, where + "."), base, file, where + ".depth");
-    if (const YAML::Node c = f["color"]; c && !c.IsNull())
-      frame.color = relative_file(c, base, file, where + ".color");
-    if (const YAML::Node t = f["T_world_camera"]; t && !t.IsNull())
-      frame.T_world_camera = decode_pose(t, file, where + ".T_world_camera");
-    capture.frames.push_back(std::move(frame));
-  }
-  return capture;
-}
-
 }  // namespace nde5d::io

@@ -1,0 +1,12 @@
+#pragma once
+// Private to io: the check every image and YAML reader makes before opening.
+
+#include <filesystem>
+
+namespace nde5d::io {
+
+/// Throws FileError naming `path` unless it is an existing regular file
+/// (not found, not accessible, a directory, or another kind of file).
+void check_input_file(const std::filesystem::path& path);
+
+}  // namespace nde5d::io
