@@ -59,10 +59,11 @@ nde5d_module(core
           src/core/units.cpp
   PUBLIC Eigen3::Eigen)
 nde5d_module(io
-  SOURCES src/io/capture_yaml.cpp src/io/image_io.cpp src/io/input_file.cpp src/io/mapped_file.cpp
-          src/io/mesh_io.cpp src/io/mesh_repair.cpp src/io/open3d_reader.cpp src/io/ply_writer.cpp
-          src/io/read_obj.cpp src/io/read_off.cpp src/io/read_ply.cpp src/io/read_stl.cpp
-          src/io/staged_output.cpp src/io/text_scanner.cpp src/io/toolpath_io.cpp
+  SOURCES src/io/atomic_write.cpp src/io/capture_yaml.cpp src/io/image_io.cpp src/io/input_file.cpp
+          src/io/mapped_file.cpp src/io/mesh_io.cpp src/io/mesh_repair.cpp src/io/open3d_reader.cpp
+          src/io/ply_writer.cpp src/io/read_obj.cpp src/io/read_off.cpp src/io/read_ply.cpp
+          src/io/read_stl.cpp src/io/staged_output.cpp src/io/text_scanner.cpp
+          src/io/toolpath_io.cpp
   PUBLIC nde5d::core
   PRIVATE Open3D::Open3D TBB::tbb yaml-cpp nlohmann_json::nlohmann_json PkgConfig::turbojpeg)
 nde5d_module(raycast

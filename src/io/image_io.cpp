@@ -1,11 +1,9 @@
 // Depth and colour frames: 16-bit depth PNGs, 8-bit colour PNGs and JPEGs.
 
 #include <turbojpeg.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -21,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "atomic_write.hpp"
 #include "input_file.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/io/depth_io.hpp"
@@ -313,17 +312,9 @@ ColorImage read_color_image(const fs::path& path) {
 
 namespace {
 
-// Writes through a temporary and a rename, so the file is whole or absent.
-void write_png_atomically(const open3d::geometry::Image& img, const fs::path& path) {
+void write_png(const open3d::geometry::Image& img, const fs::path& path) {
   const std::string file = path.string();
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw FileError(file, "directory does not exist: " + dir.string());
-  static std::atomic<unsigned> counter{0};
-  fs::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  try {
+  replace_file(path, [&](const fs::path& tmp) {
     bool ok = false;
     try {
       QuietOpen3D quiet;
@@ -332,13 +323,7 @@ void write_png_atomically(const open3d::geometry::Image& img, const fs::path& pa
       throw FileError(file, std::string("cannot write the PNG: ") + e.what());
     }
     if (!ok) throw FileError(file, "cannot write the PNG (permission denied or disk full?)");
-    fs::rename(tmp, path, ec);
-    if (ec) throw FileError(file, "cannot move the temporary file into place: " + ec.message());
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw;
-  }
+  });
 }
 
 }  // namespace
@@ -353,7 +338,7 @@ void write_depth_png(const DepthImage& image, const fs::path& path) {
   open3d::geometry::Image img;
   img.Prepare(image.width, image.height, 1, 2);
   std::memcpy(img.data_.data(), image.data.data(), 2 * n);  // host order, as libpng expects
-  write_png_atomically(img, path);
+  write_png(img, path);
 }
 
 void write_color_png(const ColorImage& image, const fs::path& path) {
@@ -366,6 +351,6 @@ void write_color_png(const ColorImage& image, const fs::path& path) {
   open3d::geometry::Image img;
   img.Prepare(image.width, image.height, 3, 1);
   std::memcpy(img.data_.data(), image.rgb.data(), 3 * n);
-  write_png_atomically(img, path);
+  write_png(img, path);
 }
 }  // namespace nde5d::io

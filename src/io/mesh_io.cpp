@@ -1,20 +1,15 @@
 #include "nde5d/io/mesh_io.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
-#include <fstream>
 #include <new>
 #include <string>
 #include <system_error>
 #include <utility>
 
+#include "atomic_write.hpp"
 #include "mesh_readers.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/io/mesh_repair.hpp"
@@ -127,29 +122,7 @@ Mesh read_mesh(const std::filesystem::path& path, const MeshReadOptions& options
 }
 
 void write_mesh_ply(const Mesh& mesh, const std::filesystem::path& path) {
-  const std::string file = path.string();
-  const std::string bytes = to_ply(mesh);
-  static std::atomic<unsigned> counter{0};
-  std::filesystem::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw FileError(file, std::string("cannot create a temporary file: ") + std::strerror(errno));
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw FileError(file, "write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw FileError(file, "cannot move the temporary file into place: " + ec.message());
-  }
+  write_file_atomically(path, to_ply(mesh));
 }
 
 }  // namespace nde5d::io

@@ -1,9 +1,9 @@
 #include "nde5d/io/staged_output.hpp"
 
-#include <fstream>
 #include <random>
 #include <system_error>
 
+#include "atomic_write.hpp"
 #include "nde5d/core/error.hpp"
 
 namespace nde5d::io {
@@ -25,11 +25,12 @@ void StagedOutput::stage(const std::string& name, const std::string& content) {
   std::error_code ec;
   fs::create_directories(staging_, ec);
   if (ec) throw FileError(staging_.string(), "cannot create directory: " + ec.message());
-  const fs::path file = staging_ / name;
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  out.write(content.data(), static_cast<std::streamsize>(content.size()));
-  out.close();
-  if (!out) throw FileError((dir_ / name).string(), "cannot write");
+  try {
+    write_file_atomically(staging_ / name, content);
+  } catch (const FileError&) {
+    // The staging folder is ours; the user knows the file by its final name.
+    throw FileError((dir_ / name).string(), "cannot write");
+  }
   names_.push_back(name);
 }
 
