@@ -96,7 +96,8 @@ nde5d_module(motion
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json spdlog::spdlog)
 nde5d_module(recon
-  SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/registration.cpp src/recon/surface.cpp
+  SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/multi_view.cpp
+          src/recon/registration.cpp src/recon/surface.cpp
   PUBLIC nde5d::core nde5d::depth nde5d::raycast
   PRIVATE Open3D::Open3D TBB::tbb)
 nde5d_module(post

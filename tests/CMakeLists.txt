@@ -34,8 +34,8 @@ nde5d_test(depth_tests
   SOURCES depth/deproject_test.cpp depth/filters_test.cpp depth/virtual_camera_test.cpp
   LIBS nde5d::depth)
 nde5d_test(recon_tests
-  SOURCES recon/accuracy_test.cpp recon/clean_test.cpp recon/registration_test.cpp
-          recon/surface_test.cpp recon/car_panel_test.cpp
+  SOURCES recon/accuracy_test.cpp recon/clean_test.cpp recon/multi_view_test.cpp
+          recon/registration_test.cpp recon/surface_test.cpp recon/car_panel_test.cpp
   LIBS nde5d::recon nde5d::plan nde5d::order)
 nde5d_test(order_tests
   SOURCES order/raster_order_test.cpp order/tour_test.cpp order/held_karp_test.cpp

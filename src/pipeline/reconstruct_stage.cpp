@@ -9,6 +9,7 @@
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/staged_output.hpp"
 #include "nde5d/recon/accuracy.hpp"
+#include "nde5d/recon/multi_view.hpp"
 #include "report.hpp"
 #include "stages.hpp"
 
@@ -101,11 +102,37 @@ std::vector<LoadedView> load_views(const ReconstructJob& job, const std::filesys
   return views;
 }
 
-PointCloud transformed(const PointCloud& c, const Pose& T) {
-  PointCloud out = c;
-  for (auto& p : out.points) p = T * p;
-  for (auto& n : out.normals) n = T.linear() * n;
-  return out;
+// A recon step's progress on the running stage's line.
+struct StageProgress final : Progress {
+  Timings& timings;
+  explicit StageProgress(Timings& t) : timings(t) {}
+  void update(std::string_view, size_t done, size_t total) override {
+    timings.progress(done, total);
+  }
+};
+
+recon::RegisterViewsOptions registration_options(const ReconstructJob& job) {
+  recon::RegisterViewsOptions o;
+  o.refine = job.refine;
+  o.min_fitness = job.min_fitness;
+  o.icp = job.icp;
+  o.global = job.global;
+  return o;
+}
+
+nlohmann::json registration_json(const recon::ViewRegistration& r, const std::string& view) {
+  nlohmann::json entry = {{"view", view}, {"known_pose", r.has_pose}};
+  if (r.method == recon::ViewMethod::icp || r.method == recon::ViewMethod::global) {
+    entry["fitness"] = r.fitness;
+    entry["inlier_rmse_m"] = r.inlier_rmse_m;
+  }
+  if (r.method == recon::ViewMethod::defines_frame)
+    entry["note"] = "first view with an unknown pose defines the frame";
+  if (r.refusal == recon::ViewRefusal::no_points)
+    entry["refused"] = "no points left after cleaning";
+  else if (r.refusal == recon::ViewRefusal::low_fitness)
+    entry["refused"] = "fitness " + std::to_string(r.fitness) + " below reconstruct.min_fitness";
+  return entry;
 }
 
 nlohmann::json stats_json(const recon::DistanceStats& s) {
@@ -160,59 +187,34 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
   report["cleaning"] = cleaning;
 
   timings.start("register");
+  std::vector<recon::CapturedView> captured;
+  captured.reserve(views.size());
+  for (LoadedView& v : views)
+    captured.push_back({std::move(v.cloud), v.T_world_camera, v.has_pose});
+  StageProgress register_progress(timings);
+  recon::RegisteredViews registered =
+      recon::register_views(captured, registration_options(job), &register_progress);
   nlohmann::json registration = nlohmann::json::array();
-  std::vector<recon::View> accepted;
-  std::string uncolored_view;  // the first accepted view without a colour frame
-  for (LoadedView& v : views) {
-    timings.progress(static_cast<size_t>(&v - views.data()), views.size());
-    nlohmann::json entry = {{"view", v.name}, {"known_pose", v.has_pose}};
-    if (v.cloud.points.empty()) {
-      entry["refused"] = "no points left after cleaning";
-      registration.push_back(entry);
+  for (const recon::ViewRegistration& r : registered.reports) {
+    registration.push_back(registration_json(r, views[r.index].name));
+    if (r.is_accepted())
+      ++summary.views_used;
+    else
       ++summary.views_refused;
-      continue;
-    }
-    Pose correction = Pose::Identity();
-    if (!merged.points.empty() && (!v.has_pose || job.refine)) {
-      // ICP against every merged point would grow with each view; a grid at
-      // the finest correspondence distance keeps it linear.
-      const double grid = job.icp.max_correspondence_m.back();
-      const PointCloud source = recon::voxel_downsample(v.cloud, grid);
-      const PointCloud target = recon::voxel_downsample(merged, grid);
-      const recon::RegistrationResult r =
-          v.has_pose ? recon::refine_icp(source, target, Pose::Identity(), job.icp)
-                     : recon::register_global(source, target, job.global, job.icp);
-      entry["fitness"] = r.fitness;
-      entry["inlier_rmse_m"] = r.inlier_rmse_m;
-      if (r.fitness < job.min_fitness) {
-        entry["refused"] =
-            "fitness " + std::to_string(r.fitness) + " below reconstruct.min_fitness";
-        registration.push_back(entry);
-        ++summary.views_refused;
-        continue;
-      }
-      correction = r.T_target_source;
-    } else if (!v.has_pose) {
-      entry["note"] = "first view with an unknown pose defines the frame";
-    }
-    recon::View view{transformed(v.cloud, correction),
-                     (correction * v.T_world_camera).translation()};
-    merged.points.insert(merged.points.end(), view.cloud.points.begin(), view.cloud.points.end());
-    merged.colors.insert(merged.colors.end(), view.cloud.colors.begin(), view.cloud.colors.end());
-    if (view.cloud.colors.empty() && uncolored_view.empty()) uncolored_view = v.name;
-    accepted.push_back(std::move(view));
-    registration.push_back(entry);
-    ++summary.views_used;
   }
   report["registration"] = registration;
-  // cloud.ply is coloured only when every view it merges is.
-  if (merged.colors.empty()) {
-    report["colors"] = "none (no colour frames)";
-  } else if (!uncolored_view.empty()) {
-    merged.colors.clear();
-    report["colors"] = "dropped: view " + uncolored_view + " has no colour frame";
-  } else {
-    report["colors"] = "from the colour frames";
+  merged = std::move(registered.merged);
+  switch (registered.colors) {
+    case recon::MergedColors::none:
+      report["colors"] = "none (no colour frames)";
+      break;
+    case recon::MergedColors::dropped:
+      report["colors"] =
+          "dropped: view " + views[registered.first_uncolored].name + " has no colour frame";
+      break;
+    case recon::MergedColors::kept:
+      report["colors"] = "from the colour frames";
+      break;
   }
   summary.points = merged.points.size();
   if (merged.points.empty())
@@ -222,15 +224,9 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
 
   timings.start("surface");
   recon::SurfaceReport surface;
-  // The surface reports its own steps; they go on the running stage's line.
-  struct SurfaceProgress final : Progress {
-    Timings& timings;
-    explicit SurfaceProgress(Timings& t) : timings(t) {}
-    void update(std::string_view, size_t done, size_t total) override {
-      timings.progress(done, total);
-    }
-  } surface_progress(timings);
-  summary.mesh = recon::reconstruct_surface(accepted, job.surface, &surface, &surface_progress);
+  StageProgress surface_progress(timings);
+  summary.mesh =
+      recon::reconstruct_surface(registered.views, job.surface, &surface, &surface_progress);
   report["surface"] = {{"input_points", surface.input_points},
                        {"after_voxel", surface.after_voxel},
                        {"after_outliers", surface.after_outliers},
