@@ -43,7 +43,7 @@ endif()
 add_library(nde5d_all INTERFACE)
 add_library(nde5d::nde5d ALIAS nde5d_all)
 
-# nde5d_module(NAME SOURCES... DEPS ...): one library per module (ARCHITECTURE.md).
+# nde5d_module(NAME SOURCES... DEPS ...): one library per module (docs/architecture.md).
 function(nde5d_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   add_library(nde5d_${name} ${ARG_SOURCES})
@@ -98,10 +98,10 @@ nde5d_module(plan
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
 nde5d_module(motion
-  SOURCES src/motion/safety.cpp src/motion/cell.cpp src/motion/check.cpp
-          src/motion/certificate_json.cpp src/motion/link.cpp src/motion/options_schema.cpp
+  SOURCES src/motion/safety.cpp src/motion/cell.cpp src/motion/check.cpp src/motion/link.cpp
+          src/motion/options_schema.cpp
   PUBLIC nde5d::core nde5d::raycast
-  PRIVATE TBB::tbb nlohmann_json::nlohmann_json spdlog::spdlog)
+  PRIVATE TBB::tbb spdlog::spdlog)
 nde5d_module(recon
   SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/multi_view.cpp
           src/recon/options_schema.cpp src/recon/registration.cpp src/recon/surface.cpp
@@ -114,7 +114,8 @@ nde5d_module(post
           src/post/urscript.cpp
   PUBLIC nde5d::core nde5d::kin)
 nde5d_module(pipeline
-  SOURCES src/pipeline/job.cpp src/pipeline/job_schema.cpp src/pipeline/order_stage.cpp
+  SOURCES src/pipeline/certificate_report.cpp src/pipeline/check_stage.cpp src/pipeline/job.cpp
+          src/pipeline/job_schema.cpp src/pipeline/order_stage.cpp
           src/pipeline/plan_stage.cpp src/pipeline/reconstruct_stage.cpp src/pipeline/report.cpp
           src/pipeline/robot_stage.cpp src/pipeline/run_stage.cpp src/pipeline/solve_report.cpp
   PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan nde5d::depth nde5d::recon

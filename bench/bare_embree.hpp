@@ -1,8 +1,8 @@
 #pragma once
 // The reference the ray-casting benchmarks compare against: the fastest known
-// way to cast a coherent grid on this machine (REFERENCE.md §3.4) written
-// directly against Embree: rtcIntersect16 over 4 x 4 tiles, COHERENT
-// context, TBB over tiles, hits counted and nothing else.
+// way to cast a coherent grid on this machine (docs/architecture.md, "Coherent grids in Embree")
+// written directly against Embree: rtcIntersect16 over 4 x 4 tiles, COHERENT context, TBB over
+// tiles, hits counted and nothing else.
 
 #include <memory>
 

@@ -45,7 +45,8 @@ nde5d_test(plan_tests
   SOURCES plan/ray_grid_test.cpp plan/gantry_grid_test.cpp plan/real_mesh_test.cpp
   LIBS nde5d::plan nde5d::order nde5d::io)
 nde5d_test(pipeline_tests
-  SOURCES pipeline/chain_job_test.cpp pipeline/job_test.cpp pipeline/options_test.cpp
+  SOURCES pipeline/certificate_report_test.cpp pipeline/chain_job_test.cpp pipeline/job_test.cpp
+          pipeline/options_test.cpp
           pipeline/progress_test.cpp pipeline/reconstruct_real_test.cpp
   LIBS nde5d::pipeline)
 nde5d_test(cli_tests

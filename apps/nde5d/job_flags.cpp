@@ -26,12 +26,13 @@ std::vector<pipeline::Override> JobFlags::overrides() const {
 }
 
 void JobFlags::rename(const OptionError& e) const {
-  if (!e.file().empty()) return;  // the job file's line, not a flag
-  // The flag's field itself, or a part of it (`robot.base.xyz[1]`).
+  // The flag's field itself, or a part of it (`robot.base.xyz[1]`). A flag
+  // overrides the job file, so the value at fault is the flag's: the error
+  // names the flag and not the file.
   const auto rename_under = [&](const std::string& field, const std::string& flag) {
     if (e.field() == field || e.field().starts_with(field + "[") ||
         e.field().starts_with(field + "."))
-      throw e.renamed(flag + e.field().substr(field.size()));
+      throw OptionError(flag + e.field().substr(field.size()), e.message());
   };
   for (const auto& [field, flag] : flag_of_field) {
     const bool was_given = std::any_of(fields.begin(), fields.end(), [&](const auto& f) {

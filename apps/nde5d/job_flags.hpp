@@ -16,10 +16,26 @@ namespace nde5d::cli {
 /// A flag that sets one job-file field; its help, unit and default come
 /// from that field's schema.
 struct FieldFlag {
-  const char* flag;                        ///< "--standoff"
-  const char* path;                        ///< "plan.standoff"
+  const char* flag;  ///< "--standoff"
+  const char* path;  ///< "plan.standoff"
   /// list: "1,2" -> [1,2]; toggle: no value, sets true; toggle_off: sets false.
   enum Kind { value, list, toggle, toggle_off } kind;
+};
+
+/// The toolpath, the robot and where it stands, and how its path is solved:
+/// the flags `nde5d solve` and `nde5d post` share.
+inline constexpr FieldFlag kRobotPathFields[] = {
+    {"--toolpath", "toolpath", FieldFlag::value},
+    {"--robot", "robot.model", FieldFlag::value},
+    {"--base-xyz", "robot.base.xyz", FieldFlag::list},
+    {"--base-rpy", "robot.base.rpy", FieldFlag::list},
+    {"--tool-xyz", "robot.tool.xyz", FieldFlag::list},
+    {"--tool-rpy", "robot.tool.rpy", FieldFlag::list},
+    {"--wrist-margin", "robot.wrist_margin", FieldFlag::value},
+    {"--joint-margin", "robot.joint_margin", FieldFlag::value},
+    {"--tool-z-fixed", "robot.tool_z.free", FieldFlag::toggle_off},
+    {"--tool-z-range", "robot.tool_z.range", FieldFlag::value},
+    {"--tool-z-step", "robot.tool_z.step", FieldFlag::value},
 };
 
 struct JobFlags {

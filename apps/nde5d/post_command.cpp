@@ -4,8 +4,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <iterator>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "job_flags.hpp"
@@ -16,17 +18,6 @@ namespace nde5d::cli {
 namespace {
 
 constexpr FieldFlag kPostFields[] = {
-    {"--toolpath", "toolpath", FieldFlag::value},
-    {"--robot", "robot.model", FieldFlag::value},
-    {"--base-xyz", "robot.base.xyz", FieldFlag::list},
-    {"--base-rpy", "robot.base.rpy", FieldFlag::list},
-    {"--tool-xyz", "robot.tool.xyz", FieldFlag::list},
-    {"--tool-rpy", "robot.tool.rpy", FieldFlag::list},
-    {"--wrist-margin", "robot.wrist_margin", FieldFlag::value},
-    {"--joint-margin", "robot.joint_margin", FieldFlag::value},
-    {"--tool-z-fixed", "robot.tool_z.free", FieldFlag::toggle_off},
-    {"--tool-z-range", "robot.tool_z.range", FieldFlag::value},
-    {"--tool-z-step", "robot.tool_z.step", FieldFlag::value},
     {"--format", "post.format", FieldFlag::value},
     {"--program", "post.program", FieldFlag::value},
     {"--speed", "post.speed", FieldFlag::value},
@@ -59,7 +50,9 @@ void add_post_command(CLI::App& app, Action& action) {
   auto flags = std::make_shared<JobFlags>();
   flags->defaults = {{"robot.model", "arcmate100ib"}};
   CLI::App* cmd = app.add_subcommand("post", "Robot program for a toolpath (joints solved by kin)");
-  add_job_flags(*cmd, flags, kPostFields);
+  std::vector<FieldFlag> fields(std::begin(kRobotPathFields), std::end(kRobotPathFields));
+  fields.insert(fields.end(), std::begin(kPostFields), std::end(kPostFields));
+  add_job_flags(*cmd, flags, fields);
   cmd->callback([flags, &action] { action = [flags] { run_post(*flags); }; });
 }
 

@@ -3,7 +3,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <iterator>
 #include <memory>
+#include <vector>
 
 #include "commands.hpp"
 #include "job_flags.hpp"
@@ -13,20 +15,9 @@ namespace nde5d::cli {
 
 namespace {
 
-constexpr FieldFlag kSolveFields[] = {
-    {"--toolpath", "toolpath", FieldFlag::value},
-    {"--robot", "robot.model", FieldFlag::value},
-    {"--base-xyz", "robot.base.xyz", FieldFlag::list},
-    {"--base-rpy", "robot.base.rpy", FieldFlag::list},
-    {"--tool-xyz", "robot.tool.xyz", FieldFlag::list},
-    {"--tool-rpy", "robot.tool.rpy", FieldFlag::list},
+constexpr FieldFlag kTimingFields[] = {
     {"--scan-speed", "robot.scan_speed", FieldFlag::value},
     {"--joint-speed-scale", "robot.joint_speed_scale", FieldFlag::value},
-    {"--wrist-margin", "robot.wrist_margin", FieldFlag::value},
-    {"--joint-margin", "robot.joint_margin", FieldFlag::value},
-    {"--tool-z-fixed", "robot.tool_z.free", FieldFlag::toggle_off},
-    {"--tool-z-range", "robot.tool_z.range", FieldFlag::value},
-    {"--tool-z-step", "robot.tool_z.step", FieldFlag::value},
 };
 
 void run_solve(const JobFlags& f) {
@@ -49,7 +40,9 @@ void add_solve_command(CLI::App& app, Action& action) {
   flags->defaults = {{"robot.model", "arcmate100ib"}};
   CLI::App* cmd = app.add_subcommand(
       "solve", "Joint solutions, reachability and scan time of a toolpath for one robot");
-  add_job_flags(*cmd, flags, kSolveFields);
+  std::vector<FieldFlag> fields(std::begin(kRobotPathFields), std::end(kRobotPathFields));
+  fields.insert(fields.end(), std::begin(kTimingFields), std::end(kTimingFields));
+  add_job_flags(*cmd, flags, fields);
   cmd->callback([flags, &action] { action = [flags] { run_solve(*flags); }; });
 }
 

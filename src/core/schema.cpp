@@ -21,14 +21,10 @@ std::string shown(double x, double scale, const std::string& unit) {
 // A list of exactly N values, each through `element`.
 template <size_t N, typename F>
 auto fixed_list(const Value& v, const std::string& field, F&& element) {
-  static constexpr const char* kCount[] = {"zero", "one",   "two", "three", "four",
-                                           "five", "six",   "seven", "eight", "nine"};
-  const std::string count = N < 10 ? kCount[N] : std::to_string(N);
   if (!v.is_list() || v.size() != N)
-    throw OptionError(field, "expected " + count + " values, got " +
-                                 (v.is_list() ? std::to_string(v.size()) : "'" +
-                                                                               to_flow_text(v) +
-                                                                               "'"));
+    throw OptionError(field,
+                      "expected a list of " + std::to_string(N) + " numbers, got " +
+                          (v.is_list() ? std::to_string(v.size()) : "'" + to_flow_text(v) + "'"));
   std::array<double, N> out{};
   for (size_t i = 0; i < N; ++i)
     out[i] = element(scalar_text(v.items()[i], field + "[" + std::to_string(i) + "]"),
@@ -43,9 +39,13 @@ Eigen::Vector3d triple(const Value& v, const std::string& field,
 }
 
 Eigen::Matrix3d checked_rotation(const Eigen::Matrix3d& R, const std::string& field) {
-  if (!R.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-      R.determinant() < 0)
-    throw OptionError(field, "is not a rotation (orthonormal, determinant +1)");
+  const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!R.allFinite() || !(err <= 1e-6))
+    throw OptionError(field,
+                      "not a rigid transform: the rotation is not orthonormal (|R^T R - I| = " +
+                          shown(err) + "; scale or shear?)");
+  if (R.determinant() < 0)
+    throw OptionError(field, "not a rigid transform: the rotation is a reflection (det -1)");
   return R;
 }
 
@@ -53,13 +53,13 @@ Eigen::Matrix3d unit_quaternion(const Value& v, const std::string& field) {
   const auto q = fixed_list<4>(v, field, units::parse_number);
   const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
   if (std::abs(quat.norm() - 1.0) > 1e-6)
-    throw OptionError(field, "must be a unit quaternion [w, x, y, z] (norm " + shown(quat.norm()) +
-                                 ")");
+    throw OptionError(field,
+                      "must be a unit quaternion [w, x, y, z] (norm " + shown(quat.norm()) + ")");
   return quat.normalized().toRotationMatrix();
 }
 
 // The rotation keys parse_rotation and parse_pose share, in the order tried.
-const std::vector<std::string> kRotationKeys = {"quaternion", "quat_wxyz", "rxyz", "wpr",
+const std::vector<std::string> kRotationKeys = {"quaternion", "quat_wxyz", "rxyz",  "wpr",
                                                 "abc",        "rpy",       "matrix"};
 
 Eigen::Matrix3d rotation_entry(const std::string& key, const Value& v, const std::string& field) {
@@ -102,8 +102,9 @@ std::string degrees_text(const Value& radians) {
 
 const std::string& scalar_text(const Value& v, const std::string& field) {
   if (!v.is_scalar())
-    throw OptionError(field, v.is_null() ? "has no value" : "expected a single value, got '" +
-                                                                to_flow_text(v) + "'");
+    throw OptionError(field, v.is_null()
+                                 ? "has no value"
+                                 : "expected a single value, got '" + to_flow_text(v) + "'");
   return v.scalar();
 }
 
@@ -141,8 +142,9 @@ void check_keys(const Value& map, const std::string& field, const std::vector<st
 Eigen::Matrix3d parse_rotation(const Value& v, const std::string& field) {
   check_keys(v, field, kRotationKeys);
   if (v.size() != 1)
-    throw OptionError(field, "give exactly one of quaternion, quat_wxyz, rxyz, wpr, abc, rpy, "
-                             "matrix");
+    throw OptionError(field,
+                      "give exactly one of quaternion, quat_wxyz, rxyz, wpr, abc, rpy, "
+                      "matrix");
   const auto& [key, value] = v.entries().front();
   return rotation_entry(key, value, field + "." + key);
 }
@@ -155,7 +157,7 @@ Pose parse_pose(const Value& v, const std::string& field) {
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) M(r, c) = m[static_cast<size_t>(4 * r + c)];
     if (M.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
-      throw OptionError(field, "the last row of a 4x4 pose must be 0 0 0 1");
+      throw OptionError(field, "not a rigid transform: the last row must be 0 0 0 1");
     T.linear() = checked_rotation(M.topLeftCorner<3, 3>(), field);
     T.translation() = M.topRightCorner<3, 1>();
     return T;

@@ -6,8 +6,7 @@
 
 namespace nde5d {
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 std::string_view to_string(WaypointKind kind) { return enum_name(kind); }
 

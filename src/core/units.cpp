@@ -97,8 +97,8 @@ double parse_acceleration(std::string_view text, const std::string& field) {
 double parse_number(std::string_view text, const std::string& field) {
   const auto [value, unit] = split_number(text, field);
   if (!unit.empty())
-    throw OptionError(field, "expected a plain number (no unit), got '" + std::string(trim(text)) +
-                                 "'");
+    throw OptionError(field,
+                      "expected a plain number (no unit), got '" + std::string(trim(text)) + "'");
   return value;
 }
 

@@ -1,6 +1,6 @@
 // The RealSense post-processing chain, re-implemented from librealsense src/proc/
-// (REFERENCE.md §1). Each filter copies its input once and works in place on the
-// copy, as librealsense does; nothing allocates inside a per-pixel loop.
+// (docs/architecture.md, "RealSense filter chain"). Each filter copies its input once and works in
+// place on the copy, as librealsense does; nothing allocates inside a per-pixel loop.
 //
 // Where librealsense has a quirk we either reproduce it (said so at the spot) or
 // deliberately do not, because reproducing it would break the contract of
@@ -222,8 +222,8 @@ struct PersistenceRule {
   int min_valid;  ///< credible if valid in at least this many of them
 };
 
-/// REFERENCE.md §1.5 / librealsense recalc_persistence_map: mode -> "valid in N
-/// of the last M frames". Mode 0 never fills; mode 8 always fills.
+/// docs/architecture.md, "Temporal filter persistence" / librealsense recalc_persistence_map: mode
+/// -> "valid in N of the last M frames". Mode 0 never fills; mode 8 always fills.
 constexpr std::array<PersistenceRule, 9> kPersistence{{
     {0, 1},  // 0 off (never credible)
     {8, 8},  // 1 valid in 8/8

@@ -23,8 +23,7 @@ const Schema<SpatialOptions>& spatial_options_schema() {
 const Schema<TemporalOptions>& temporal_options_schema() {
   static const Schema<TemporalOptions> s = [] {
     Schema<TemporalOptions> t;
-    t.number("alpha", &TemporalOptions::alpha, Range::closed(0, 1),
-             "Weight of the current frame");
+    t.number("alpha", &TemporalOptions::alpha, Range::closed(0, 1), "Weight of the current frame");
     t.number("delta", &TemporalOptions::delta, Range::closed(1, 100), "Edge threshold");
     t.integer("persistence", &TemporalOptions::persistence, 0, 8,
               "Persistence mode (3: valid in 2 of the last 4)");

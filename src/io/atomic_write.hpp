@@ -1,7 +1,7 @@
 #pragma once
 // Private to io: every file io writes goes through here, so that no input,
 // however malformed, and no failure half way leaves a half-written file
-// (ARCHITECTURE.md, Errors): a temporary beside the target, fsync, rename.
+// (docs/architecture.md, "Errors"): a temporary beside the target, fsync, rename.
 
 #include <filesystem>
 #include <functional>

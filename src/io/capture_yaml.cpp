@@ -17,6 +17,7 @@
 
 #include "input_file.hpp"
 #include "nde5d/core/error.hpp"
+#include "nde5d/core/schema.hpp"
 #include "nde5d/io/depth_io.hpp"
 
 // Both are parsed with yaml-cpp: JSON is YAML, and yaml-cpp reads Open3D's
@@ -169,44 +170,13 @@ CameraIntrinsics decode_intrinsics(const YAML::Node& map, const std::string& fil
 // ---------------------------------------------------------------------------
 // Poses.
 
+// The one pose grammar of job files, robot YAML and flags (schema::parse_pose).
 Pose decode_pose(const YAML::Node& node, const std::string& file, const std::string& where) {
-  Pose T = Pose::Identity();
-  if (node.IsMap()) {
-    check_keys(node, file, where + ".", {"xyz", "quat_wxyz"});
-    const auto t = numbers<3>(required(node, "xyz", file, where + "."), file, where + ".xyz");
-    const auto q =
-        numbers<4>(required(node, "quat_wxyz", file, where + "."), file, where + ".quat_wxyz");
-    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-    if (std::abs(quat.norm() - 1.0) > 1e-6)
-      fail(file, where + ".quat_wxyz",
-           "not a unit quaternion (norm " + std::to_string(quat.norm()) + ")", node["quat_wxyz"]);
-    T.linear() = quat.normalized().toRotationMatrix();
-    T.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
-    return T;
+  try {
+    return schema::parse_pose(parse_yaml(YAML::Dump(node), file), where);
+  } catch (const OptionError& e) {
+    fail(file, e.field(), e.message(), node);
   }
-  if (node.IsSequence()) {
-    const auto m = numbers<16>(node, file, where);
-    Eigen::Matrix4d M;
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) M(r, c) = m[static_cast<size_t>(4 * r + c)];
-    if (M.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
-      fail(file, where, "not a rigid transform: the last row must be 0 0 0 1", node);
-    const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-    const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-    if (err > 1e-6)
-      fail(file, where,
-           "not a rigid transform: the rotation is not orthonormal (|R^T R - I| = " +
-               std::to_string(err) + "; scale or shear?)",
-           node);
-    if (R.determinant() < 0)
-      fail(file, where, "not a rigid transform: the rotation is a reflection (det -1)", node);
-    T.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
-    T.translation() = M.topRightCorner<3, 1>();
-    return T;
-  }
-  fail(file, where,
-       "expected {xyz: [x, y, z], quat_wxyz: [w, x, y, z]} or a list of 16 numbers (row-major 4x4)",
-       node);
 }
 
 fs::path relative_file(const YAML::Node& node, const fs::path& dir, const std::string& file,
@@ -229,8 +199,8 @@ CameraIntrinsics read_intrinsics(const fs::path& path) {
     throw FileError(file,
                     "expected a mapping {width, height, fx, fy, cx, cy} or Open3D's "
                     "{width, height, intrinsic_matrix}");
-  // The shared data's derived intrinsics.json for frames without their own
-  // calibration nests the assumed values (/work/shared/data/README.md §2c).
+  // An intrinsics.json derived for frames published without their own
+  // calibration nests the assumed values under `assumed_intrinsics:`.
   const YAML::Node assumed = root["assumed_intrinsics"];
   if (!root["width"] && assumed && assumed.IsMap())
     return decode_intrinsics(assumed, file, "assumed_intrinsics.");

@@ -11,7 +11,8 @@ const Schema<CellFrames>& cell_frames_schema() {
   static const Schema<CellFrames> s = [] {
     Schema<CellFrames> t;
     t.pose("base", &CellFrames::T_world_base, "Robot base_link in the part's (world) frame");
-    t.pose("tool", &CellFrames::T_flange_tool, "Probe TCP on the flange (tool0), z along the probe");
+    t.pose("tool", &CellFrames::T_flange_tool,
+           "Probe TCP on the flange (tool0), z along the probe");
     t.check([](const CellFrames& c, const std::string&) { c.validate(); });
     return t;
   }();

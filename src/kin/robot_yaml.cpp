@@ -159,14 +159,14 @@ RobotModel read_robot_yaml(const std::string& path) {
     if (const YAML::Node c = root["controller"]) {
       if (!c.IsMap()) throw FieldError{"controller", "expected a mapping" + where(c)};
       if (c["j23_factor"])
-        r.controller.j23_factor =
-            parse_value(c["j23_factor"], "controller.j23_factor", [](const std::string& t) {
-              return units::parse_number(t, "controller.j23_factor");
-            });
+        r.controller.j23_factor = parse_value(
+            c["j23_factor"], "controller.j23_factor",
+            [](const std::string& t) { return units::parse_number(t, "controller.j23_factor"); });
       if (c["signs"])
         r.controller.signs =
             six(c, "signs", "controller.signs", [](const YAML::Node& n, const std::string& f) {
-              return parse_value(n, f, [&](const std::string& t) { return units::parse_number(t, f); });
+              return parse_value(n, f,
+                                 [&](const std::string& t) { return units::parse_number(t, f); });
             });
       if (c["offsets"])
         r.controller.offsets_rad = six(c, "offsets", "controller.offsets", angle_rad);

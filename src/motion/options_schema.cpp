@@ -11,7 +11,8 @@ const Schema<ProbeModel>& probe_schema() {
   static const Schema<ProbeModel> s = [] {
     Schema<ProbeModel> t;
     t.length("radius", &ProbeModel::radius_m, Range::above(0), "Capsule radius of the probe body");
-    t.length("length", &ProbeModel::length_m, Range::above(0), "Probe face to flange along tool -z");
+    t.length("length", &ProbeModel::length_m, Range::above(0),
+             "Probe face to flange along tool -z");
     t.length("tcp_offset", &ProbeModel::tcp_offset_m, Range::at_least(0),
              "TCP to probe face along tool -z");
     return t;

@@ -7,9 +7,7 @@
 
 namespace nde5d::order {
 
-std::string_view to_string(RowOrder order) {
-  return enum_name(order);
-}
+std::string_view to_string(RowOrder order) { return enum_name(order); }
 
 RowOrder row_order_from_string(std::string_view name) {
   if (const auto order = enum_from_name<RowOrder>(name)) return *order;

@@ -152,6 +152,14 @@ std::pair<Value, schema::Context> load_tree(const std::optional<fs::path>& job_f
   return {root, ctx};
 }
 
+fs::path decode_toolpath(const Value& root, const schema::Context& ctx) {
+  const Value* t = root.find("toolpath");
+  if (!t) throw OptionError("toolpath", "is required (a toolpath.csv)");
+  const fs::path p = schema::scalar_text(*t, "toolpath");
+  if (p.empty()) throw OptionError("toolpath", "is empty");
+  return p.is_relative() ? ctx.base_dir / p : p;
+}
+
 void load_robot_model(RobotJob& job) {
   try {
     job.robot = kin::load_robot(job.model);
@@ -167,8 +175,9 @@ Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override
   Job job = decode_naming_file(job_file, [&] {
     Job job;
     if (root.has("toolpath"))
-      throw OptionError("toolpath", "is the input of nde5d check, solve and post; nde5d run "
-                                    "plans its own");
+      throw OptionError("toolpath",
+                        "is the input of nde5d check, solve and post; nde5d run "
+                        "plans its own");
     if (!root.has("plan") && !root.has("reconstruct"))
       throw OptionError("job", "has neither a reconstruct: nor a plan: section; nothing to run");
     if (const Value* r = root.find("reconstruct"))

@@ -68,7 +68,10 @@ const Schema<PlanJob>& plan_section_schema() {
 const Schema<OrderJob>& order_section_schema() {
   static const Schema<OrderJob> s = [] {
     Schema<OrderJob> t;
-    t.field({"toolpath", "path", "", "nde5d order: the toolpath.csv to reorder",
+    t.field({"toolpath",
+             "path",
+             "",
+             "nde5d order: the toolpath.csv to reorder",
              [](const Value& v, OrderJob& j, const std::string& field, const schema::Context& c) {
                fs::path p = schema::scalar_text(v, field);
                if (p.empty()) throw OptionError(field, "is empty");
@@ -109,7 +112,9 @@ bool names_a_file(const std::string& model) {
 const Schema<RobotJob>& robot_section_schema() {
   static const Schema<RobotJob> s = [] {
     Schema<RobotJob> t;
-    t.field({"model", "text", "",
+    t.field({"model",
+             "text",
+             "",
              "A preset (" +
                  [] {
                    std::string names;
@@ -127,8 +132,8 @@ const Schema<RobotJob>& robot_section_schema() {
                }
                const auto names = kin::robot_preset_names();
                if (std::find(names.begin(), names.end(), text) == names.end())
-                 throw OptionError(field, "unknown robot '" + text +
-                                              "' (a preset, or a .yaml/.urdf file)");
+                 throw OptionError(
+                     field, "unknown robot '" + text + "' (a preset, or a .yaml/.urdf file)");
                j.model = text;
              },
              [](const RobotJob& j) -> std::optional<Value> { return Value::text(j.model); },
@@ -148,10 +153,13 @@ namespace {
 
 // A scalar member of an optional filter: `decimation: 2` sets magnitude.
 Schema<ReconstructJob>::Field decimation_field() {
-  return {"decimation", "integer", "1 .. 8", "Decimation filter: k x k blocks (absent: off)",
+  return {"decimation",
+          "integer",
+          "1 .. 8",
+          "Decimation filter: k x k blocks (absent: off)",
           [](const Value& v, ReconstructJob& j, const std::string& field, const schema::Context&) {
-            j.decimation = depth::DecimationOptions{static_cast<int>(
-                units::parse_integer(schema::scalar_text(v, field), field, 1, 8))};
+            j.decimation = depth::DecimationOptions{
+                static_cast<int>(units::parse_integer(schema::scalar_text(v, field), field, 1, 8))};
           },
           [](const ReconstructJob& j) -> std::optional<Value> {
             if (!j.decimation) return std::nullopt;
@@ -163,30 +171,36 @@ Schema<ReconstructJob>::Field decimation_field() {
 
 // [min, max] lengths.
 Schema<ReconstructJob>::Field threshold_field() {
-  return {"threshold", "[min, max] lengths (m)", ">= 0",
-          "Threshold filter: depths outside are dropped (absent: off)",
-          [](const Value& v, ReconstructJob& j, const std::string& field, const schema::Context&) {
-            if (!v.is_list() || v.size() != 2)
-              throw OptionError(field, "expected two values [min, max]");
-            depth::ThresholdOptions t;
-            t.min_m = units::parse_length(schema::scalar_text(v.items()[0], field + "[0]"),
-                                          field + "[0]");
-            t.max_m = units::parse_length(schema::scalar_text(v.items()[1], field + "[1]"),
-                                          field + "[1]");
-            if (!(t.min_m >= 0 && t.min_m <= t.max_m))
-              throw OptionError(field, "needs 0 <= min <= max");
-            j.threshold = t;
-          },
-          [](const ReconstructJob& j) -> std::optional<Value> {
-            if (!j.threshold) return std::nullopt;
-            return Value::list({Value::number(j.threshold->min_m), Value::number(j.threshold->max_m)});
-          },
-          {},
-          false};
+  return {
+      "threshold",
+      "[min, max] lengths (m)",
+      ">= 0",
+      "Threshold filter: depths outside are dropped (absent: off)",
+      [](const Value& v, ReconstructJob& j, const std::string& field, const schema::Context&) {
+        if (!v.is_list() || v.size() != 2)
+          throw OptionError(field, "expected two values [min, max]");
+        depth::ThresholdOptions t;
+        t.min_m =
+            units::parse_length(schema::scalar_text(v.items()[0], field + "[0]"), field + "[0]");
+        t.max_m =
+            units::parse_length(schema::scalar_text(v.items()[1], field + "[1]"), field + "[1]");
+        if (!(t.min_m >= 0 && t.min_m <= t.max_m))
+          throw OptionError(field, "needs 0 <= min <= max");
+        j.threshold = t;
+      },
+      [](const ReconstructJob& j) -> std::optional<Value> {
+        if (!j.threshold) return std::nullopt;
+        return Value::list({Value::number(j.threshold->min_m), Value::number(j.threshold->max_m)});
+      },
+      {},
+      false};
 }
 
 Schema<ReconstructJob>::Field icp_distances_field() {
-  return {"icp_distances", "list of lengths (m)", "> 0", "ICP correspondence distances, coarse to fine",
+  return {"icp_distances",
+          "list of lengths (m)",
+          "> 0",
+          "ICP correspondence distances, coarse to fine",
           [](const Value& v, ReconstructJob& j, const std::string& field, const schema::Context&) {
             if (!v.is_list() || v.size() == 0)
               throw OptionError(field, "expected a list of distances, coarse to fine");
@@ -217,20 +231,24 @@ Schema<ReconstructJob>::Field crop_field() {
     t.point("max", &Box::max_m, "Upper corner (world)").required();
     return t;
   }();
-  return {"crop", "section", "", "Keep only points inside this box (absent: off)",
-          [](const Value& v, ReconstructJob& j, const std::string& field, const schema::Context& c) {
-            const Box b = box.decode(v, field, c);
-            for (int k = 0; k < 3; ++k)
-              if (!(b.min_m[k] <= b.max_m[k]))
-                throw OptionError(field, "min must not exceed max on any axis");
-            j.crop = std::pair{b.min_m, b.max_m};
-          },
-          [](const ReconstructJob& j) -> std::optional<Value> {
-            if (!j.crop) return std::nullopt;
-            return box.encode({j.crop->first, j.crop->second});
-          },
-          [](const std::string& prefix) { return box.docs(prefix); },
-          false};
+  return {
+      "crop",
+      "section",
+      "",
+      "Keep only points inside this box (absent: off)",
+      [](const Value& v, ReconstructJob& j, const std::string& field, const schema::Context& c) {
+        const Box b = box.decode(v, field, c);
+        for (int k = 0; k < 3; ++k)
+          if (!(b.min_m[k] <= b.max_m[k]))
+            throw OptionError(field, "min must not exceed max on any axis");
+        j.crop = std::pair{b.min_m, b.max_m};
+      },
+      [](const ReconstructJob& j) -> std::optional<Value> {
+        if (!j.crop) return std::nullopt;
+        return box.encode({j.crop->first, j.crop->second});
+      },
+      [](const std::string& prefix) { return box.docs(prefix); },
+      false};
 }
 
 // The job struct is flat; its sub-sections are views of the same struct.
@@ -321,7 +339,8 @@ Value encode_plan_job(const PlanJob& job) {
 
 Value encode_job(const Job& job) {
   Value out = job.plan ? encode_plan_job(*job.plan) : Value::map();
-  if (job.reconstruct) out.set("reconstruct", reconstruct_section_schema().encode(*job.reconstruct));
+  if (job.reconstruct)
+    out.set("reconstruct", reconstruct_section_schema().encode(*job.reconstruct));
   if (job.robot) out.set("robot", robot_section_schema().encode(*job.robot));
   if (job.post) out.set("post", post_section_schema().encode(*job.post));
   return out;

@@ -30,6 +30,10 @@ auto decode_naming_file(const std::optional<std::filesystem::path>& job_file, F&
   }
 }
 
+/// The `toolpath:` input of check, solve and post (required), resolved
+/// against the job's folder.
+std::filesystem::path decode_toolpath(const Value& root, const schema::Context& ctx);
+
 /// Loads the robot model the section names (a preset or a file): the first
 /// input file a robot job reads, after every option is checked.
 void load_robot_model(RobotJob& job);

@@ -1,8 +1,8 @@
 #include "nde5d/pipeline/order_stage.hpp"
 
+#include "job_schema.hpp"
 #include "nde5d/io/staged_output.hpp"
 #include "nde5d/io/toolpath_io.hpp"
-#include "job_schema.hpp"
 #include "report.hpp"
 
 namespace nde5d::pipeline {

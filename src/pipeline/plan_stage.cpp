@@ -2,6 +2,8 @@
 
 #include <optional>
 
+#include "certificate_json.hpp"
+#include "job_schema.hpp"
 #include "nde5d/core/units.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/staged_output.hpp"
@@ -13,7 +15,6 @@
 #include "nde5d/order/raster_order.hpp"
 #include "nde5d/plan/planner.hpp"
 #include "nde5d/raycast/scene.hpp"
-#include "job_schema.hpp"
 #include "report.hpp"
 #include "stages.hpp"
 
@@ -108,11 +109,13 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
     }
     timings.start("check");
     const motion::Certificate c = motion::check_path(summary.path, cell, safety);
-    outcome.certificate_json = motion::certificate_to_json(c, safety);
+    const nlohmann::ordered_json certificate_file = certificate_json(c, safety);
+    outcome.certificate_json = certificate_file.dump(2) + "\n";
     summary.is_checked = true;
     summary.is_linked = job.motion && job.motion->is_linked;
     summary.violations = c.violations.size();
-    nlohmann::json certificate = nlohmann::json::parse(outcome.certificate_json);
+    // Keys sorted like the rest of report.json; certificate.json keeps its order.
+    nlohmann::json certificate = certificate_file;
     certificate.erase("violations");  // all of them are in certificate.json
     certificate["violation_count"] = c.violations.size();
     certificate["probe"] = job.motion ? "motion.probe" : "default (no motion: section)";

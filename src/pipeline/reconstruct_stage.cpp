@@ -264,7 +264,9 @@ ReconstructSummary run_reconstruct(const ReconstructJob& job, const std::filesys
                                    Progress* progress) {
   Timings timings(progress);
   nlohmann::json report = {
-      {"command", "reconstruct"}, {"software", software()}, {"options", {{"reconstruct", to_json(reconstruct_section_schema().encode(job))}}}};
+      {"command", "reconstruct"},
+      {"software", software()},
+      {"options", {{"reconstruct", to_json(reconstruct_section_schema().encode(job))}}}};
   ReconstructOutcome outcome = reconstruct_part(job, timings, report);
   write_outputs(out_dir, report, timings,
                 [&](io::StagedOutput& out) { stage_reconstruction(out, outcome); });

@@ -18,16 +18,13 @@ RobotPathJob load(const std::optional<fs::path>& job_file, const std::vector<Ove
   const auto [root, ctx] = load_tree(job_file, overrides);
   RobotPathJob job = decode_naming_file(job_file, [&] {
     RobotPathJob j;
-    const Value* t = root.find("toolpath");
-    if (!t) throw OptionError("toolpath", "is required (the toolpath.csv to solve)");
-    const fs::path p = schema::scalar_text(*t, "toolpath");
-    if (p.empty()) throw OptionError("toolpath", "is empty");
-    j.toolpath = p.is_relative() ? ctx.base_dir / p : p;
+    j.toolpath = decode_toolpath(root, ctx);
     const Value* r = root.find("robot");
     if (!r) throw OptionError("robot.model", "is required");
     j.robot = robot_section_schema().decode(*r, "robot", ctx);
     if (with_post)
-      if (const Value* o = root.find("post")) j.post = post_section_schema().decode(*o, "post", ctx);
+      if (const Value* o = root.find("post"))
+        j.post = post_section_schema().decode(*o, "post", ctx);
     return j;
   });
   decode_naming_file(job_file, [&] { load_robot_model(job.robot); });

@@ -1,7 +1,7 @@
 #include "nde5d/pipeline/run_stage.hpp"
 
-#include "nde5d/post/from_path.hpp"
 #include "job_schema.hpp"
+#include "nde5d/post/from_path.hpp"
 #include "solve_json.hpp"
 #include "stages.hpp"
 
@@ -66,7 +66,7 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
 }
 
 post::ProgramFiles write_robot_program(const Toolpath& path, const kin::PathSolution& solution,
-                                      const RobotJob& robot, post::PostOptions options) {
+                                       const RobotJob& robot, post::PostOptions options) {
   post::set_cell_frames(options, robot.robot, robot.cell);
   return post::write_program(post::program_from_solution(path, solution, robot.robot), options);
 }

@@ -103,5 +103,4 @@ nlohmann::ordered_json solve_json(const Toolpath& path, const kin::RobotModel& r
   return j;
 }
 
-
 }  // namespace nde5d::pipeline

@@ -51,7 +51,7 @@ void stage_reconstruction(io::StagedOutput& out, const ReconstructOutcome& r);
 /// The robot program of a solved path, in the cell's user and tool frames.
 /// Throws InputError naming the first unreachable waypoint.
 post::ProgramFiles write_robot_program(const Toolpath& path, const kin::PathSolution& solution,
-                                      const RobotJob& robot, post::PostOptions options);
+                                       const RobotJob& robot, post::PostOptions options);
 
 /// report.json's `post`: format, program name, files.
 nlohmann::json program_report(const post::PostOptions& options, const post::ProgramFiles& files);

@@ -58,7 +58,9 @@ const Schema<Approach>& approach_schema() {
     t.read_by_after("up", "[x, y, z] direction",
                     "With look_at: the rectangle's y axis hint (default world z; y when looking "
                     "straight down or up)");
-    t.field({"rotation", "rotation", "",
+    t.field({"rotation",
+             "rotation",
+             "",
              "Rectangle frame in the world (rays along its -z), instead of look_at",
              [](const Value& v, Approach& a, const std::string& field, const schema::Context&) {
                a.T_world_approach.linear() = schema::parse_rotation(v, field);
@@ -68,7 +70,9 @@ const Schema<Approach>& approach_schema() {
              },
              {},
              false});
-    t.field({"size", "[width, height] lengths (m)", ">= 0",
+    t.field({"size",
+             "[width, height] lengths (m)",
+             ">= 0",
              "Rectangle across rows (x) and along a row (y)",
              [](const Value& v, Approach& a, const std::string& field, const schema::Context&) {
                if (!v.is_list() || v.size() != 2)
@@ -83,7 +87,9 @@ const Schema<Approach>& approach_schema() {
              },
              {},
              true});
-    t.field({"resolution", "[rows, points per row] integers", "1 .. 2147483647",
+    t.field({"resolution",
+             "[rows, points per row] integers",
+             "1 .. 2147483647",
              "Grid counts, both edges included (or give step)",
              [](const Value& v, Approach& a, const std::string& field, const schema::Context&) {
                if (!v.is_list() || v.size() != 2)
@@ -91,25 +97,28 @@ const Schema<Approach>& approach_schema() {
                std::array<int, 2> r{};
                for (size_t i = 0; i < 2; ++i) {
                  const std::string fi = field + "[" + std::to_string(i) + "]";
-                 r[i] = static_cast<int>(units::parse_integer(
-                     schema::scalar_text(v.items()[i], fi), fi, 1,
-                     std::numeric_limits<int>::max()));
+                 r[i] =
+                     static_cast<int>(units::parse_integer(schema::scalar_text(v.items()[i], fi),
+                                                           fi, 1, std::numeric_limits<int>::max()));
                }
                a.resolution = r;
                a.step_m.reset();
              },
              [](const Approach& a) -> std::optional<Value> {
                if (!a.resolution) return std::nullopt;
-               return Value::list({Value::integer((*a.resolution)[0]),
-                                   Value::integer((*a.resolution)[1])});
+               return Value::list(
+                   {Value::integer((*a.resolution)[0]), Value::integer((*a.resolution)[1])});
              },
              {},
              false});
-    t.field({"step", "[between rows, along a row] lengths (m)", "> 0",
+    t.field({"step",
+             "[between rows, along a row] lengths (m)",
+             "> 0",
              "Grid spacing (or give resolution)",
              [](const Value& v, Approach& a, const std::string& field, const schema::Context&) {
                if (!v.is_list() || v.size() != 2)
-                 throw OptionError(field, "expected a list of 2 values [between rows, along a row]");
+                 throw OptionError(field,
+                                   "expected a list of 2 values [between rows, along a row]");
                std::array<double, 2> s{};
                for (size_t i = 0; i < 2; ++i) {
                  const std::string fi = field + "[" + std::to_string(i) + "]";

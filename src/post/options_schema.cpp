@@ -13,7 +13,8 @@ const Schema<KindMotion>& kind_motion_schema() {
     t.choice("move", &KindMotion::move, "Joint or linear move to waypoints of this kind");
     t.length("blend", &KindMotion::blend_m, Range::closed(0, 1),
              "Blend distance (0: stop exactly at the target)");
-    t.integer("fanuc_cnt", &KindMotion::fanuc_cnt, -1, 100, "Fanuc termination: -1 FINE, else CNTn");
+    t.integer("fanuc_cnt", &KindMotion::fanuc_cnt, -1, 100,
+              "Fanuc termination: -1 FINE, else CNTn");
     return t;
   }();
   return s;
@@ -43,8 +44,8 @@ const Schema<PostOptions>& post_options_schema() {
              "Joint speed at joint_speed 1, rad/s (UR, RoboDK)");
     t.acceleration("acceleration", &PostOptions::acceleration_mps2, Range::above_to(0, 100),
                    "TCP acceleration (UR, RoboDK)");
-    t.number("joint_acceleration", &PostOptions::joint_acceleration_radps2,
-             Range::above_to(0, 100), "Joint acceleration, rad/s^2 (UR, RoboDK)");
+    t.number("joint_acceleration", &PostOptions::joint_acceleration_radps2, Range::above_to(0, 100),
+             "Joint acceleration, rad/s^2 (UR, RoboDK)");
     t.integer("digital_output", &PostOptions::digital_output, -1, 9999,
               "Output on while a surface row is scanned; -1 for none");
     t.text("abb_signal", &PostOptions::abb_signal, "RAPID name of that output (default DO<n>)");

@@ -16,7 +16,6 @@ namespace nde5d::post {
 
 namespace {
 
-
 bool is_alpha(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 

@@ -49,8 +49,7 @@ const Schema<OutlierOptions>& outlier_options_schema() {
 const Schema<SurfaceOptions>& surface_options_schema() {
   static const Schema<SurfaceOptions> s = [] {
     Schema<SurfaceOptions> t;
-    t.length("voxel", &SurfaceOptions::voxel_m, Range::at_least(0),
-             "Downsampling grid (0: none)");
+    t.length("voxel", &SurfaceOptions::voxel_m, Range::at_least(0), "Downsampling grid (0: none)");
     t.length("normal_radius", &SurfaceOptions::normal_radius_m, Range::above(0),
              "Neighbourhood for normal estimation");
     t.integer("poisson_depth", &SurfaceOptions::poisson_depth, 4, 12,

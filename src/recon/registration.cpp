@@ -70,7 +70,7 @@ void check_icp_options(const IcpOptions& o) {
 RegistrationResult icp(const o3d::PointCloud& source, o3d::PointCloud& target,
                        const Eigen::Matrix4d& initial, const IcpOptions& o) {
   // Point-to-plane without target normals silently returns the initial pose
-  // (REFERENCE.md §2.4), so make sure they exist.
+  // (docs/architecture.md, "Open3D registration"), so make sure they exist.
   if (!target.HasNormals())
     target.EstimateNormals(o3d::KDTreeSearchParamHybrid(o.normal_radius_m, 30));
   Eigen::Matrix4d T = initial;
@@ -125,7 +125,8 @@ RegistrationResult register_global(const PointCloud& source, const PointCloud& t
   o3d::PointCloud tgt = to_open3d(target);
 
   // Features on a coarse grid: FPFH needs normals and a neighbourhood several
-  // voxels wide (REFERENCE.md §2.4), not the default 30 nearest neighbours.
+  // voxels wide (docs/architecture.md, "Open3D registration"), not the default 30 nearest
+  // neighbours.
   std::shared_ptr<o3d::PointCloud> src_down = src.VoxelDownSample(voxel);
   std::shared_ptr<o3d::PointCloud> tgt_down = tgt.VoxelDownSample(voxel);
   if (src_down->points_.size() < 3 || tgt_down->points_.size() < 3)

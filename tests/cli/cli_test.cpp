@@ -491,9 +491,9 @@ namespace {
 // command rerun from it (with only --out changed) writes the same bytes.
 void expect_reruns_identically(const std::string& command, const std::string& first_args,
                                const fs::path& dir, const fs::path& out,
-                               const std::vector<std::string>& files) {
+                               const std::vector<std::string>& files, int exit_code = 0) {
   const Result first = run(command + " " + first_args + " --out " + out.string(), dir);
-  ASSERT_EQ(first.exit_code, 0) << first.err;
+  ASSERT_EQ(first.exit_code, exit_code) << first.err;
   const auto report = nlohmann::json::parse(read(out / "report.json"));
   ASSERT_TRUE(report.contains("options"));
   const fs::path job = dir / (command + "_rerun.yaml");
@@ -501,7 +501,7 @@ void expect_reruns_identically(const std::string& command, const std::string& fi
   const fs::path again = dir / (command + "_rerun");
   const std::string rerun_args = command == "run" ? job.string() : "--job " + job.string();
   const Result second = run(command + " " + rerun_args + " --out " + again.string(), dir);
-  ASSERT_EQ(second.exit_code, 0) << second.err;
+  ASSERT_EQ(second.exit_code, exit_code) << second.err;
   for (const std::string& file : files)
     EXPECT_EQ(read(out / file), read(again / file)) << command << ": " << file << " differs";
   auto options_again = nlohmann::json::parse(read(again / "report.json"))["options"];
@@ -537,15 +537,38 @@ TEST(CliRerun, ReconstructFromItsReportsOptions) {
   clean: {crop: {min: [-0.2, -0.15, 0.01], max: [0.2, 0.15, 0.2]}, outliers: {neighbours: 10}}
   surface: {voxel: 5 mm, normal_radius: 15 mm, poisson_depth: 7, max_distance: 8 mm}
 )");
-  expect_reruns_identically("reconstruct", "--job " + (dir / "job.yaml").string(), dir,
-                            dir / "out", {"mesh.ply", "cloud.ply"});
+  // Open3D 0.16.1's Poisson is not bit-repeatable from one run to the next, even of
+  // the same job: its mesh has the same counts but other bytes. Everything
+  // before it (filters, registration, cleaning: cloud.ply) is.
+  expect_reruns_identically("reconstruct", "--job " + (dir / "job.yaml").string(), dir, dir / "out",
+                            {"cloud.ply"});
+  const auto first = nlohmann::json::parse(read(dir / "out" / "report.json"));
+  const auto again = nlohmann::json::parse(read(dir / "reconstruct_rerun" / "report.json"));
+  EXPECT_EQ(first["surface"], again["surface"]);
+  EXPECT_EQ(first["mesh"], again["mesh"]);
 }
+
+const fs::path kCellJob = fs::path(NDE5D_SOURCE_DIR) / "examples" / "cell" / "job.yaml";
 
 TEST(CliRerun, RunOfTheCellExampleFromItsReportsOptions) {
   const fs::path dir = scratch("rerun_run");
-  expect_reruns_identically(
-      "run", (fs::path(NDE5D_SOURCE_DIR) / "examples" / "cell" / "job.yaml").string(), dir,
-      dir / "out", {"toolpath.csv", "toolpath.json", "certificate.json", "joints.csv"});
+  expect_reruns_identically("run", kCellJob.string(), dir, dir / "out",
+                            {"toolpath.csv", "toolpath.json", "certificate.json", "joints.csv"});
+}
+
+// check, solve and post read the cell job's sections and a toolpath it planned.
+TEST(CliRerun, CheckSolveAndPostFromTheirReportsOptions) {
+  const fs::path dir = scratch("rerun_cell");
+  const Result planned = run("run " + kCellJob.string() + " --out " + (dir / "cell").string(), dir);
+  ASSERT_EQ(planned.exit_code, 0) << planned.err;
+  const std::string inputs =
+      "--job " + kCellJob.string() + " --toolpath " + (dir / "cell" / "toolpath.csv").string();
+  expect_reruns_identically("check", inputs + " --clearance '4 mm'", dir, dir / "check",
+                            {"certificate.json"});
+  expect_reruns_identically("solve", inputs + " --wrist-margin '12 deg'", dir, dir / "solve",
+                            {"joints.csv", "solve.json"});
+  expect_reruns_identically("post", inputs + " --format kuka-krl --speed '40 mm/s'", dir,
+                            dir / "post", {"PANEL_UT.src", "PANEL_UT.dat"});
 }
 
 }  // namespace

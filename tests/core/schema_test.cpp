@@ -161,9 +161,8 @@ TEST(PoseGrammar, EverySpellingOfOnePoseAgrees) {
   std::vector<std::string> spellings = {
       "{xyz: [500 mm, -0.25, 1], rpy: [0.1, -0.2, 0.3]}",
       "{xyz: [0.5, -0.25, 1], rotation: {wpr: [0.1, -0.2, 0.3]}}",
-      "{xyz: [0.5, -0.25, 1], quat_wxyz: [" + std::to_string(q.w()) + ", " +
-          std::to_string(q.x()) + ", " + std::to_string(q.y()) + ", " + std::to_string(q.z()) +
-          "]}",
+      "{xyz: [0.5, -0.25, 1], quat_wxyz: [" + std::to_string(q.w()) + ", " + std::to_string(q.x()) +
+          ", " + std::to_string(q.y()) + ", " + std::to_string(q.z()) + "]}",
       "{xyz: [0.5, -0.25, 1], rxyz: [" + std::to_string(rxyz.x()) + ", " +
           std::to_string(rxyz.y()) + ", " + std::to_string(rxyz.z()) + "]}",
       to_flow_text(nde5d::schema::encode_pose(T)),

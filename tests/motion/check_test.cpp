@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <random>
 
 #include "fixtures/cell.hpp"
@@ -335,25 +334,6 @@ TEST(Check, SamplingMissesAtMostTheStatedBound) {
     EXPECT_GE(c.min_clearance.distance_m, truth - 2e-5) << trial;
     EXPECT_LE(c.min_clearance.distance_m, truth + h) << trial;
   }
-}
-
-TEST(Check, CertificateJsonSaysWhatTheValueSays) {
-  const Linked& l = linked();
-  size_t k = 0;
-  const Toolpath p = lifted_transit(l, k);
-  const Certificate c = check_path(p, l.cell, l.options.safety);
-  const auto j = nlohmann::json::parse(certificate_to_json(c, l.options.safety));
-  EXPECT_EQ(j["format"], "nde5d.certificate");
-  EXPECT_EQ(j["ok"], false);
-  EXPECT_EQ(j["waypoints"], p.waypoints.size());
-  EXPECT_EQ(j["segments_checked"], p.waypoints.size() - 1);
-  EXPECT_EQ(j["violations_by_kind"]["outside_workspace"], 1);
-  EXPECT_EQ(j["violations_by_kind"]["body_collision"], 0);
-  ASSERT_EQ(j["violations"].size(), 1u);
-  EXPECT_EQ(j["violations"][0]["waypoint"], k);
-  EXPECT_EQ(j["violations"][0]["kind"], "outside_workspace");
-  EXPECT_DOUBLE_EQ(j["min_clearance"]["distance"].get<double>(), c.min_clearance.distance_m);
-  EXPECT_DOUBLE_EQ(j["options"]["probe"]["radius"].get<double>(), 0.005);
 }
 
 TEST(Check, BadOptionsNameTheirField) {

@@ -95,15 +95,19 @@ TEST(Options, EveryValueJustOutsideItsRangeIsRefusedNamingItsField) {
       const bool is_integer = d.kind == "integer";
       std::vector<double> outside;
       if (std::isfinite(r.lo))
-        outside.push_back(r.is_lo_open ? r.lo : is_integer ? r.lo - 1 : std::nextafter(r.lo, -1e300));
+        outside.push_back(r.is_lo_open ? r.lo
+                          : is_integer ? r.lo - 1
+                                       : std::nextafter(r.lo, -1e300));
       if (std::isfinite(r.hi))
-        outside.push_back(r.is_hi_open ? r.hi : is_integer ? r.hi + 1 : std::nextafter(r.hi, 1e300));
+        outside.push_back(r.is_hi_open ? r.hi
+                          : is_integer ? r.hi + 1
+                                       : std::nextafter(r.hi, 1e300));
       for (double x : outside) {
         const std::string path = concrete(d.key);
         std::vector<Override> o = {{path, number_text(x)}};
         if (section == "reconstruct") o.push_back({"reconstruct.capture", "."});
-        EXPECT_EQ(refused_field(o), path) << d.key << " = " << number_text(x) << " (" << d.range
-                                          << ")";
+        EXPECT_EQ(refused_field(o), path)
+            << d.key << " = " << number_text(x) << " (" << d.range << ")";
         ++tried;
       }
     }
@@ -149,9 +153,9 @@ TEST(Options, PlainNumbersRefuseUnitsAndIntegersAreRangeCheckedBeforeNarrowing) 
 }
 
 TEST(Options, ModuleChecksNameTheJobField) {
-  EXPECT_EQ(refused_field({{"reconstruct.capture", "."},
-                           {"reconstruct.filters.spatial.alpha", "0.1"}}),
-            "reconstruct.filters.spatial.alpha");
+  EXPECT_EQ(
+      refused_field({{"reconstruct.capture", "."}, {"reconstruct.filters.spatial.alpha", "0.1"}}),
+      "reconstruct.filters.spatial.alpha");
   EXPECT_EQ(refused_field({{"motion.blend_radius", "0.5"}}), "motion.blend_radius");
   EXPECT_EQ(refused_field({{"robot.tool.rpy", "[0, 0, nan]"}}).rfind("robot.tool", 0), 0u);
 }

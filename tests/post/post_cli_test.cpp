@@ -94,7 +94,7 @@ TEST_F(PostCli, WritesEveryFormatThatReadsBackToTheToolpath) {
 
 TEST_F(PostCli, BadFlagsAndInputsExit2WithNoOutput) {
   const std::pair<std::string, std::string> cases[] = {
-      {toolpath() + " --format gcode", "--format: unknown format 'gcode'"},
+      {toolpath() + " --format gcode", "--format: unknown value 'gcode'"},
       {toolpath() + " --speed -1", "--speed: must be > 0"},
       {toolpath() + " --speed fast", "--speed"},
       {toolpath() + " --program 1SCAN", "--program: '1SCAN' is not a fanuc-ls name"},
@@ -102,7 +102,7 @@ TEST_F(PostCli, BadFlagsAndInputsExit2WithNoOutput) {
       {toolpath() + " --format urscript --program scan --digital-output 8", "--digital-output"},
       {toolpath() + " --user-frame 12", "--user-frame"},
       {toolpath() + " --joint-speed 0", "--joint-speed"},
-      {toolpath() + " --base-xyz 1,2", "--base-xyz: expected three"},
+      {toolpath() + " --base-xyz 1,2", "--base-xyz: expected a list of 3 numbers"},
       {toolpath() + " --tool-rpy 0,0,nan", "--tool-rpy"},
       {toolpath() + " --robot no_such_robot", "no_such_robot"},
       {"--toolpath " + (dir_ / "missing.csv").string(), "missing.csv"},

@@ -16,7 +16,8 @@
 namespace nde5d {
 
 template <typename Enum>
-struct EnumNames;  // specialised per enum: `static constexpr std::array<std::pair<Enum, sv>, N> names`
+struct EnumNames;  // specialised per enum: `static constexpr std::array<std::pair<Enum, sv>, N>
+                   // names`
 
 /// The name of `value`; every enumerator has one (a missing one is a bug).
 template <typename Enum>

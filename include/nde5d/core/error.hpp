@@ -1,5 +1,5 @@
 #pragma once
-// The error policy (ARCHITECTURE.md, "Errors"): bad input throws a typed
+// The error policy (docs/architecture.md, "Errors"): bad input throws a typed
 // exception derived from nde5d::InputError naming the file, field, line or
 // index at fault; the CLI maps it to exit code 2. Anything else derived from
 // nde5d::Error is an internal failure (exit 1).
@@ -54,10 +54,6 @@ class OptionError : public InputError {
   [[nodiscard]] OptionError in_file(const std::string& file) const {
     return {field_, message_, file};
   }
-  /// The same error under another name (a CLI flag for its job-file field).
-  [[nodiscard]] OptionError renamed(const std::string& field) const {
-    return {field, message_, file_};
-  }
 
  private:
   std::string field_, message_, file_;
@@ -71,7 +67,7 @@ class InternalError : public Error {
 
 }  // namespace nde5d
 
-/// Invariant check that stays on in release builds (ARCHITECTURE.md, rule 3).
+/// Invariant check that stays on in release builds (docs/architecture.md, "Errors").
 #define NDE5D_ASSERT(cond)                                                                     \
   do {                                                                                         \
     if (!(cond))                                                                               \

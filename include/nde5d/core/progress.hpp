@@ -1,5 +1,5 @@
 #pragma once
-// How far a long stage is (ARCHITECTURE.md: core owns progress). A stage
+// How far a long stage is (docs/architecture.md: core owns progress). A stage
 // takes an optional `Progress*` and reports each step as `done` of `total`
 // units; the CLI draws it on a terminal, tests record it, nullptr ignores it.
 

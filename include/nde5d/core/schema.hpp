@@ -175,8 +175,7 @@ class Schema {
   }
   template <typename Ref>
   Schema& duration(std::string key, Ref ref, Range range, std::string help) {
-    return real(std::move(key), "duration (s)", ref, range, std::move(help),
-                units::parse_duration);
+    return real(std::move(key), "duration (s)", ref, range, std::move(help), units::parse_duration);
   }
   /// A plain number: units refused.
   template <typename Ref>
@@ -325,7 +324,9 @@ class Schema {
       f.display = sf.display;
       f.bounds = sf.bounds;
       f.decode = [ref, d = sf.decode](const Value& v, T& t, const std::string& field,
-                                      const Context& ctx) { d(v, std::invoke(ref, t), field, ctx); };
+                                      const Context& ctx) {
+        d(v, std::invoke(ref, t), field, ctx);
+      };
       f.encode = [ref, e = sf.encode](const T& t) {
         return e(std::invoke(ref, const_cast<T&>(t)));
       };
@@ -357,9 +358,14 @@ class Schema {
 
   /// A key that only `after` reads: known to the unknown-key check and the docs.
   Schema& read_by_after(std::string key, std::string kind, std::string help) {
-    return field({std::move(key), std::move(kind), "", std::move(help),
+    return field({std::move(key),
+                  std::move(kind),
+                  "",
+                  std::move(help),
                   [](const Value&, T&, const std::string&, const Context&) {},
-                  [](const T&) -> std::optional<Value> { return std::nullopt; }, {}, false});
+                  [](const T&) -> std::optional<Value> { return std::nullopt; },
+                  {},
+                  false});
   }
 
   /// A check across fields, run after every key is decoded; throws
@@ -414,8 +420,9 @@ class Schema {
       const std::string key = join(prefix, f.key);
       const std::optional<Value> d = f.nested_docs ? std::nullopt : f.encode(defaults);
       // A required option has no default to show.
-      const std::string shown =
-          !d || f.is_required ? "" : f.display ? f.display(*d) : to_flow_text(*d);
+      const std::string shown = !d || f.is_required ? ""
+                                : f.display         ? f.display(*d)
+                                                    : to_flow_text(*d);
       out.push_back(
           {key, f.kind, shown, f.range, f.help + (f.is_required ? " (required)" : ""), f.bounds});
       if (f.nested_docs)

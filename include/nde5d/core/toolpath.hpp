@@ -1,15 +1,14 @@
 #pragma once
-// Waypoints and toolpaths (ARCHITECTURE.md, "Core types and conventions").
+// Waypoints and toolpaths (docs/architecture.md, "Core types and frames").
 
-#include <array>
-#include <string_view>
-#include <utility>
-
-#include "nde5d/core/enum_names.hpp"
 #include <Eigen/Geometry>
+#include <array>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
+
+#include "nde5d/core/enum_names.hpp"
 
 namespace nde5d {
 
@@ -63,10 +62,10 @@ PathLength path_length(const Toolpath& path);
 
 template <>
 struct nde5d::EnumNames<nde5d::WaypointKind> {
-  static constexpr std::array<std::pair<nde5d::WaypointKind, std::string_view>, 5> names{{
-      {nde5d::WaypointKind::surface, "surface"},
-      {nde5d::WaypointKind::approach, "approach"},
-      {nde5d::WaypointKind::retract, "retract"},
-      {nde5d::WaypointKind::transit, "transit"},
-      {nde5d::WaypointKind::home, "home"}}};
+  static constexpr std::array<std::pair<nde5d::WaypointKind, std::string_view>, 5> names{
+      {{nde5d::WaypointKind::surface, "surface"},
+       {nde5d::WaypointKind::approach, "approach"},
+       {nde5d::WaypointKind::retract, "retract"},
+       {nde5d::WaypointKind::transit, "transit"},
+       {nde5d::WaypointKind::home, "home"}}};
 };

@@ -1,19 +1,18 @@
 #pragma once
 // The RealSense post-processing chain (librealsense src/proc/, see
-// REFERENCE.md §1), each filter a pure function of a frame and its options.
-// Every filter keeps 0 as "no data" and never invents depth outside the range
-// of its input's valid values. Recommended order: decimation -> threshold ->
-// depth_to_disparity -> spatial -> temporal -> disparity_to_depth -> hole_fill.
+// docs/architecture.md, "RealSense filter chain"), each filter a pure function of a frame and its
+// options. Every filter keeps 0 as "no data" and never invents depth outside the range of its
+// input's valid values. Recommended order: decimation -> threshold -> depth_to_disparity -> spatial
+// -> temporal -> disparity_to_depth -> hole_fill.
 
 #include <array>
+#include <cstdint>
 #include <string_view>
 #include <utility>
-
-#include "nde5d/core/enum_names.hpp"
-#include <cstdint>
 #include <vector>
 
 #include "nde5d/core/depth_image.hpp"
+#include "nde5d/core/enum_names.hpp"
 
 namespace nde5d::depth {
 
@@ -86,8 +85,8 @@ DepthImage hole_fill(const DepthImage& in, HoleFill mode);
 
 template <>
 struct nde5d::EnumNames<nde5d::depth::HoleFill> {
-  static constexpr std::array<std::pair<nde5d::depth::HoleFill, std::string_view>, 3> names{{
-      {nde5d::depth::HoleFill::fill_from_left, "fill_from_left"},
-      {nde5d::depth::HoleFill::farthest_from_around, "farthest_from_around"},
-      {nde5d::depth::HoleFill::nearest_from_around, "nearest_from_around"}}};
+  static constexpr std::array<std::pair<nde5d::depth::HoleFill, std::string_view>, 3> names{
+      {{nde5d::depth::HoleFill::fill_from_left, "fill_from_left"},
+       {nde5d::depth::HoleFill::farthest_from_around, "farthest_from_around"},
+       {nde5d::depth::HoleFill::nearest_from_around, "nearest_from_around"}}};
 };

@@ -10,7 +10,7 @@
 
 namespace nde5d::depth {
 
-/// Stereo noise model (REFERENCE.md §1.8): depth RMS = z^2 * subpixel /
+/// Stereo noise model (docs/architecture.md, "Stereo noise model"): depth RMS = z^2 * subpixel /
 /// (fx * baseline); no depth below min_range or beyond max_range, nor where
 /// the surface is seen more obliquely than max_incidence.
 struct CameraModel {

@@ -1,10 +1,9 @@
 #pragma once
 // Mesh files in, validated; mesh files out. PLY and OFF are parsed by Open3D
-// after the .cpp has checked the header and walked the body (REFERENCE.md §4:
-// Open3D lets empty, truncated, out-of-range and non-finite files through, and
-// crashes on some); STL and OBJ are parsed in the .cpp, because Open3D 0.16.1
-// hands STL to assimp (96 s and 14.5 GB for 10M triangles) and drops OBJ
-// polygons.
+// after the .cpp has checked the header and walked the body (docs/architecture.md, "Open3D mesh
+// readers on bad input": Open3D lets empty, truncated, out-of-range and non-finite files through,
+// and crashes on some); STL and OBJ are parsed in the .cpp, because Open3D 0.16.1 hands STL to
+// assimp (96 s and 14.5 GB for 10M triangles) and drops OBJ polygons.
 
 #include <cstddef>
 #include <filesystem>

@@ -86,13 +86,4 @@ struct Certificate {
 /// OptionError); never throws on a violation: violations are the value.
 Certificate check_path(const Toolpath& path, const Cell& cell, const SafetyOptions& options);
 
-/// {"format": "nde5d.certificate", "version": 1, "units": {"length": "m"},
-///  "ok", "waypoints", "segments_checked", "poses_sampled", "distance_queries",
-///  "on_surface", "in_air", "sampling_bound", "options": {...},
-///  "min_clearance": {"distance" (null when +inf), "waypoint", "move", "point",
-///  "against"}, "violations_by_kind": {kind: count, ...}, "violations": [{"waypoint",
-///  "segment", "row", "kind", "move", "distance" (null when +inf), "point",
-///  "against"}, ...]}
-std::string certificate_to_json(const Certificate& certificate, const SafetyOptions& options);
-
 }  // namespace nde5d::motion

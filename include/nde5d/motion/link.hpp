@@ -4,14 +4,13 @@
 // closer than the clearance to the part or an obstacle.
 
 #include <array>
-#include <string_view>
-#include <utility>
-
-#include "nde5d/core/enum_names.hpp"
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/core/toolpath.hpp"
 #include "nde5d/motion/cell.hpp"
@@ -135,7 +134,6 @@ LinkResult link_toolpath(const Toolpath& path, const Cell& cell, const LinkOptio
 
 template <>
 struct nde5d::EnumNames<nde5d::motion::RowFix> {
-  static constexpr std::array<std::pair<nde5d::motion::RowFix, std::string_view>, 2> names{{
-      {nde5d::motion::RowFix::subdivide, "subdivide"},
-      {nde5d::motion::RowFix::split, "split"}}};
+  static constexpr std::array<std::pair<nde5d::motion::RowFix, std::string_view>, 2> names{
+      {{nde5d::motion::RowFix::subdivide, "subdivide"}, {nde5d::motion::RowFix::split, "split"}}};
 };

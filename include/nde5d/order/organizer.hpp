@@ -2,13 +2,12 @@
 // The organizer: surface waypoints in, the order the probe visits them out.
 
 #include <array>
+#include <string>
 #include <string_view>
 #include <utility>
-
-#include "nde5d/core/enum_names.hpp"
-#include <string>
 #include <vector>
 
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/order/cost.hpp"
 #include "nde5d/order/tour.hpp"
 
@@ -60,15 +59,15 @@ Toolpath organize(Toolpath path, const OrderOptions& options, OrderReport* repor
 
 template <>
 struct nde5d::EnumNames<nde5d::order::Weight> {
-  static constexpr std::array<std::pair<nde5d::order::Weight, std::string_view>, 3> names{{
-      {nde5d::order::Weight::distance, "distance"},
-      {nde5d::order::Weight::pose, "pose"},
-      {nde5d::order::Weight::time, "time"}}};
+  static constexpr std::array<std::pair<nde5d::order::Weight, std::string_view>, 3> names{
+      {{nde5d::order::Weight::distance, "distance"},
+       {nde5d::order::Weight::pose, "pose"},
+       {nde5d::order::Weight::time, "time"}}};
 };
 template <>
 struct nde5d::EnumNames<nde5d::order::OrderOptions::Keep> {
-  static constexpr std::array<std::pair<nde5d::order::OrderOptions::Keep, std::string_view>, 3> names{{
-      {nde5d::order::OrderOptions::Keep::nothing, "nothing"},
-      {nde5d::order::OrderOptions::Keep::segments, "segments"},
-      {nde5d::order::OrderOptions::Keep::rows, "rows"}}};
+  static constexpr std::array<std::pair<nde5d::order::OrderOptions::Keep, std::string_view>, 3>
+      names{{{nde5d::order::OrderOptions::Keep::nothing, "nothing"},
+             {nde5d::order::OrderOptions::Keep::segments, "segments"},
+             {nde5d::order::OrderOptions::Keep::rows, "rows"}}};
 };

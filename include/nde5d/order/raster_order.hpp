@@ -8,8 +8,6 @@
 #include <utility>
 
 #include "nde5d/core/enum_names.hpp"
-#include <string_view>
-
 #include "nde5d/core/toolpath.hpp"
 
 namespace nde5d::order {
@@ -34,7 +32,7 @@ Toolpath order_rows(Toolpath path, RowOrder order);
 
 template <>
 struct nde5d::EnumNames<nde5d::order::RowOrder> {
-  static constexpr std::array<std::pair<nde5d::order::RowOrder, std::string_view>, 2> names{{
-      {nde5d::order::RowOrder::zigzag, "zigzag"},
-      {nde5d::order::RowOrder::line_by_line, "line_by_line"}}};
+  static constexpr std::array<std::pair<nde5d::order::RowOrder, std::string_view>, 2> names{
+      {{nde5d::order::RowOrder::zigzag, "zigzag"},
+       {nde5d::order::RowOrder::line_by_line, "line_by_line"}}};
 };

@@ -4,14 +4,12 @@
 // `nde5d tsp` and the toolpath organizer share.
 
 #include <array>
-#include <string_view>
-#include <utility>
-
-#include "nde5d/core/enum_names.hpp"
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/order/cost.hpp"
 
 namespace nde5d::order {
@@ -80,11 +78,11 @@ TourResult solve_tour(const Cost& cost, Method method, const SolveOptions& optio
 
 template <>
 struct nde5d::EnumNames<nde5d::order::Method> {
-  static constexpr std::array<std::pair<nde5d::order::Method, std::string_view>, 6> names{{
-      {nde5d::order::Method::zigzag, "zigzag"},
-      {nde5d::order::Method::line_by_line, "line_by_line"},
-      {nde5d::order::Method::greedy, "greedy"},
-      {nde5d::order::Method::local_search, "local_search"},
-      {nde5d::order::Method::exact, "exact"},
-      {nde5d::order::Method::automatic, "auto"}}};
+  static constexpr std::array<std::pair<nde5d::order::Method, std::string_view>, 6> names{
+      {{nde5d::order::Method::zigzag, "zigzag"},
+       {nde5d::order::Method::line_by_line, "line_by_line"},
+       {nde5d::order::Method::greedy, "greedy"},
+       {nde5d::order::Method::local_search, "local_search"},
+       {nde5d::order::Method::exact, "exact"},
+       {nde5d::order::Method::automatic, "auto"}}};
 };

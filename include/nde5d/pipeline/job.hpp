@@ -1,5 +1,5 @@
 #pragma once
-// The job file (ARCHITECTURE.md, "The job file"): YAML, one section per
+// The job file (docs/architecture.md, "The job file and report.json"): YAML, one section per
 // stage. CLI flags are the same options written as dotted overrides
 // (`plan.standoff=5 mm`), applied to the YAML tree before the one decode, so
 // a flag and a job-file line can never mean different things.

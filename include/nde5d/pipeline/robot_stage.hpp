@@ -32,7 +32,7 @@ RobotPathJob load_post_job(const std::optional<std::filesystem::path>& job_file,
                            const std::vector<Override>& overrides);
 
 struct RobotPathSummary {
-  std::string robot;             ///< the model's name
+  std::string robot;  ///< the model's name
   size_t waypoints = 0;
   size_t unreachable = 0;
   size_t unreachable_surface = 0;

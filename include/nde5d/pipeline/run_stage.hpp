@@ -1,6 +1,6 @@
 #pragma once
 // `nde5d run JOB`: every stage the job file has a section for, chained, into
-// one output folder with one report.json (ARCHITECTURE.md, "The job file").
+// one output folder with one report.json (docs/architecture.md, "The job file and report.json").
 
 #include <filesystem>
 #include <optional>

@@ -16,5 +16,4 @@ namespace nde5d::pipeline {
 std::string joints_csv(const Toolpath& path, const kin::RobotModel& robot,
                        const kin::PathSolution& solution);
 
-
 }  // namespace nde5d::pipeline

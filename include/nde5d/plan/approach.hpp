@@ -4,14 +4,13 @@
 // the toolpath (a 2D gantry raster, Algorithms 4.1 and 4.2).
 
 #include <array>
-#include <string_view>
-#include <utility>
-
-#include "nde5d/core/enum_names.hpp"
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/core/toolpath.hpp"
 
 namespace nde5d::plan {
@@ -58,7 +57,7 @@ std::array<double, 2> grid_counts(const Approach& a);
 
 template <>
 struct nde5d::EnumNames<nde5d::plan::ApproachMode> {
-  static constexpr std::array<std::pair<nde5d::plan::ApproachMode, std::string_view>, 2> names{{
-      {nde5d::plan::ApproachMode::raycast, "raycast"},
-      {nde5d::plan::ApproachMode::gantry, "gantry"}}};
+  static constexpr std::array<std::pair<nde5d::plan::ApproachMode, std::string_view>, 2> names{
+      {{nde5d::plan::ApproachMode::raycast, "raycast"},
+       {nde5d::plan::ApproachMode::gantry, "gantry"}}};
 };

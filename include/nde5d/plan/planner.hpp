@@ -4,10 +4,9 @@
 #include <array>
 #include <string_view>
 #include <utility>
-
-#include "nde5d/core/enum_names.hpp"
 #include <vector>
 
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/core/mesh.hpp"
 #include "nde5d/plan/approach.hpp"
 #include "nde5d/raycast/scene.hpp"
@@ -86,15 +85,14 @@ ApproachStats plan_gantry_grid(const Approach& approach, const PlanOptions& opti
 
 template <>
 struct nde5d::EnumNames<nde5d::plan::Orientation> {
-  static constexpr std::array<std::pair<nde5d::plan::Orientation, std::string_view>, 4> names{{
-      {nde5d::plan::Orientation::interpolated, "interpolated"},
-      {nde5d::plan::Orientation::face, "face"},
-      {nde5d::plan::Orientation::ray, "ray"},
-      {nde5d::plan::Orientation::fixed, "fixed"}}};
+  static constexpr std::array<std::pair<nde5d::plan::Orientation, std::string_view>, 4> names{
+      {{nde5d::plan::Orientation::interpolated, "interpolated"},
+       {nde5d::plan::Orientation::face, "face"},
+       {nde5d::plan::Orientation::ray, "ray"},
+       {nde5d::plan::Orientation::fixed, "fixed"}}};
 };
 template <>
 struct nde5d::EnumNames<nde5d::plan::BackFaces> {
-  static constexpr std::array<std::pair<nde5d::plan::BackFaces, std::string_view>, 2> names{{
-      {nde5d::plan::BackFaces::skip, "skip"},
-      {nde5d::plan::BackFaces::keep, "keep"}}};
+  static constexpr std::array<std::pair<nde5d::plan::BackFaces, std::string_view>, 2> names{
+      {{nde5d::plan::BackFaces::skip, "skip"}, {nde5d::plan::BackFaces::keep, "keep"}}};
 };

@@ -1,5 +1,5 @@
 #pragma once
-// The tool frame of a surface waypoint (ARCHITECTURE.md): +z into the
+// The tool frame of a surface waypoint (docs/architecture.md, "Core types and frames"): +z into the
 // surface, x along the raster row line, so a row keeps one wrist heading.
 
 #include "nde5d/core/toolpath.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Robot programs from plain data (ARCHITECTURE.md, floor 4: `post`).
+// Robot programs from plain data (docs/architecture.md, "Modules and who may include whom").
 //
 // A writer takes a `Program` (Cartesian targets of the tool in the user frame,
 // optionally with joint angles already in the controller's convention) and a
@@ -13,17 +13,14 @@
 // and rad, as UR controllers expect).
 
 #include <array>
-#include <string_view>
-#include <utility>
-
-#include "nde5d/core/enum_names.hpp"
-#include <array>
 #include <map>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/core/toolpath.hpp"
 #include "nde5d/kin/joints.hpp"
 
@@ -164,17 +161,16 @@ PrintedPrecision printed_precision(Format format);
 
 template <>
 struct nde5d::EnumNames<nde5d::post::Format> {
-  static constexpr std::array<std::pair<nde5d::post::Format, std::string_view>, 6> names{{
-      {nde5d::post::Format::fanuc_ls, "fanuc-ls"},
-      {nde5d::post::Format::kuka_krl, "kuka-krl"},
-      {nde5d::post::Format::abb_rapid, "abb-rapid"},
-      {nde5d::post::Format::urscript, "urscript"},
-      {nde5d::post::Format::robodk, "robodk"},
-      {nde5d::post::Format::csv, "csv"}}};
+  static constexpr std::array<std::pair<nde5d::post::Format, std::string_view>, 6> names{
+      {{nde5d::post::Format::fanuc_ls, "fanuc-ls"},
+       {nde5d::post::Format::kuka_krl, "kuka-krl"},
+       {nde5d::post::Format::abb_rapid, "abb-rapid"},
+       {nde5d::post::Format::urscript, "urscript"},
+       {nde5d::post::Format::robodk, "robodk"},
+       {nde5d::post::Format::csv, "csv"}}};
 };
 template <>
 struct nde5d::EnumNames<nde5d::post::MoveType> {
-  static constexpr std::array<std::pair<nde5d::post::MoveType, std::string_view>, 2> names{{
-      {nde5d::post::MoveType::joint, "joint"},
-      {nde5d::post::MoveType::linear, "linear"}}};
+  static constexpr std::array<std::pair<nde5d::post::MoveType, std::string_view>, 2> names{
+      {{nde5d::post::MoveType::joint, "joint"}, {nde5d::post::MoveType::linear, "linear"}}};
 };

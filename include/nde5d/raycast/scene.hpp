@@ -1,7 +1,7 @@
 #pragma once
 // Ray queries over a triangle mesh. Embree does the work inside the .cpp
-// (REFERENCE.md §3); Open3D's RaycastingScene is not used because Debian's
-// 0.16.1 build casts every ray with mask 0 and misses.
+// (docs/architecture.md, "Embree ray casting"); Open3D's RaycastingScene is not used because
+// Debian's 0.16.1 build casts every ray with mask 0 and misses.
 
 #include <cstdint>
 #include <limits>

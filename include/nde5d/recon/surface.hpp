@@ -10,10 +10,9 @@
 #include <array>
 #include <string_view>
 #include <utility>
-
-#include "nde5d/core/enum_names.hpp"
 #include <vector>
 
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/core/mesh.hpp"
 #include "nde5d/core/progress.hpp"
 #include "nde5d/core/toolpath.hpp"
@@ -75,8 +74,8 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
 
 template <>
 struct nde5d::EnumNames<nde5d::recon::Smoothing> {
-  static constexpr std::array<std::pair<nde5d::recon::Smoothing, std::string_view>, 3> names{{
-      {nde5d::recon::Smoothing::none, "none"},
-      {nde5d::recon::Smoothing::laplacian, "laplacian"},
-      {nde5d::recon::Smoothing::taubin, "taubin"}}};
+  static constexpr std::array<std::pair<nde5d::recon::Smoothing, std::string_view>, 3> names{
+      {{nde5d::recon::Smoothing::none, "none"},
+       {nde5d::recon::Smoothing::laplacian, "laplacian"},
+       {nde5d::recon::Smoothing::taubin, "taubin"}}};
 };

@@ -1,11 +1,12 @@
-// The certificate as JSON, for report.json and for people reading it.
+// The certificate as JSON, for certificate.json, report.json and people reading them.
+
+#include "nde5d/pipeline/certificate_report.hpp"
 
 #include <cmath>
-#include <nlohmann/json.hpp>
 
-#include "nde5d/motion/check.hpp"
+#include "certificate_json.hpp"
 
-namespace nde5d::motion {
+namespace nde5d::pipeline {
 
 namespace {
 
@@ -15,7 +16,7 @@ nlohmann::ordered_json length_or_null(double v) {
 
 nlohmann::ordered_json point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
-nlohmann::ordered_json options_json(const SafetyOptions& o) {
+nlohmann::ordered_json options_json(const motion::SafetyOptions& o) {
   nlohmann::ordered_json j;
   j["probe"] = {{"radius", o.probe.radius_m},
                 {"length", o.probe.length_m},
@@ -25,10 +26,10 @@ nlohmann::ordered_json options_json(const SafetyOptions& o) {
   j["standoff"] = o.standoff_m;
   j["standoff_tolerance"] = o.standoff_tolerance_m;
   j["report_distance"] = o.report_distance_m;
-  const Workspace& w = o.workspace;
-  if (w.shape == Workspace::Shape::box)
+  const motion::Workspace& w = o.workspace;
+  if (w.shape == motion::Workspace::Shape::box)
     j["workspace"] = {{"box", {point(w.min_m), point(w.max_m)}}};
-  else if (w.shape == Workspace::Shape::sphere)
+  else if (w.shape == motion::Workspace::Shape::sphere)
     j["workspace"] = {{"sphere", {{"centre", point(w.centre_m)}, {"radius", w.radius_m}}}};
   else
     j["workspace"] = nullptr;
@@ -37,7 +38,8 @@ nlohmann::ordered_json options_json(const SafetyOptions& o) {
 
 }  // namespace
 
-std::string certificate_to_json(const Certificate& c, const SafetyOptions& options) {
+nlohmann::ordered_json certificate_json(const motion::Certificate& c,
+                                        const motion::SafetyOptions& options) {
   nlohmann::ordered_json j;
   j["format"] = "nde5d.certificate";
   j["version"] = 1;
@@ -51,7 +53,7 @@ std::string certificate_to_json(const Certificate& c, const SafetyOptions& optio
   j["in_air"] = c.in_air;
   j["sampling_bound"] = c.sampling_bound_m;
   j["options"] = options_json(options);
-  const MinClearance& m = c.min_clearance;
+  const motion::MinClearance& m = c.min_clearance;
   j["min_clearance"] = {{"distance", length_or_null(m.distance_m)},
                         {"waypoint", m.waypoint},
                         {"move", m.is_move},
@@ -59,21 +61,26 @@ std::string certificate_to_json(const Certificate& c, const SafetyOptions& optio
                         {"against", m.against}};
   nlohmann::ordered_json by_kind = nlohmann::ordered_json::object();
   const auto counts = c.counts();
-  for (int k = 0; k < kViolationKinds; ++k)
-    by_kind[std::string(to_string(static_cast<ViolationKind>(k)))] = counts[k];
+  for (int k = 0; k < motion::kViolationKinds; ++k)
+    by_kind[std::string(motion::to_string(static_cast<motion::ViolationKind>(k)))] = counts[k];
   j["violations_by_kind"] = by_kind;
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  for (const Violation& v : c.violations)
+  for (const motion::Violation& v : c.violations)
     list.push_back({{"waypoint", v.waypoint},
                     {"segment", v.segment},
                     {"row", v.row},
-                    {"kind", to_string(v.kind)},
+                    {"kind", motion::to_string(v.kind)},
                     {"move", v.is_move},
                     {"distance", length_or_null(v.distance_m)},
                     {"point", point(v.where)},
                     {"against", v.against}});
   j["violations"] = list;
-  return j.dump(2) + "\n";
+  return j;
 }
 
-}  // namespace nde5d::motion
+std::string certificate_report_text(const motion::Certificate& certificate,
+                                    const motion::SafetyOptions& options) {
+  return certificate_json(certificate, options).dump(2) + "\n";
+}
+
+}  // namespace nde5d::pipeline

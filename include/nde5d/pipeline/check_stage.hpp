@@ -1,0 +1,36 @@
+#pragma once
+// `nde5d check`: certifies a toolpath against the part and the obstacles,
+// with the probe and rules of the job's motion: section.
+
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "nde5d/core/progress.hpp"
+#include "nde5d/motion/check.hpp"
+#include "nde5d/pipeline/job.hpp"
+
+namespace nde5d::pipeline {
+
+/// The sections `nde5d check` reads: `toolpath:`, `mesh:`, `obstacles:`,
+/// `motion:` (its safety keys; linking keys are accepted and unused) and
+/// `plan.standoff` (other plan keys are ignored).
+struct CheckJob {
+  std::filesystem::path toolpath;
+  MeshSource mesh;
+  std::vector<MeshSource> obstacles;
+  MotionJob motion;  ///< motion.link.safety is what is checked
+};
+
+/// Throws like load_plan_job; `toolpath` and `mesh.path` are required.
+CheckJob load_check_job(const std::optional<std::filesystem::path>& job_file,
+                        const std::vector<Override>& overrides);
+
+/// Checks the path. With `out_dir`, writes certificate.json and report.json
+/// there, both or neither (also when the path has violations: the caller
+/// decides the exit code). Throws FileError for a bad toolpath or mesh.
+motion::Certificate run_check(const CheckJob& job,
+                              const std::optional<std::filesystem::path>& out_dir,
+                              Progress* progress = nullptr);
+
+}  // namespace nde5d::pipeline
