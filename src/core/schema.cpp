@@ -198,4 +198,14 @@ Value encode_rotation(const Eigen::Matrix3d& R) {
   return out;
 }
 
+const Schema<Box>& box_schema() {
+  static const Schema<Box> s = [] {
+    Schema<Box> t;
+    t.point("min", &Box::min_m, "Lower corner (world)").required();
+    t.point("max", &Box::max_m, "Upper corner (world)").required();
+    return t;
+  }();
+  return s;
+}
+
 }  // namespace nde5d::schema

@@ -20,23 +20,10 @@ const Schema<ProbeModel>& probe_schema() {
   return s;
 }
 
-struct Box {
-  Eigen::Vector3d min_m = Eigen::Vector3d::Zero(), max_m = Eigen::Vector3d::Zero();
-};
 struct Ball {
   Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();
   double radius_m = 0.0;
 };
-
-const Schema<Box>& box_schema() {
-  static const Schema<Box> s = [] {
-    Schema<Box> t;
-    t.point("min", &Box::min_m, "Lower corner (world)").required();
-    t.point("max", &Box::max_m, "Upper corner (world)").required();
-    return t;
-  }();
-  return s;
-}
 
 const Schema<Ball>& ball_schema() {
   static const Schema<Ball> s = [] {
@@ -54,16 +41,16 @@ const Schema<Workspace>& workspace_schema() {
     Schema<Workspace> t;
     t.field({"box", "section", "", "TCP box (the thesis' E_min/E_max)",
              [](const Value& v, Workspace& w, const std::string& field, const schema::Context& c) {
-               const Box b = box_schema().decode(v, field, c);
+               const schema::Box b = schema::box_schema().decode(v, field, c);
                w.shape = Workspace::Shape::box;
                w.min_m = b.min_m;
                w.max_m = b.max_m;
              },
              [](const Workspace& w) -> std::optional<Value> {
                if (w.shape != Workspace::Shape::box) return std::nullopt;
-               return box_schema().encode({w.min_m, w.max_m});
+               return schema::box_schema().encode({w.min_m, w.max_m});
              },
-             [](const std::string& prefix) { return box_schema().docs(prefix); }, false});
+             [](const std::string& prefix) { return schema::box_schema().docs(prefix); }, false});
     t.field({"sphere", "section", "", "TCP reach sphere",
              [](const Value& v, Workspace& w, const std::string& field, const schema::Context& c) {
                const Ball b = ball_schema().decode(v, field, c);

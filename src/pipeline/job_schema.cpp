@@ -104,7 +104,7 @@ namespace {
 
 bool names_a_file(const std::string& model) {
   return model.find('/') != std::string::npos || model.ends_with(".yaml") ||
-         model.ends_with(".yml") || model.ends_with(".urdf");
+         model.ends_with(".yml");
 }
 
 }  // namespace
@@ -122,7 +122,7 @@ const Schema<RobotJob>& robot_section_schema() {
                      names += (names.empty() ? "" : ", ") + n;
                    return names;
                  }() +
-                 ") or a robot YAML / URDF file",
+                 ") or a robot YAML file",
              [](const Value& v, RobotJob& j, const std::string& field, const schema::Context& c) {
                const std::string text = schema::scalar_text(v, field);
                if (names_a_file(text)) {
@@ -133,7 +133,7 @@ const Schema<RobotJob>& robot_section_schema() {
                const auto names = kin::robot_preset_names();
                if (std::find(names.begin(), names.end(), text) == names.end())
                  throw OptionError(
-                     field, "unknown robot '" + text + "' (a preset, or a .yaml/.urdf file)");
+                     field, "unknown robot '" + text + "' (a preset, or a robot .yaml file)");
                j.model = text;
              },
              [](const RobotJob& j) -> std::optional<Value> { return Value::text(j.model); },
@@ -222,22 +222,13 @@ Schema<ReconstructJob>::Field icp_distances_field() {
 }
 
 Schema<ReconstructJob>::Field crop_field() {
-  struct Box {
-    Eigen::Vector3d min_m = Eigen::Vector3d::Zero(), max_m = Eigen::Vector3d::Zero();
-  };
-  static const Schema<Box> box = [] {
-    Schema<Box> t;
-    t.point("min", &Box::min_m, "Lower corner (world)").required();
-    t.point("max", &Box::max_m, "Upper corner (world)").required();
-    return t;
-  }();
   return {
       "crop",
       "section",
       "",
       "Keep only points inside this box (absent: off)",
       [](const Value& v, ReconstructJob& j, const std::string& field, const schema::Context& c) {
-        const Box b = box.decode(v, field, c);
+        const schema::Box b = schema::box_schema().decode(v, field, c);
         for (int k = 0; k < 3; ++k)
           if (!(b.min_m[k] <= b.max_m[k]))
             throw OptionError(field, "min must not exceed max on any axis");
@@ -245,9 +236,9 @@ Schema<ReconstructJob>::Field crop_field() {
       },
       [](const ReconstructJob& j) -> std::optional<Value> {
         if (!j.crop) return std::nullopt;
-        return box.encode({j.crop->first, j.crop->second});
+        return schema::box_schema().encode({j.crop->first, j.crop->second});
       },
-      [](const std::string& prefix) { return box.docs(prefix); },
+      [](const std::string& prefix) { return schema::box_schema().docs(prefix); },
       false};
 }
 

@@ -76,13 +76,17 @@ TEST(Options, EveryOptionHasAKindAndHelpAndEveryKeyIsUnique) {
 
 // Each option given its own default, written as the docs show it, loads.
 TEST(Options, EveryDefaultWrittenOutIsAccepted) {
+  size_t tried = 0;
   for (const auto& [section, docs] : nde5d::pipeline::job_options())
     for (const nde5d::schema::Doc& d : docs) {
       if (d.default_text.empty() || d.kind == "section" || d.kind == "list") continue;
-      if (section == "reconstruct" || section == "obstacles") continue;  // below, with a capture
-      const std::string field = refused_field({{concrete(d.key), d.default_text}});
-      EXPECT_EQ(field, "") << d.key << ": its default '" << d.default_text << "' is refused";
+      std::vector<Override> o = {{concrete(d.key), d.default_text}};
+      if (section == "reconstruct") o.push_back({"reconstruct.capture", "."});  // required
+      EXPECT_EQ(refused_field(o), "")
+          << d.key << ": its default '" << d.default_text << "' is refused";
+      ++tried;
     }
+  EXPECT_GT(tried, 110u);
 }
 
 // Each bounded number or integer, set just outside its range, is refused

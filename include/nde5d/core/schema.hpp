@@ -510,4 +510,13 @@ class Schema {
   std::vector<Check> checks_;
 };
 
+/// An axis-aligned box by its corners (a workspace, a crop), in the world frame.
+struct Box {
+  Eigen::Vector3d min_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_m = Eigen::Vector3d::Zero();
+};
+
+/// {min: [x, y, z], max: [x, y, z]}, both required (lengths).
+const Schema<Box>& box_schema();
+
 }  // namespace nde5d::schema
