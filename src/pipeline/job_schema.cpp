@@ -289,10 +289,17 @@ const Schema<ReconstructJob>& clean_schema() {
            "A capture of the scene without the part, subtracted (absent: off)");
     t.length("empty_scene_epsilon", &ReconstructJob::empty_scene_epsilon_m, Range::above(0),
              "Points this close to the empty scene are removed");
-    t.section("plane", &ReconstructJob::plane, recon::plane_options_schema(),
-              "Remove the supporting plane (absent: off)");
-    t.section("clusters", &ReconstructJob::clusters, recon::cluster_options_schema(),
-              "Keep the largest clusters (absent: off)");
+    t.length(
+        "grid", [](ReconstructJob& j) -> std::optional<double>& { return j.isolate.grid_m; },
+        Range::above(0), "Grid the planes and clusters are found on (absent: 1.5 x the spacing)");
+    t.section(
+        "planes", [](ReconstructJob& j) -> recon::SupportPlaneOptions& { return j.isolate.planes; },
+        recon::support_plane_options_schema(), "Remove the supporting planes (on by default)");
+    t.section(
+        "clusters",
+        [](ReconstructJob& j) -> recon::PartClusterOptions& { return j.isolate.clusters; },
+        recon::part_cluster_options_schema(),
+        "Keep the clusters the views aim at (on by default)");
     t.section("outliers", &ReconstructJob::outliers, recon::outlier_options_schema(),
               "Outlier removal (absent: off)");
     return t;

@@ -135,6 +135,60 @@ nlohmann::json registration_json(const recon::ViewRegistration& r, const std::st
   return entry;
 }
 
+nlohmann::json scale_json(const recon::DataScale& s, const std::vector<std::string>& names) {
+  nlohmann::json views = nlohmann::json::array();
+  for (size_t v = 0; v < s.views.size(); ++v)
+    views.push_back({{"view", names[v]},
+                     {"spacing_m", s.views[v].spacing_m},
+                     {"noise_m", s.views[v].noise_m}});
+  return {{"spacing_m", s.spacing_m},
+          {"coarse_spacing_m", s.coarse_spacing_m},
+          {"noise_m", s.noise_m},
+          {"views", views}};
+}
+
+nlohmann::json isolation_json(const recon::Isolation& iso) {
+  nlohmann::json planes = nlohmann::json::array();
+  for (const recon::PlaneDecision& p : iso.planes)
+    planes.push_back({{"normal", {p.plane[0], p.plane[1], p.plane[2]}},
+                      {"offset_m", p.plane[3]},
+                      {"cells", p.cells},
+                      {"fraction", p.fraction},
+                      {"wall_cells_kept", p.wall_cells},
+                      {"views_aiming_at_it", p.aims_on_it},
+                      {"removed", p.removed},
+                      {"reason", p.reason}});
+  // The largest clusters, and every kept one; the rest only counted.
+  constexpr size_t kListed = 20;
+  nlohmann::json clusters = nlohmann::json::array();
+  size_t unlisted = 0, unlisted_points = 0;
+  for (size_t k = 0; k < iso.clusters.size(); ++k) {
+    const recon::ClusterDecision& c = iso.clusters[k];
+    if (k >= kListed && !c.kept) {
+      ++unlisted;
+      unlisted_points += c.points;
+      continue;
+    }
+    clusters.push_back({{"points", c.points},
+                        {"cells", c.cells},
+                        {"centroid", {c.centroid.x(), c.centroid.y(), c.centroid.z()}},
+                        {"views_aiming_at_it", c.votes},
+                        {"kept", c.kept},
+                        {"reason", c.reason}});
+  }
+  return {{"grid_m", iso.grid_m},
+          {"plane_band_m", iso.plane_band_m},
+          {"cluster_eps_m", iso.cluster_eps_m},
+          {"cells", iso.cells},
+          {"planes", planes},
+          {"clusters", clusters},
+          {"smaller_clusters_dropped", {{"count", unlisted}, {"points", unlisted_points}}},
+          {"noise_cells_dropped", iso.noise_cells},
+          {"points", {{"in", iso.points_in},
+                      {"after_planes", iso.points_after_planes},
+                      {"out", iso.points_out}}}};
+}
+
 nlohmann::json stats_json(const recon::DistanceStats& s) {
   return {{"mean_m", s.mean_m}, {"p95_m", s.p95_m}, {"max_m", s.max_m}, {"samples", s.samples}};
 }
@@ -169,14 +223,6 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
         v.cloud = recon::subtract_scene(v.cloud, empty_scene, job.empty_scene_epsilon_m);
         kept["empty_scene"] = v.cloud.points.size();
       }
-    }
-    if (job.plane) {
-      v.cloud = recon::remove_plane(v.cloud, *job.plane);
-      kept["plane"] = v.cloud.points.size();
-    }
-    if (job.clusters) {
-      v.cloud = recon::keep_largest_clusters(v.cloud, *job.clusters);
-      kept["clusters"] = v.cloud.points.size();
     }
     if (job.outliers) {
       v.cloud = recon::remove_outliers(v.cloud, *job.outliers);
@@ -216,18 +262,46 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
       report["colors"] = "from the colour frames";
       break;
   }
-  summary.points = merged.points.size();
   if (merged.points.empty())
     throw InputError(
         "reconstruct: no points left in any view after cleaning (see the cleaning "
         "steps in the job; the first to empty a view is its last count)");
 
+  timings.start("isolate");
+  std::vector<const PointCloud*> clouds;
+  for (const recon::View& v : registered.views) clouds.push_back(&v.cloud);
+  const recon::DataScale scale = recon::measure_scale(clouds);
+  std::vector<std::string> accepted_names;
+  for (const recon::ViewRegistration& r : registered.reports)
+    if (r.is_accepted()) accepted_names.push_back(views[r.index].name);
+  report["scale"] = scale_json(scale, accepted_names);
+  recon::Isolation isolated = recon::isolate_part(registered.views, scale, job.isolate);
+  report["isolation"] = isolation_json(isolated);
+  summary.points = isolated.points_out;
+  if (isolated.points_out == 0)
+    throw InputError(
+        "reconstruct: isolating the part left no points; set clean.crop, or switch "
+        "clean.planes.enabled / clean.clusters.enabled off");
+  // cloud.ply holds what the surface is made from.
+  if (isolated.points_out != isolated.points_in) {
+    merged = PointCloud{};
+    for (const recon::View& v : isolated.views) {
+      merged.points.insert(merged.points.end(), v.cloud.points.begin(), v.cloud.points.end());
+      merged.colors.insert(merged.colors.end(), v.cloud.colors.begin(), v.cloud.colors.end());
+    }
+    if (registered.colors != recon::MergedColors::kept) merged.colors.clear();
+  }
+
   timings.start("surface");
   recon::SurfaceReport surface;
   StageProgress surface_progress(timings);
-  summary.mesh =
-      recon::reconstruct_surface(registered.views, job.surface, &surface, &surface_progress);
-  report["surface"] = {{"input_points", surface.input_points},
+  summary.mesh = recon::reconstruct_surface(isolated.views, job.surface, &surface,
+                                            &surface_progress, &scale);
+  report["surface"] = {{"voxel_m", surface.voxel_m},
+                       {"normal_radius_m", surface.normal_radius_m},
+                       {"poisson_depth", surface.poisson_depth},
+                       {"max_distance_m", surface.max_distance_m},
+                       {"input_points", surface.input_points},
                        {"after_voxel", surface.after_voxel},
                        {"after_outliers", surface.after_outliers},
                        {"poisson_vertices", surface.poisson_vertices},

@@ -83,19 +83,20 @@ PointCloud select(const PointCloud& cloud, const std::vector<std::size_t>& indic
   return out;
 }
 
-PointCloud select(const PointCloud& cloud, const std::vector<bool>& keep) {
-  std::vector<std::size_t> indices;
-  for (std::size_t i = 0; i < keep.size(); ++i)
-    if (keep[i]) indices.push_back(i);
-  return select(cloud, indices);
-}
-
 std::vector<std::size_t> sorted(std::vector<std::size_t> indices) {
   std::sort(indices.begin(), indices.end());
   return indices;
 }
 
 }  // namespace
+
+PointCloud keep_points(const PointCloud& cloud, const std::vector<bool>& keep) {
+  NDE5D_ASSERT(keep.size() == cloud.points.size());
+  std::vector<std::size_t> indices;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) indices.push_back(i);
+  return select(cloud, indices);
+}
 
 PointCloud crop(const PointCloud& cloud, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   if (!lo.allFinite() || !hi.allFinite())
@@ -110,7 +111,7 @@ PointCloud crop(const PointCloud& cloud, const Eigen::Vector3d& lo, const Eigen:
     const Eigen::Vector3d& p = cloud.points[i];
     keep[i] = (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
   }
-  return select(cloud, keep);
+  return keep_points(cloud, keep);
 }
 
 PointCloud subtract_scene(const PointCloud& cloud, const PointCloud& empty_scene,
@@ -128,7 +129,7 @@ PointCloud subtract_scene(const PointCloud& cloud, const PointCloud& empty_scene
   std::vector<double> d2(1);
   for (std::size_t i = 0; i < cloud.points.size(); ++i)
     keep[i] = tree.SearchKNN(cloud.points[i], 1, idx, d2) < 1 || d2[0] > eps2;
-  return select(cloud, keep);
+  return keep_points(cloud, keep);
 }
 
 PointCloud remove_plane(const PointCloud& cloud, const PlaneOptions& o,
@@ -166,7 +167,7 @@ PointCloud remove_plane(const PointCloud& cloud, const PlaneOptions& o,
   const double fraction = static_cast<double>(inliers) / static_cast<double>(cloud.points.size());
   if (inliers == 0 || fraction < o.min_fraction) return cloud;
   if (plane) *plane = unit;
-  return select(cloud, keep);
+  return keep_points(cloud, keep);
 }
 
 PointCloud keep_largest_clusters(const PointCloud& cloud, const ClusterOptions& o) {
@@ -198,7 +199,7 @@ PointCloud keep_largest_clusters(const PointCloud& cloud, const ClusterOptions& 
   std::vector<bool> keep(cloud.points.size(), false);
   for (std::size_t i = 0; i < labels.size(); ++i)
     keep[i] = labels[i] >= 0 && chosen_label[static_cast<std::size_t>(labels[i])];
-  return select(cloud, keep);
+  return keep_points(cloud, keep);
 }
 
 PointCloud remove_outliers(const PointCloud& cloud, const OutlierOptions& o) {

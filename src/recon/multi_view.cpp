@@ -49,7 +49,12 @@ RegisteredViews register_views(const std::vector<CapturedView>& views,
       r.method = ViewMethod::as_given;
     } else {
       const PointCloud source = voxel_downsample(v.cloud, grid);
-      const PointCloud target = voxel_downsample(merged, grid);
+      // Until a view without colours arrives, only some merged points have
+      // them; registration needs the points alone.
+      const bool partial_colors = !merged.colors.empty() && merged.colors.size() != merged.points.size();
+      const PointCloud target =
+          partial_colors ? voxel_downsample(PointCloud{merged.points, {}, {}}, grid)
+                         : voxel_downsample(merged, grid);
       r.method = v.has_pose ? ViewMethod::icp : ViewMethod::global;
       const RegistrationResult found =
           v.has_pose ? refine_icp(source, target, Pose::Identity(), options.icp)
@@ -62,8 +67,9 @@ RegisteredViews register_views(const std::vector<CapturedView>& views,
         continue;
       }
     }
-    View view{transformed(v.cloud, r.T_model_view),
-              (r.T_model_view * v.T_world_camera).translation()};
+    const Pose T_model_camera = r.T_model_view * v.T_world_camera;
+    View view{transformed(v.cloud, r.T_model_view), T_model_camera.translation(),
+              T_model_camera.linear().col(2)};
     merged.points.insert(merged.points.end(), view.cloud.points.begin(), view.cloud.points.end());
     merged.colors.insert(merged.colors.end(), view.cloud.colors.begin(), view.cloud.colors.end());
     if (view.cloud.colors.empty() && !has_uncolored) {

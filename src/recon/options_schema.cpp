@@ -49,15 +49,16 @@ const Schema<OutlierOptions>& outlier_options_schema() {
 const Schema<SurfaceOptions>& surface_options_schema() {
   static const Schema<SurfaceOptions> s = [] {
     Schema<SurfaceOptions> t;
-    t.length("voxel", &SurfaceOptions::voxel_m, Range::at_least(0), "Downsampling grid (0: none)");
+    t.length("voxel", &SurfaceOptions::voxel_m, Range::at_least(0),
+             "Downsampling grid (absent: 1.5 x the point spacing; 0: none)");
     t.length("normal_radius", &SurfaceOptions::normal_radius_m, Range::above(0),
-             "Neighbourhood for normal estimation");
+             "Neighbourhood for normals (absent: max(5 voxels, 8 x the noise))");
     t.integer("poisson_depth", &SurfaceOptions::poisson_depth, 4, 12,
-              "Octree depth of the Poisson solve");
+              "Octree depth of Poisson (absent: finest cell half a voxel)");
     t.number("density_quantile", &SurfaceOptions::density_quantile, Range::from_below(0, 1),
              "Trim vertices of the lowest Poisson densities, this fraction");
     t.length("max_distance", &SurfaceOptions::max_distance_m, Range::at_least(0),
-             "Trim vertices farther than this from every point (0: keep)");
+             "Trim vertices farther from every point (absent: max(2 voxels, 3 x the noise); 0: keep)");
     t.integer("outlier_neighbours", &SurfaceOptions::outlier_neighbours, 0, 1'000'000,
               "Statistical outlier removal before Poisson (0: none)");
     t.number("outlier_std_ratio", &SurfaceOptions::outlier_std_ratio, Range::above(0),
@@ -73,6 +74,40 @@ const Schema<SurfaceOptions>& surface_options_schema() {
               "Midpoint subdivisions (x4 triangles each)");
     t.integer("max_triangles", &SurfaceOptions::max_triangles, 0, 1'000'000'000,
               "Quadric decimation budget (0: no decimation)");
+    return t;
+  }();
+  return s;
+}
+
+const Schema<SupportPlaneOptions>& support_plane_options_schema() {
+  static const Schema<SupportPlaneOptions> s = [] {
+    Schema<SupportPlaneOptions> t;
+    t.boolean("enabled", &SupportPlaneOptions::enabled, "Remove the supporting planes");
+    t.length("distance", &SupportPlaneOptions::distance_m, Range::above(0),
+             "Inlier band (absent: 3 x each view's noise, at least the grid)");
+    t.number("min_fraction", &SupportPlaneOptions::min_fraction, Range::closed(0, 1),
+             "A plane holding less of the cloud is no support");
+    t.integer("max_planes", &SupportPlaneOptions::max_planes, 0, 100, "Planes tried at most");
+    t.integer("iterations", &SupportPlaneOptions::iterations, 1, 100'000'000,
+              "RANSAC proposals per plane");
+    return t;
+  }();
+  return s;
+}
+
+const Schema<PartClusterOptions>& part_cluster_options_schema() {
+  static const Schema<PartClusterOptions> s = [] {
+    Schema<PartClusterOptions> t;
+    t.boolean("enabled", &PartClusterOptions::enabled, "Keep only the part's clusters");
+    t.choice("select", &PartClusterOptions::select,
+             "aimed: what the views aim at; largest: the largest `keep`");
+    t.length("eps", &PartClusterOptions::eps_m, Range::above(0),
+             "DBSCAN radius (absent: 3 x the analysis grid)");
+    t.integer("min_points", &PartClusterOptions::min_points, 1, 1'000'000'000,
+              "Grid cells that make a core point");
+    t.integer("keep", &PartClusterOptions::keep, 1, 1'000'000, "Clusters kept by `largest`");
+    t.number("min_vote_fraction", &PartClusterOptions::min_vote_fraction, Range::closed(0, 1),
+             "aimed: kept with this fraction of the top cluster's views");
     return t;
   }();
   return s;

@@ -7,6 +7,7 @@
 #include <open3d/utility/Logging.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "nde5d/core/error.hpp"
@@ -35,13 +36,28 @@ void remove_small_components(o3d::TriangleMesh& mesh, double fraction, SurfaceRe
 }  // namespace
 
 Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o,
-                         SurfaceReport* report, Progress* progress) {
+                         SurfaceReport* report, Progress* progress, const DataScale* scale) {
   const size_t steps = views.size() + 4;
   size_t step = 0;
   const auto advance = [&] { report_progress(progress, "surface", ++step, steps); };
   SurfaceReport local;
   SurfaceReport& r = report ? *report : local;
   r = {};
+  if (scale) {
+    r.scale = *scale;
+  } else {
+    std::vector<const PointCloud*> clouds;
+    for (const View& v : views) clouds.push_back(&v.cloud);
+    r.scale = measure_scale(clouds);
+  }
+  // Lengths from the data (header); a view too small to measure leaves the
+  // grid at the scale of a D435 at half a metre.
+  const double spacing = r.scale.spacing_m > 0 ? r.scale.spacing_m : 0.0013;
+  const double noise = r.scale.noise_m;
+  r.voxel_m = o.voxel_m.value_or(1.5 * spacing);
+  const double grain = std::max(r.voxel_m, spacing);
+  r.normal_radius_m = o.normal_radius_m.value_or(std::max(5.0 * grain, 8.0 * noise));
+  r.max_distance_m = o.max_distance_m.value_or(std::max(2.0 * grain, 3.0 * noise));
   open3d::utility::VerbosityContextManager quiet(open3d::utility::VerbosityLevel::Error);
   quiet.Enter();
 
@@ -55,8 +71,8 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
     if (pcd.points_.empty()) continue;
     r.input_points += pcd.points_.size();
     std::shared_ptr<o3d::PointCloud> down =
-        o.voxel_m > 0 ? pcd.VoxelDownSample(o.voxel_m) : std::make_shared<o3d::PointCloud>(pcd);
-    down->EstimateNormals(o3d::KDTreeSearchParamHybrid(o.normal_radius_m, 30));
+        r.voxel_m > 0 ? pcd.VoxelDownSample(r.voxel_m) : std::make_shared<o3d::PointCloud>(pcd);
+    down->EstimateNormals(o3d::KDTreeSearchParamHybrid(r.normal_radius_m, 30));
     down->OrientNormalsTowardsCameraLocation(v.camera_position);
     merged += *down;
   }
@@ -65,7 +81,7 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
     throw InputError("reconstruct: " + std::to_string(merged.points_.size()) +
                      " points in all views; a surface needs at least 100");
   std::shared_ptr<o3d::PointCloud> cloud =
-      o.voxel_m > 0 ? merged.VoxelDownSample(o.voxel_m) : std::make_shared<o3d::PointCloud>(merged);
+      r.voxel_m > 0 ? merged.VoxelDownSample(r.voxel_m) : std::make_shared<o3d::PointCloud>(merged);
   r.after_voxel = cloud->points_.size();
   if (o.outlier_neighbours > 0) {
     cloud = std::get<0>(cloud->RemoveStatisticalOutliers(static_cast<size_t>(o.outlier_neighbours),
@@ -76,8 +92,13 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   for (auto& n : cloud->normals_) n.normalize();
   advance();
 
+  // The octree spans 1.1 times the cloud's largest side; its finest cell
+  // should be half the voxel, so that Poisson does not blur what the grid kept.
+  const Eigen::Vector3d extent = cloud->GetMaxBound() - cloud->GetMinBound();
+  r.poisson_depth = o.poisson_depth.value_or(std::clamp(
+      static_cast<int>(std::ceil(std::log2(1.1 * extent.maxCoeff() / (0.5 * grain)))), 6, 10));
   auto [poisson, density] = o3d::TriangleMesh::CreateFromPointCloudPoisson(
-      *cloud, static_cast<size_t>(o.poisson_depth), 0.0f, 1.1f, false, 2);
+      *cloud, static_cast<size_t>(r.poisson_depth), 0.0f, 1.1f, false, 2);
   r.poisson_vertices = poisson->vertices_.size();
   advance();
 
@@ -94,14 +115,14 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
         ++r.trimmed_by_density;
       }
   }
-  if (o.max_distance_m > 0) {
+  if (r.max_distance_m > 0) {
     const o3d::KDTreeFlann tree(*cloud);
     std::vector<int> idx(1);
     std::vector<double> d2(1);
     for (size_t i = 0; i < poisson->vertices_.size(); ++i) {
       if (remove[i]) continue;
       if (tree.SearchKNN(poisson->vertices_[i], 1, idx, d2) < 1 ||
-          d2[0] > o.max_distance_m * o.max_distance_m) {
+          d2[0] > r.max_distance_m * r.max_distance_m) {
         remove[i] = true;
         ++r.trimmed_by_distance;
       }

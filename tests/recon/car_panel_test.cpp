@@ -18,6 +18,7 @@
 #include "nde5d/depth/virtual_camera.hpp"
 #include "nde5d/recon/accuracy.hpp"
 #include "nde5d/recon/clean.hpp"
+#include "nde5d/recon/isolate.hpp"
 #include "nde5d/recon/surface.hpp"
 
 namespace nde5d::recon {
@@ -233,6 +234,54 @@ TEST(ReconCarPanel, TableAndViceRemovedAndAveragingBeatsTheNoise) {
   EXPECT_LT(acc.area_fraction_far, 0.005);
   EXPECT_LT(table_area / total, 0.005);
   EXPECT_EQ(vice_area, 0.0);
+}
+
+// The same capture with no empty scene and default options only: the
+// supporting plane and the vice must go by themselves.
+TEST(ReconCarPanel, DefaultsIsolateThePartWithoutAnEmptyScene) {
+  const Mesh panel = make_panel(200, 150);
+  Mesh full = make_table();
+  append(full, fixtures::box(kViceLo, kViceHi));
+  append(full, panel);
+  compute_vertex_normals(full);
+  const std::vector<Pose> poses =
+      depth::ellipsoid_views(Eigen::Vector3d(0, 0, 0.03), Eigen::Vector3d(0.6, 0.6, 0.6), 3, 1.0);
+  const std::vector<PointCloud> clouds = capture(full, poses, 11);
+  std::vector<View> views;
+  for (size_t i = 0; i < poses.size(); ++i)
+    views.push_back({clouds[i], poses[i].translation(), poses[i].linear().col(2)});
+  std::vector<const PointCloud*> ptrs;
+  for (const View& v : views) ptrs.push_back(&v.cloud);
+  const DataScale scale = measure_scale(ptrs);
+  const Isolation iso = isolate_part(views, scale, {});
+  std::printf("scale: spacing %.2f mm coarse %.2f noise %.2f mm; grid %.2f band %.2f eps %.2f\n",
+              scale.spacing_m * 1e3, scale.coarse_spacing_m * 1e3, scale.noise_m * 1e3,
+              iso.grid_m * 1e3, iso.plane_band_m * 1e3, iso.cluster_eps_m * 1e3);
+  for (const PlaneDecision& p : iso.planes)
+    std::printf("plane %zu cells %.3f removed %d walls %zu: %s\n", p.cells, p.fraction, p.removed,
+                p.wall_cells, p.reason.c_str());
+  for (const ClusterDecision& c : iso.clusters)
+    if (c.cells > 20)
+      std::printf("cluster %zu cells at %.3f %.3f %.3f kept %d: %s\n", c.cells, c.centroid.x(),
+                  c.centroid.y(), c.centroid.z(), c.kept, c.reason.c_str());
+  SurfaceReport report;
+  const Mesh mesh = reconstruct_surface(iso.views, {}, &report, nullptr, &scale);
+  std::printf("surface: voxel %.2f mm radius %.2f depth %d trim %.2f mm, %zu triangles\n",
+              report.voxel_m * 1e3, report.normal_radius_m * 1e3, report.poisson_depth,
+              report.max_distance_m * 1e3, mesh.triangles.size());
+  const Accuracy acc = compare(mesh, panel, 100000, 0.010);
+  Mesh up;
+  up.vertices = panel.vertices;
+  for (int f = 0; f < static_cast<int>(panel.triangles.size()); ++f)
+    if (face_normal_area(panel, f).normalized().z() > 0.5) up.triangles.push_back(panel.triangles[f]);
+  const DistanceStats complete = distances_to(sample_surface(up, 100000, 7), mesh);
+  std::printf("defaults: accuracy mean %.3f p95 %.3f mm, completeness(up) p95 %.3f mm, far %.3f %%\n",
+              acc.accuracy.mean_m * 1e3, acc.accuracy.p95_m * 1e3, complete.p95_m * 1e3,
+              acc.area_fraction_far * 100);
+  EXPECT_LE(acc.accuracy.mean_m, 0.0003);
+  EXPECT_LE(acc.accuracy.p95_m, 0.001);
+  EXPECT_LE(complete.p95_m, 0.001);
+  EXPECT_LT(acc.area_fraction_far, 0.005);
 }
 
 }  // namespace

@@ -10,12 +10,15 @@
 #include "nde5d/depth/filters.hpp"
 #include "nde5d/pipeline/job.hpp"
 #include "nde5d/recon/clean.hpp"
+#include "nde5d/recon/isolate.hpp"
 #include "nde5d/recon/registration.hpp"
 #include "nde5d/recon/surface.hpp"
 
 namespace nde5d::pipeline {
 
-/// The `reconstruct:` section. Every step but the surface is optional.
+/// The `reconstruct:` section. The depth filters, crop, empty scene and
+/// per-view outliers are off unless given; the part is isolated and the
+/// surface sized from the data unless told otherwise.
 struct ReconstructJob {
   std::filesystem::path capture;  ///< folder with capture.yaml
   // Depth filters, in the vendor's order (absent: skipped).
@@ -34,8 +37,8 @@ struct ReconstructJob {
   std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> crop;
   std::optional<std::filesystem::path> empty_scene;  ///< a capture folder without the part
   double empty_scene_epsilon_m = 0.005;
-  std::optional<recon::PlaneOptions> plane;
-  std::optional<recon::ClusterOptions> clusters;
+  /// Supporting planes and the part's clusters, automatic unless set.
+  recon::IsolateOptions isolate;
   std::optional<recon::OutlierOptions> outliers;
   recon::SurfaceOptions surface;
   std::optional<std::filesystem::path> reference;  ///< truth mesh for accuracy metrics

@@ -5,10 +5,14 @@
 // outliers. Each step is a pure function; each says how many points it kept.
 
 #include <optional>
+#include <vector>
 
 #include "nde5d/core/mesh.hpp"
 
 namespace nde5d::recon {
+
+/// The points (with their normals and colours) whose `keep` is true, in order.
+PointCloud keep_points(const PointCloud& cloud, const std::vector<bool>& keep);
 
 /// Points inside the axis-aligned box [lo, hi] (inclusive).
 PointCloud crop(const PointCloud& cloud, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);

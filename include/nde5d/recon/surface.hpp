@@ -8,6 +8,7 @@
 // inside the .cpp.
 
 #include <array>
+#include <optional>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "nde5d/core/mesh.hpp"
 #include "nde5d/core/progress.hpp"
 #include "nde5d/core/toolpath.hpp"
+#include "nde5d/recon/scale.hpp"
 
 namespace nde5d::recon {
 
@@ -23,20 +25,28 @@ namespace nde5d::recon {
 struct View {
   PointCloud cloud;
   Eigen::Vector3d camera_position = Eigen::Vector3d::Zero();
+  /// The camera's optical axis (unit; zero when unknown): what it aimed at.
+  Eigen::Vector3d camera_axis = Eigen::Vector3d::Zero();
 };
 
 enum class Smoothing { none, laplacian, taubin };
 
+/// The options marked "absent: from the data" follow from the measured
+/// spacing s and noise n of the views (recon/scale.hpp; docs/reconstruction.md):
+/// voxel 1.5 s, normal radius max(5 voxel, 8 n), trimming distance
+/// max(2 voxel, 3 n), and the Poisson depth whose cell is half the voxel
+/// over the cloud's extent.
 struct SurfaceOptions {
-  double voxel_m = 0.005;         ///< downsampling grid (0: none)
-  double normal_radius_m = 0.02;  ///< neighbourhood for normal estimation
-  int outlier_neighbours = 20;    ///< statistical outlier removal (0: none)
+  std::optional<double> voxel_m;          ///< downsampling grid (absent: from the data; 0: none)
+  std::optional<double> normal_radius_m;  ///< normal neighbourhood (absent: from the data)
+  int outlier_neighbours = 20;            ///< statistical outlier removal (0: none)
   double outlier_std_ratio = 2.0;
-  int poisson_depth = 9;  ///< octree depth of the Poisson solve
+  std::optional<int> poisson_depth;  ///< octree depth of the Poisson solve (absent: from the data)
   double density_quantile =
       0.02;  ///< drop vertices whose Poisson density is in this lowest fraction
-  double max_distance_m =
-      0.01;  ///< drop vertices farther than this from every input point (0: keep)
+  /// Drop vertices farther than this from every input point (absent: from
+  /// the data; 0: keep).
+  std::optional<double> max_distance_m;
   /// Drop connected pieces whose area is below this fraction of the whole
   /// mesh's (Poisson's floating islands; 0: keep all).
   double min_component_fraction = 0.01;
@@ -49,6 +59,12 @@ struct SurfaceOptions {
 
 /// Counts of what each step kept, for report.json.
 struct SurfaceReport {
+  DataScale scale;  ///< what the views measured
+  // The values used, given or from the data.
+  double voxel_m = 0.0;
+  double normal_radius_m = 0.0;
+  int poisson_depth = 0;
+  double max_distance_m = 0.0;
   size_t input_points = 0;
   size_t after_voxel = 0;
   size_t after_outliers = 0;
@@ -64,11 +80,13 @@ struct SurfaceReport {
 /// Reconstructs a triangle mesh (outward normals toward the cameras).
 /// Steps in order: per-view normals, merge, voxel, outliers, Poisson,
 /// density and distance trim, small components, smoothing, subdivision,
-/// decimation. Throws InputError if the views hold fewer than 100 points or
-/// nothing survives cleaning and trimming.
+/// decimation. Options absent from `options` follow from `scale` (measured
+/// here when null). Throws InputError if the views hold fewer than 100
+/// points or nothing survives cleaning and trimming.
 /// Progress: step "surface", one unit per view's normals and one per step after.
 Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& options,
-                         SurfaceReport* report = nullptr, Progress* progress = nullptr);
+                         SurfaceReport* report = nullptr, Progress* progress = nullptr,
+                         const DataScale* scale = nullptr);
 
 }  // namespace nde5d::recon
 
