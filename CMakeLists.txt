@@ -87,7 +87,8 @@ nde5d_module(kin
   PUBLIC nde5d::core
   PRIVATE urdfdom::urdfdom_model yaml-cpp TBB::tbb)
 nde5d_module(depth
-  SOURCES src/depth/deproject.cpp src/depth/filters.cpp src/depth/options_schema.cpp
+  SOURCES src/depth/deproject.cpp src/depth/filters.cpp src/depth/jump_edges.cpp
+          src/depth/options_schema.cpp
           src/depth/virtual_camera.cpp
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
@@ -108,6 +109,9 @@ nde5d_module(recon
           src/recon/options_schema.cpp src/recon/registration.cpp src/recon/surface.cpp
   PUBLIC nde5d::core nde5d::depth nde5d::raycast
   PRIVATE Open3D::Open3D TBB::tbb)
+# Every executable linking recon waits for OpenMP passively (see the file).
+target_sources(nde5d_recon INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/recon/openmp_wait_policy.cpp>)
 nde5d_module(post
   SOURCES src/post/abb_rapid.cpp src/post/common.cpp src/post/fanuc_ls.cpp src/post/kuka_krl.cpp
           src/post/from_path.cpp src/post/options_schema.cpp src/post/program.cpp
@@ -145,6 +149,13 @@ if(NDE5D_BUILD_TESTS OR NDE5D_BUILD_BENCH)
   add_library(nde5d_fixtures STATIC tests/fixtures/shapes.cpp tests/fixtures/cell.cpp)
   target_include_directories(nde5d_fixtures PUBLIC ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(nde5d_fixtures PUBLIC nde5d::core PRIVATE nde5d_warnings)
+  # The seeded reconstruction scenes (issue 11): parts, fixtures, views, rendered frames.
+  add_library(nde5d_scenes STATIC tests/fixtures/scenes.cpp)
+  target_link_libraries(nde5d_scenes PUBLIC nde5d_fixtures nde5d::depth nde5d::raycast
+                        PRIVATE nde5d::io nde5d_warnings)
+  # Scoring a reconstruction of a family scene against its part.
+  add_library(nde5d_scene_score STATIC tests/fixtures/scene_score.cpp)
+  target_link_libraries(nde5d_scene_score PUBLIC nde5d_scenes nde5d::recon PRIVATE nde5d_warnings)
 endif()
 if(NDE5D_BUILD_TESTS)
   enable_testing()

@@ -31,8 +31,10 @@ nde5d_test(raycast_tests
   SOURCES raycast/scene_test.cpp
   LIBS nde5d::raycast)
 nde5d_test(depth_tests
-  SOURCES depth/deproject_test.cpp depth/filters_test.cpp depth/virtual_camera_test.cpp
-  LIBS nde5d::depth)
+  SOURCES depth/deproject_test.cpp depth/filters_test.cpp depth/jump_edges_test.cpp
+          depth/scene_family_test.cpp
+          depth/virtual_camera_test.cpp
+  LIBS nde5d::depth nde5d::io nde5d_scenes)
 nde5d_test(recon_tests
   SOURCES recon/accuracy_test.cpp recon/clean_test.cpp recon/multi_view_test.cpp
           recon/registration_test.cpp recon/surface_test.cpp recon/car_panel_test.cpp
@@ -49,6 +51,9 @@ nde5d_test(pipeline_tests
           pipeline/options_test.cpp
           pipeline/progress_test.cpp pipeline/reconstruct_real_test.cpp
   LIBS nde5d::pipeline)
+nde5d_test(reconstruct_family_tests
+  SOURCES pipeline/reconstruct_family_test.cpp
+  LIBS nde5d::pipeline nde5d_scene_score)
 nde5d_test(cli_tests
   SOURCES cli/cli_test.cpp
   LIBS nde5d::io nde5d::depth)

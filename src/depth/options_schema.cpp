@@ -32,4 +32,18 @@ const Schema<TemporalOptions>& temporal_options_schema() {
   return s;
 }
 
+const Schema<JumpEdgeOptions>& jump_edge_options_schema() {
+  static const Schema<JumpEdgeOptions> s = [] {
+    Schema<JumpEdgeOptions> t;
+    t.boolean("enabled", &JumpEdgeOptions::enabled, "Drop flying pixels at silhouettes");
+    t.angle("max_incidence", &JumpEdgeOptions::max_incidence_rad,
+            Range::above_to(0, 1.5707963267948966),
+            "Steepest surface seen: a larger depth step is a jump");
+    t.number("noise_factor", &JumpEdgeOptions::noise_factor, Range::at_least(0),
+             "Noise allowance, in sigmas of a depth difference");
+    return t;
+  }();
+  return s;
+}
+
 }  // namespace nde5d::depth

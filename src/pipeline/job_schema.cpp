@@ -250,6 +250,8 @@ const Schema<ReconstructJob>& filters_schema() {
     Schema<ReconstructJob> t;
     t.field(decimation_field());
     t.field(threshold_field());
+    t.section("edges", &ReconstructJob::edges, depth::jump_edge_options_schema(),
+              "Flying pixels at silhouettes removed (on by default)");
     t.section("spatial", &ReconstructJob::spatial, depth::spatial_options_schema(),
               "Edge-preserving spatial filter, in the disparity domain (absent: off)");
     t.section("temporal", &ReconstructJob::temporal, depth::temporal_options_schema(),
@@ -298,8 +300,7 @@ const Schema<ReconstructJob>& clean_schema() {
     t.section(
         "clusters",
         [](ReconstructJob& j) -> recon::PartClusterOptions& { return j.isolate.clusters; },
-        recon::part_cluster_options_schema(),
-        "Keep the clusters the views aim at (on by default)");
+        recon::part_cluster_options_schema(), "Keep the clusters the views aim at (on by default)");
     t.section("outliers", &ReconstructJob::outliers, recon::outlier_options_schema(),
               "Outlier removal (absent: off)");
     return t;

@@ -1,6 +1,8 @@
 #include "nde5d/pipeline/reconstruct_stage.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "job_schema.hpp"
 #include "nde5d/core/error.hpp"
@@ -40,6 +42,11 @@ DepthImage filter_burst(const ReconstructJob& job, const std::vector<DepthImage>
       out_K = depth::decimate(K, *job.decimation);
     }
     if (job.threshold) img = depth::threshold(img, *job.threshold);
+    if (job.edges.enabled) {
+      depth::JumpEdgeOptions edges = job.edges;
+      edges.baseline_m = job.baseline_m;
+      img = depth::remove_jump_edges(img, out_K, edges);
+    }
     if (job.spatial || temporal) {
       const depth::DisparityOptions d{job.baseline_m, out_K.fx};
       DisparityImage disparity = depth::depth_to_disparity(img, d);
@@ -138,9 +145,8 @@ nlohmann::json registration_json(const recon::ViewRegistration& r, const std::st
 nlohmann::json scale_json(const recon::DataScale& s, const std::vector<std::string>& names) {
   nlohmann::json views = nlohmann::json::array();
   for (size_t v = 0; v < s.views.size(); ++v)
-    views.push_back({{"view", names[v]},
-                     {"spacing_m", s.views[v].spacing_m},
-                     {"noise_m", s.views[v].noise_m}});
+    views.push_back(
+        {{"view", names[v]}, {"spacing_m", s.views[v].spacing_m}, {"noise_m", s.views[v].noise_m}});
   return {{"spacing_m", s.spacing_m},
           {"coarse_spacing_m", s.coarse_spacing_m},
           {"noise_m", s.noise_m},
@@ -184,9 +190,10 @@ nlohmann::json isolation_json(const recon::Isolation& iso) {
           {"clusters", clusters},
           {"smaller_clusters_dropped", {{"count", unlisted}, {"points", unlisted_points}}},
           {"noise_cells_dropped", iso.noise_cells},
-          {"points", {{"in", iso.points_in},
-                      {"after_planes", iso.points_after_planes},
-                      {"out", iso.points_out}}}};
+          {"points",
+           {{"in", iso.points_in},
+            {"after_planes", iso.points_after_planes},
+            {"out", iso.points_out}}}};
 }
 
 nlohmann::json stats_json(const recon::DistanceStats& s) {
@@ -232,6 +239,31 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
   }
   report["cleaning"] = cleaning;
 
+  // Isolation needs one frame. Views with a pose are in the world frame
+  // already, off by the hand-eye error at most, so the part is found before
+  // registration and only the part is registered: a table would hold most
+  // of the points and leave the part's own shape to chance. Views without a
+  // pose are isolated after registration instead.
+  timings.start("isolate");
+  std::vector<const PointCloud*> clouds;
+  std::vector<std::string> names;
+  for (const LoadedView& v : views) {
+    clouds.push_back(&v.cloud);
+    names.push_back(v.name);
+  }
+  const recon::DataScale scale = recon::measure_scale(clouds);
+  report["scale"] = scale_json(scale, names);
+  const bool all_posed =
+      std::all_of(views.begin(), views.end(), [](const LoadedView& v) { return v.has_pose; });
+  std::optional<recon::Isolation> isolated;
+  if (all_posed) {
+    std::vector<recon::View> world;
+    for (const LoadedView& v : views)
+      world.push_back({v.cloud, v.T_world_camera.translation(), v.T_world_camera.linear().col(2)});
+    isolated = recon::isolate_part(world, scale, job.isolate);
+    for (size_t i = 0; i < views.size(); ++i) views[i].cloud = std::move(isolated->views[i].cloud);
+  }
+
   timings.start("register");
   std::vector<recon::CapturedView> captured;
   captured.reserve(views.size());
@@ -241,15 +273,18 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
   recon::RegisteredViews registered =
       recon::register_views(captured, registration_options(job), &register_progress);
   nlohmann::json registration = nlohmann::json::array();
+  recon::DataScale accepted_scale = scale;
+  accepted_scale.views.clear();
   for (const recon::ViewRegistration& r : registered.reports) {
     registration.push_back(registration_json(r, views[r.index].name));
-    if (r.is_accepted())
+    if (r.is_accepted()) {
       ++summary.views_used;
-    else
+      accepted_scale.views.push_back(scale.views[r.index]);
+    } else {
       ++summary.views_refused;
+    }
   }
   report["registration"] = registration;
-  merged = std::move(registered.merged);
   switch (registered.colors) {
     case recon::MergedColors::none:
       report["colors"] = "none (no colour frames)";
@@ -262,41 +297,34 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
       report["colors"] = "from the colour frames";
       break;
   }
+  if (!all_posed) {
+    timings.start("isolate");
+    isolated = recon::isolate_part(registered.views, accepted_scale, job.isolate);
+    registered.views = std::move(isolated->views);
+    // cloud.ply holds what the surface is made from.
+    registered.merged = PointCloud{};
+    for (const recon::View& v : registered.views) {
+      registered.merged.points.insert(registered.merged.points.end(), v.cloud.points.begin(),
+                                      v.cloud.points.end());
+      registered.merged.colors.insert(registered.merged.colors.end(), v.cloud.colors.begin(),
+                                      v.cloud.colors.end());
+    }
+    if (registered.colors != recon::MergedColors::kept) registered.merged.colors.clear();
+  }
+  report["isolation"] = isolation_json(*isolated);
+  merged = std::move(registered.merged);
+  summary.points = merged.points.size();
   if (merged.points.empty())
     throw InputError(
-        "reconstruct: no points left in any view after cleaning (see the cleaning "
-        "steps in the job; the first to empty a view is its last count)");
-
-  timings.start("isolate");
-  std::vector<const PointCloud*> clouds;
-  for (const recon::View& v : registered.views) clouds.push_back(&v.cloud);
-  const recon::DataScale scale = recon::measure_scale(clouds);
-  std::vector<std::string> accepted_names;
-  for (const recon::ViewRegistration& r : registered.reports)
-    if (r.is_accepted()) accepted_names.push_back(views[r.index].name);
-  report["scale"] = scale_json(scale, accepted_names);
-  recon::Isolation isolated = recon::isolate_part(registered.views, scale, job.isolate);
-  report["isolation"] = isolation_json(isolated);
-  summary.points = isolated.points_out;
-  if (isolated.points_out == 0)
-    throw InputError(
-        "reconstruct: isolating the part left no points; set clean.crop, or switch "
-        "clean.planes.enabled / clean.clusters.enabled off");
-  // cloud.ply holds what the surface is made from.
-  if (isolated.points_out != isolated.points_in) {
-    merged = PointCloud{};
-    for (const recon::View& v : isolated.views) {
-      merged.points.insert(merged.points.end(), v.cloud.points.begin(), v.cloud.points.end());
-      merged.colors.insert(merged.colors.end(), v.cloud.colors.begin(), v.cloud.colors.end());
-    }
-    if (registered.colors != recon::MergedColors::kept) merged.colors.clear();
-  }
+        "reconstruct: no points left in any view after cleaning and isolating the part; set "
+        "clean.crop, or switch clean.planes.enabled / clean.clusters.enabled off (see the "
+        "cleaning steps in the job)");
 
   timings.start("surface");
   recon::SurfaceReport surface;
   StageProgress surface_progress(timings);
-  summary.mesh = recon::reconstruct_surface(isolated.views, job.surface, &surface,
-                                            &surface_progress, &scale);
+  summary.mesh = recon::reconstruct_surface(registered.views, job.surface, &surface,
+                                            &surface_progress, &accepted_scale);
   report["surface"] = {{"voxel_m", surface.voxel_m},
                        {"normal_radius_m", surface.normal_radius_m},
                        {"poisson_depth", surface.poisson_depth},

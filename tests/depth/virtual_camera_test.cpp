@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <utility>
 
 #include "fixtures/shapes.hpp"
+#include "nde5d/core/error.hpp"
 #include "nde5d/depth/deproject.hpp"
 
 namespace nde5d::depth {
@@ -107,6 +110,54 @@ TEST(VirtualCamera, DeterministicForASeed) {
   EXPECT_NE(a.data, c.data);
   // Every sensed point lies on the ball within a few noise sigmas (0.5 m: ~1 mm).
   for (const auto& p : deproject(a, cam.intrinsics, T).points) EXPECT_NEAR(p.norm(), 0.2, 0.008);
+}
+
+TEST(VirtualCamera, FlyingPixelsMixDepthsAtTheSilhouetteOnly) {
+  // A 10 cm step: a box top 0.7 m from a camera over a table 0.8 m away. Seen
+  // from straight above the box, its walls face away: each pixel is either.
+  // (Its edges miss the pixel rays: a ray grazing a wall would see it.)
+  Mesh step = fixtures::plane(4.0, 4.0, 4, 4);
+  fixtures::append(step, fixtures::box({-0.1037, -0.1037, 0.0}, {0.1037, 0.1037, 0.1}));
+  const raycast::Scene scene(step);
+  CameraModel cam = d435_848x480();
+  cam.is_noisy = false;
+  const DepthImage clean = render_depth(scene, step, cam, looking_down(0.8), 5);
+  cam.flying_pixel_rate = 1.0;
+  const DepthImage flying = render_depth(scene, step, cam, looking_down(0.8), 5);
+  const auto is_edge = [&](int u, int v) {
+    for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+      const int un = u + du, vn = v + dv;
+      if (un >= 0 && vn >= 0 && un < clean.width && vn < clean.height &&
+          clean.at(un, vn) != clean.at(u, v))
+        return true;
+    }
+    return false;
+  };
+  int edges = 0, moved = 0;
+  for (int v = 0; v < clean.height; ++v)
+    for (int u = 0; u < clean.width; ++u) {
+      // Rate 0, the default: no depth but the two surfaces'.
+      ASSERT_TRUE(clean.at(u, v) == 700 || clean.at(u, v) == 800) << u << ", " << v;
+      const bool edge = is_edge(u, v);
+      edges += edge ? 1 : 0;
+      const std::uint16_t d = flying.at(u, v);
+      if (d == clean.at(u, v)) continue;
+      ++moved;
+      EXPECT_TRUE(edge) << "a flying pixel off the silhouette at " << u << ", " << v;
+      EXPECT_GE(d, 700);  // between the two surfaces
+      EXPECT_LE(d, 800);
+    }
+  // The box's outline is about 4 x 126 pixels long, with a pixel on each side.
+  EXPECT_GT(edges, 700);
+  // Every edge pixel flies; about 1 % lands within 0.5 mm of where it was.
+  EXPECT_GE(moved, edges * 97 / 100);
+  cam.flying_pixel_rate = 0.5;
+  int half = 0;
+  const DepthImage some = render_depth(scene, step, cam, looking_down(0.8), 5);
+  for (size_t i = 0; i < some.data.size(); ++i) half += some.data[i] != clean.data[i] ? 1 : 0;
+  EXPECT_NEAR(half, edges / 2, edges / 10);
+  cam.flying_pixel_rate = 1.5;
+  EXPECT_THROW((void)render_depth(scene, step, cam, looking_down(0.8), 5), InputError);
 }
 
 TEST(VirtualCamera, EllipsoidViewsLookAtTheCentre) {

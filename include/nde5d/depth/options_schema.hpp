@@ -4,6 +4,7 @@
 
 #include "nde5d/core/schema.hpp"
 #include "nde5d/depth/filters.hpp"
+#include "nde5d/depth/jump_edges.hpp"
 
 namespace nde5d::depth {
 
@@ -11,5 +12,8 @@ namespace nde5d::depth {
 const schema::Schema<SpatialOptions>& spatial_options_schema();
 /// TemporalOptions: alpha, delta, persistence.
 const schema::Schema<TemporalOptions>& temporal_options_schema();
+
+/// JumpEdgeOptions: enabled, max_incidence, noise_factor (the baseline is the filters').
+const schema::Schema<JumpEdgeOptions>& jump_edge_options_schema();
 
 }  // namespace nde5d::depth

@@ -8,6 +8,7 @@
 
 #include "nde5d/core/progress.hpp"
 #include "nde5d/depth/filters.hpp"
+#include "nde5d/depth/jump_edges.hpp"
 #include "nde5d/pipeline/job.hpp"
 #include "nde5d/recon/clean.hpp"
 #include "nde5d/recon/isolate.hpp"
@@ -16,7 +17,7 @@
 
 namespace nde5d::pipeline {
 
-/// The `reconstruct:` section. The depth filters, crop, empty scene and
+/// The `reconstruct:` section. The depth filters (but the jump-edge one), crop, empty scene and
 /// per-view outliers are off unless given; the part is isolated and the
 /// surface sized from the data unless told otherwise.
 struct ReconstructJob {
@@ -24,6 +25,7 @@ struct ReconstructJob {
   // Depth filters, in the vendor's order (absent: skipped).
   std::optional<depth::DecimationOptions> decimation;
   std::optional<depth::ThresholdOptions> threshold;
+  depth::JumpEdgeOptions edges;  ///< on unless switched off; its baseline is `baseline_m`
   std::optional<depth::SpatialOptions> spatial;  ///< run in the disparity domain
   std::optional<depth::TemporalOptions> temporal;
   std::optional<depth::HoleFill> hole_fill;

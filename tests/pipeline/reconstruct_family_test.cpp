@@ -1,0 +1,83 @@
+// `nde5d reconstruct` with default options on the seeded scene family
+// (tests/fixtures/scenes.hpp): parts of five shapes and several sizes on a
+// table, beside vices and clamps or not, 3..15 views at 0.4..1.0 m with D435
+// noise, flying pixels and hand-eye error. Nothing here is tuned per scene:
+// the job names the capture folder and nothing else.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "fixtures/scene_score.hpp"
+#include "fixtures/scenes.hpp"
+#include "nde5d/depth/virtual_camera.hpp"
+#include "nde5d/pipeline/reconstruct_stage.hpp"
+#include "nde5d/raycast/scene.hpp"
+
+namespace nde5d::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("nde5d_family_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+nlohmann::json read_json(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return nlohmann::json::parse(text.str());
+}
+
+void print_score(const fixtures::Scene& scene, const fixtures::SceneScore& s) {
+  std::printf(
+      "%-34s accuracy mean %.3f p95 %.3f mm | seen p95 %.3f mm | far %.3f %% | rigid %.2f mm "
+      "(views move it <= %.2f mm)\n",
+      scene.name.c_str(), s.accuracy.mean_m * 1e3, s.accuracy.p95_m * 1e3,
+      s.completeness.p95_m * 1e3, s.far_area_fraction * 100, s.rigid_residual_m * 1e3,
+      scene.max_view_displacement_m * 1e3);
+}
+
+class ReconstructFamily : public ::testing::TestWithParam<unsigned> {};
+
+TEST_P(ReconstructFamily, DefaultsGiveThePart) {
+  const fixtures::SceneSpec spec = fixtures::family_spec(GetParam());
+  if (spec.vice_touching) GTEST_SKIP() << "the vice touches the part: see ViceTouchingThePart";
+  const fixtures::Scene scene = fixtures::make_scene(spec);
+  const fs::path dir = scratch(std::to_string(GetParam()));
+  fixtures::write_capture(scene, dir / "capture");
+  ReconstructJob job;
+  job.capture = dir / "capture";
+  const ReconstructSummary summary = run_reconstruct(job, dir / "out");
+  const fixtures::SceneScore s = fixtures::score(summary.mesh, scene);
+  print_score(scene, s);
+  RecordProperty("accuracy_mean_mm", std::to_string(s.accuracy.mean_m * 1e3));
+  RecordProperty("accuracy_p95_mm", std::to_string(s.accuracy.p95_m * 1e3));
+  RecordProperty("seen_p95_mm", std::to_string(s.completeness.p95_m * 1e3));
+  RecordProperty("far_area_percent", std::to_string(s.far_area_fraction * 100));
+  EXPECT_LE(s.accuracy.mean_m, 0.0003);
+  EXPECT_LE(s.accuracy.p95_m, 0.001);
+  EXPECT_LE(s.completeness.p95_m, 0.001);
+  EXPECT_LE(s.far_area_fraction, 0.005);
+  EXPECT_LE(s.rigid_residual_m, scene.max_view_displacement_m + 0.0001);
+
+  // Each automatic decision is in the report.
+  const nlohmann::json report = read_json(dir / "out" / "report.json");
+  ASSERT_TRUE(report.contains("isolation"));
+  EXPECT_TRUE(report["isolation"]["planes"][0]["removed"].get<bool>()) << "the table";
+  EXPECT_GT(report["scale"]["noise_m"].get<double>(), 0.0);
+  EXPECT_GT(report["surface"]["voxel_m"].get<double>(), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeded, ReconstructFamily, ::testing::Range(0u, 20u));
+
+}  // namespace
+}  // namespace nde5d::pipeline
