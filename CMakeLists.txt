@@ -30,6 +30,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(turbojpeg REQUIRED IMPORTED_TARGET libturbojpeg)  # JPEG colour frames
+pkg_check_modules(tiff REQUIRED IMPORTED_TARGET libtiff-4>=4.5)  # TIFF depth frames
 
 add_library(nde5d_warnings INTERFACE)
 target_compile_options(nde5d_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -60,13 +61,15 @@ nde5d_module(core
   PUBLIC Eigen3::Eigen
   PRIVATE yaml-cpp)
 nde5d_module(io
-  SOURCES src/io/atomic_write.cpp src/io/capture_yaml.cpp src/io/image_io.cpp src/io/input_file.cpp
-          src/io/mapped_file.cpp src/io/mesh_io.cpp src/io/mesh_repair.cpp src/io/open3d_reader.cpp
+  SOURCES src/io/atomic_write.cpp src/io/capture_yaml.cpp src/io/depth_tiff.cpp src/io/image_io.cpp
+          src/io/input_file.cpp src/io/mapped_file.cpp src/io/mesh_io.cpp src/io/mesh_repair.cpp
+          src/io/open3d_reader.cpp
           src/io/ply_writer.cpp src/io/read_obj.cpp src/io/read_off.cpp src/io/read_ply.cpp
           src/io/read_stl.cpp src/io/staged_output.cpp src/io/text_scanner.cpp
           src/io/toolpath_io.cpp
   PUBLIC nde5d::core
-  PRIVATE Open3D::Open3D TBB::tbb yaml-cpp nlohmann_json::nlohmann_json PkgConfig::turbojpeg)
+  PRIVATE Open3D::Open3D TBB::tbb yaml-cpp nlohmann_json::nlohmann_json PkgConfig::turbojpeg
+          PkgConfig::tiff)
 nde5d_module(raycast
   SOURCES src/raycast/scene.cpp src/raycast/triangle_queries.cpp
   PUBLIC nde5d::core

@@ -17,8 +17,8 @@ target_link_libraries(bench_tsp PRIVATE nde5d::order nde5d_warnings)
 target_compile_definitions(bench_tsp PRIVATE NDE5D_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
 add_executable(bench_reconstruct reconstruct_bench.cpp)
-target_link_libraries(bench_reconstruct PRIVATE nde5d::recon nde5d::depth nde5d_fixtures
-                      Open3D::Open3D TBB::tbb nde5d_warnings)
+target_link_libraries(bench_reconstruct PRIVATE nde5d::pipeline nde5d_scenes Open3D::Open3D
+                      nlohmann_json::nlohmann_json TBB::tbb nde5d_warnings)
 
 add_executable(bench_check check_bench.cpp)
 target_link_libraries(bench_check PRIVATE nde5d::motion nde5d::plan nde5d::order nde5d_fixtures
@@ -26,3 +26,7 @@ target_link_libraries(bench_check PRIVATE nde5d::motion nde5d::plan nde5d::order
 
 add_executable(bench_ik ik_bench.cpp)
 target_link_libraries(bench_ik PRIVATE nde5d::kin benchmark::benchmark TBB::tbb nde5d_warnings)
+
+add_executable(bench_reconstruct_family reconstruct_family_bench.cpp)
+target_link_libraries(bench_reconstruct_family PRIVATE nde5d::pipeline nde5d::depth
+                      nde5d_scene_score Open3D::Open3D TBB::tbb nde5d_warnings)

@@ -25,8 +25,8 @@ nde5d_test(core_tests
   LIBS nde5d::core)
 nde5d_test(io_tests
   SOURCES io/depth_io_test.cpp io/mesh_io_test.cpp io/mesh_repair_test.cpp io/ply_writer_test.cpp
-          io/toolpath_io_test.cpp io/staged_output_test.cpp
-  LIBS nde5d::io PkgConfig::turbojpeg)
+          io/toolpath_io_test.cpp io/staged_output_test.cpp io/depth_tiff_test.cpp
+  LIBS nde5d::io nde5d::depth PkgConfig::turbojpeg PkgConfig::tiff Open3D::Open3D)
 nde5d_test(raycast_tests
   SOURCES raycast/scene_test.cpp
   LIBS nde5d::raycast)

@@ -1,15 +1,13 @@
-// Depth and colour frames: 16-bit depth PNGs, 8-bit colour PNGs and JPEGs.
+// Depth and colour frames: 16-bit depth PNGs, 8-bit colour PNGs and JPEGs, and the
+// choice between a PNG and a TIFF depth frame (depth_tiff.cpp).
 
 #include <turbojpeg.h>
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <memory>
 #include <new>
@@ -20,6 +18,7 @@
 #include <vector>
 
 #include "atomic_write.hpp"
+#include "depth_frame.hpp"
 #include "input_file.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/io/depth_io.hpp"
@@ -41,19 +40,16 @@
 //    its size, is rejected before Open3D allocates width * height pixels.
 
 namespace nde5d::io {
-namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<unsigned char> read_bytes(const fs::path& path) {
-  check_input_file(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path.string(), std::string("cannot open: ") + std::strerror(errno));
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
-  if (in.bad()) throw FileError(path.string(), "read failed");
-  return bytes;
+void check_depth_scale(double depth_scale) {
+  if (!(std::isfinite(depth_scale) && depth_scale > 0.0))
+    throw OptionError("depth_scale", "must be a positive number of raw units per metre, got " +
+                                         std::to_string(depth_scale));
 }
+
+namespace {
 
 // ---------------------------------------------------------------------------
 // PNG structure.
@@ -218,32 +214,57 @@ open3d::geometry::Image decode_png(const PngLayout& png, const std::string& file
   return img;
 }
 
+/// Whether `bytes` is not empty and starts like a PNG signature, as far as it
+/// goes (check_png names a cut-off signature as truncated).
+bool starts_like_png(const std::vector<unsigned char>& bytes) {
+  const size_t n = std::min(bytes.size(), kPngSignature.size());
+  return n > 0 && std::equal(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(n),
+                             kPngSignature.begin());
+}
+
+DepthImage decode_depth_png(const fs::path& path, std::vector<unsigned char> bytes,
+                            double depth_scale) {
+  const std::string file = path.string();
+  PngLayout png = check_png(path, std::move(bytes));
+  const open3d::geometry::Image img = decode_png(png, file);
+  if (img.bytes_per_channel_ != 2 || img.num_of_channels_ != 1)
+    throw FileError(file, "decoded as " + std::to_string(img.num_of_channels_) + " channel(s) of " +
+                              std::to_string(8 * img.bytes_per_channel_) +
+                              " bits; a depth frame is 16-bit single-channel");
+  const size_t n = static_cast<size_t>(png.width) * static_cast<size_t>(png.height);
+  if (img.width_ != png.width || img.height_ != png.height || img.data_.size() != 2 * n)
+    throw FileError(file, "decoded as " + std::to_string(img.width_) + "x" +
+                              std::to_string(img.height_) + ", but IHDR says " +
+                              std::to_string(png.width) + "x" + std::to_string(png.height));
+  DepthImage out;
+  out.width = png.width;
+  out.height = png.height;
+  out.depth_scale = depth_scale;
+  out.data.resize(n);
+  std::memcpy(out.data.data(), img.data_.data(), 2 * n);  // libpng gives host order
+  return out;
+}
+
 }  // namespace
 
 DepthImage read_depth_png(const fs::path& path, double depth_scale) {
-  if (!(std::isfinite(depth_scale) && depth_scale > 0.0))
-    throw OptionError("depth_scale", "must be a positive number of raw units per metre, got " +
-                                         std::to_string(depth_scale));
+  check_depth_scale(depth_scale);
+  try {
+    return decode_depth_png(path, read_input_bytes(path), depth_scale);
+  } catch (const std::bad_alloc&) {
+    throw FileError(path.string(), "out of memory while reading the image");
+  }
+}
+
+DepthImage read_depth_frame(const fs::path& path, double depth_scale) {
+  check_depth_scale(depth_scale);
   const std::string file = path.string();
   try {
-    PngLayout png = check_png(path, read_bytes(path));
-    const open3d::geometry::Image img = decode_png(png, file);
-    if (img.bytes_per_channel_ != 2 || img.num_of_channels_ != 1)
-      throw FileError(file, "decoded as " + std::to_string(img.num_of_channels_) +
-                                " channel(s) of " + std::to_string(8 * img.bytes_per_channel_) +
-                                " bits; a depth frame is 16-bit single-channel");
-    const size_t n = static_cast<size_t>(png.width) * static_cast<size_t>(png.height);
-    if (img.width_ != png.width || img.height_ != png.height || img.data_.size() != 2 * n)
-      throw FileError(file, "decoded as " + std::to_string(img.width_) + "x" +
-                                std::to_string(img.height_) + ", but IHDR says " +
-                                std::to_string(png.width) + "x" + std::to_string(png.height));
-    DepthImage out;
-    out.width = png.width;
-    out.height = png.height;
-    out.depth_scale = depth_scale;
-    out.data.resize(n);
-    std::memcpy(out.data.data(), img.data_.data(), 2 * n);  // libpng gives host order
-    return out;
+    std::vector<unsigned char> bytes = read_input_bytes(path);
+    if (bytes.empty()) throw FileError(file, "file is empty (0 bytes)");
+    if (starts_like_png(bytes)) return decode_depth_png(path, std::move(bytes), depth_scale);
+    if (starts_like_tiff(bytes)) return decode_depth_tiff(file, bytes, depth_scale);
+    throw FileError(file, "not a PNG or TIFF depth frame");
   } catch (const std::bad_alloc&) {
     throw FileError(file, "out of memory while reading the image");
   }
@@ -297,13 +318,11 @@ ColorImage decode_color_jpeg(const fs::path& path, const std::vector<unsigned ch
 ColorImage read_color_image(const fs::path& path) {
   const std::string file = path.string();
   try {
-    std::vector<unsigned char> bytes = read_bytes(path);
+    std::vector<unsigned char> bytes = read_input_bytes(path);
     if (bytes.empty()) throw FileError(file, "file is empty (0 bytes)");
     if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF)
       return decode_color_jpeg(path, bytes);
-    if (bytes.size() >= 4 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' &&
-        bytes[3] == 'G')
-      return decode_color_png(path, std::move(bytes));
+    if (starts_like_png(bytes)) return decode_color_png(path, std::move(bytes));
     throw FileError(file, "not a PNG or JPEG colour frame");
   } catch (const std::bad_alloc&) {
     throw FileError(file, "out of memory while reading the image");

@@ -1,5 +1,9 @@
 #include "input_file.hpp"
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <system_error>
 
@@ -17,6 +21,16 @@ void check_input_file(const fs::path& path) {
   if (ec) throw FileError(file, "cannot access: " + ec.message());
   if (fs::is_directory(status)) throw FileError(file, "is a directory, not a file");
   if (!fs::is_regular_file(status)) throw FileError(file, "not a regular file");
+}
+
+std::vector<unsigned char> read_input_bytes(const fs::path& path) {
+  check_input_file(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path.string(), std::string("cannot open: ") + std::strerror(errno));
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+  if (in.bad()) throw FileError(path.string(), "read failed");
+  return bytes;
 }
 
 }  // namespace nde5d::io

@@ -75,7 +75,7 @@ std::vector<LoadedView> load_views(const ReconstructJob& job, const std::filesys
       ++j;
     std::vector<DepthImage> burst;
     for (size_t k = i; k < j; ++k) {
-      DepthImage img = io::read_depth_png(capture.frames[k].depth, capture.depth_scale);
+      DepthImage img = io::read_depth_frame(capture.frames[k].depth, capture.depth_scale);
       if (img.width != capture.intrinsics.width || img.height != capture.intrinsics.height)
         throw FileError(capture.frames[k].depth.string(),
                         "is " + std::to_string(img.width) + " x " + std::to_string(img.height) +
@@ -129,10 +129,13 @@ recon::RegisterViewsOptions registration_options(const ReconstructJob& job) {
 
 nlohmann::json registration_json(const recon::ViewRegistration& r, const std::string& view) {
   nlohmann::json entry = {{"view", view}, {"known_pose", r.has_pose}};
-  if (r.method == recon::ViewMethod::icp || r.method == recon::ViewMethod::global) {
+  if (r.method == recon::ViewMethod::icp || r.method == recon::ViewMethod::global ||
+      r.method == recon::ViewMethod::icp_no_gain) {
     entry["fitness"] = r.fitness;
     entry["inlier_rmse_m"] = r.inlier_rmse_m;
   }
+  if (r.method == recon::ViewMethod::icp_no_gain)
+    entry["note"] = "ICP fitted no better than the pose as given, which is kept";
   if (r.method == recon::ViewMethod::defines_frame)
     entry["note"] = "first view with an unknown pose defines the frame";
   if (r.refusal == recon::ViewRefusal::no_points)
@@ -153,15 +156,16 @@ nlohmann::json scale_json(const recon::DataScale& s, const std::vector<std::stri
           {"views", views}};
 }
 
-nlohmann::json isolation_json(const recon::Isolation& iso) {
+nlohmann::json isolation_json(const recon::Isolation& iso, const std::vector<std::string>& names) {
   nlohmann::json planes = nlohmann::json::array();
   for (const recon::PlaneDecision& p : iso.planes)
-    planes.push_back({{"normal", {p.plane[0], p.plane[1], p.plane[2]}},
+    planes.push_back({{"view", names[p.view]},
+                      {"normal", {p.plane[0], p.plane[1], p.plane[2]}},
                       {"offset_m", p.plane[3]},
                       {"cells", p.cells},
                       {"fraction", p.fraction},
                       {"wall_cells_kept", p.wall_cells},
-                      {"views_aiming_at_it", p.aims_on_it},
+                      {"cells_beneath", p.cells_beneath},
                       {"removed", p.removed},
                       {"reason", p.reason}});
   // The largest clusters, and every kept one; the rest only counted.
@@ -245,24 +249,33 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
   // of the points and leave the part's own shape to chance. Views without a
   // pose are isolated after registration instead.
   timings.start("isolate");
-  std::vector<const PointCloud*> clouds;
+  // Each cloud in its own frame (the world's, or the camera's without a
+  // pose), with the camera it came from: enough to measure its scale.
+  std::vector<recon::View> own;
   std::vector<std::string> names;
-  for (const LoadedView& v : views) {
-    clouds.push_back(&v.cloud);
+  for (LoadedView& v : views) {
+    own.push_back(
+        {std::move(v.cloud), v.T_world_camera.translation(), v.T_world_camera.linear().col(2)});
     names.push_back(v.name);
   }
-  const recon::DataScale scale = recon::measure_scale(clouds);
+  const recon::DataScale scale = recon::measure_scale(own);
   report["scale"] = scale_json(scale, names);
+  // An empty-scene capture has taken the supports away already; what is
+  // left flat (a box's top) has nothing beneath it and must stay.
+  recon::IsolateOptions isolate = job.isolate;
+  if (!empty_scene.points.empty()) {
+    isolate.planes.enabled = false;
+    report["isolation_note"] = "supporting planes not searched: the empty scene removed them";
+  }
   const bool all_posed =
       std::all_of(views.begin(), views.end(), [](const LoadedView& v) { return v.has_pose; });
   std::optional<recon::Isolation> isolated;
+  std::vector<std::string> isolation_names = names;  // the views isolate_part saw
   if (all_posed) {
-    std::vector<recon::View> world;
-    for (const LoadedView& v : views)
-      world.push_back({v.cloud, v.T_world_camera.translation(), v.T_world_camera.linear().col(2)});
-    isolated = recon::isolate_part(world, scale, job.isolate);
-    for (size_t i = 0; i < views.size(); ++i) views[i].cloud = std::move(isolated->views[i].cloud);
+    isolated = recon::isolate_part(own, scale, isolate);
+    own = std::move(isolated->views);
   }
+  for (size_t i = 0; i < views.size(); ++i) views[i].cloud = std::move(own[i].cloud);
 
   timings.start("register");
   std::vector<recon::CapturedView> captured;
@@ -299,7 +312,10 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
   }
   if (!all_posed) {
     timings.start("isolate");
-    isolated = recon::isolate_part(registered.views, accepted_scale, job.isolate);
+    isolated = recon::isolate_part(registered.views, accepted_scale, isolate);
+    isolation_names.clear();
+    for (const recon::ViewRegistration& r : registered.reports)
+      if (r.is_accepted()) isolation_names.push_back(names[r.index]);
     registered.views = std::move(isolated->views);
     // cloud.ply holds what the surface is made from.
     registered.merged = PointCloud{};
@@ -311,7 +327,7 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
     }
     if (registered.colors != recon::MergedColors::kept) registered.merged.colors.clear();
   }
-  report["isolation"] = isolation_json(*isolated);
+  report["isolation"] = isolation_json(*isolated, isolation_names);
   merged = std::move(registered.merged);
   summary.points = merged.points.size();
   if (merged.points.empty())

@@ -1,15 +1,19 @@
 #include "nde5d/recon/isolate.hpp"
 
+#include <open3d/geometry/KDTreeFlann.h>
 #include <open3d/geometry/KDTreeSearchParam.h>
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/utility/Logging.h>
 #include <open3d/utility/Random.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/recon/clean.hpp"
@@ -25,13 +29,16 @@ namespace o3d = open3d::geometry;
 struct Grid {
   std::vector<Eigen::Vector3d> centres;
   std::vector<Eigen::Vector3d> normals;
-  std::vector<size_t> points;     // per cell
-  std::vector<double> band;       // per cell
+  std::vector<size_t> points;             // per cell
+  std::vector<double> band;               // per cell
   std::vector<std::vector<int>> cell_of;  // per view, per point
 };
 
-Grid make_grid(const std::vector<View>& views, const DataScale& scale, double g,
-               const std::optional<double>& fixed_band) {
+// The cells of the points of `views` whose mask is true (all when `keep`
+// is null); a dropped point's cell is -1.
+Grid make_grid(const std::vector<const View*>& views, const std::vector<ViewScale>& scales,
+               double pooled_noise, double g, const std::optional<double>& fixed_band,
+               const std::vector<std::vector<bool>>* keep) {
   Grid grid;
   std::unordered_map<std::uint64_t, int> index;
   std::vector<double> noise_sum;
@@ -45,13 +52,13 @@ Grid make_grid(const std::vector<View>& views, const DataScale& scale, double g,
   };
   grid.cell_of.resize(views.size());
   for (size_t v = 0; v < views.size(); ++v) {
-    const double noise = v < scale.views.size() && scale.views[v].noise_m > 0
-                             ? scale.views[v].noise_m
-                             : scale.noise_m;
-    const auto& pts = views[v].cloud.points;
-    grid.cell_of[v].resize(pts.size());
+    const ViewScale measured = scales[v].noise_m > 0 ? scales[v] : ViewScale{0, pooled_noise, 0, 0};
+    const auto& pts = views[v]->cloud.points;
+    grid.cell_of[v].assign(pts.size(), -1);
     for (size_t i = 0; i < pts.size(); ++i) {
-      const auto [it, fresh] = index.try_emplace(key(pts[i]), static_cast<int>(grid.centres.size()));
+      if (keep && !(*keep)[v][i]) continue;
+      const auto [it, fresh] =
+          index.try_emplace(key(pts[i]), static_cast<int>(grid.centres.size()));
       if (fresh) {
         grid.centres.emplace_back(Eigen::Vector3d::Zero());
         grid.points.push_back(0);
@@ -60,7 +67,7 @@ Grid make_grid(const std::vector<View>& views, const DataScale& scale, double g,
       const auto c = static_cast<size_t>(it->second);
       grid.centres[c] += pts[i];
       ++grid.points[c];
-      noise_sum[c] += noise;
+      noise_sum[c] += measured.noise_at(views[v]->depth_of(pts[i]));
       grid.cell_of[v][i] = it->second;
     }
   }
@@ -70,10 +77,12 @@ Grid make_grid(const std::vector<View>& views, const DataScale& scale, double g,
     grid.centres[c] /= n;
     grid.band[c] = fixed_band ? *fixed_band : std::max(3.0 * noise_sum[c] / n, g);
   }
-  o3d::PointCloud pcd;
-  pcd.points_ = grid.centres;
-  pcd.EstimateNormals(o3d::KDTreeSearchParamHybrid(3.0 * g, 30));
-  grid.normals = std::move(pcd.normals_);
+  if (!grid.centres.empty()) {
+    o3d::PointCloud pcd;
+    pcd.points_ = grid.centres;
+    pcd.EstimateNormals(o3d::KDTreeSearchParamHybrid(5.0 * g, 30));
+    grid.normals = std::move(pcd.normals_);
+  }
   return grid;
 }
 
@@ -106,10 +115,149 @@ int first_hit(const Grid& grid, const Aim& aim, double g, Usable usable) {
   return best_near >= 0 ? best_near : best_any;
 }
 
+// RANSAC's plane comes from three noisy cells: over a 1.5 m table a tilt
+// of a few tenths of a degree puts its far edge outside the band. A few
+// least-squares refits on the cells within the band, facing along it, fix it.
+Eigen::Vector4d refit(const Grid& grid, const std::vector<size_t>& ids, Eigen::Vector4d plane) {
+  for (int it = 0; it < 3; ++it) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::vector<size_t> in;
+    for (size_t c : ids)
+      if (std::abs(plane.head<3>().dot(grid.centres[c]) + plane[3]) < grid.band[c] &&
+          std::abs(grid.normals[c].dot(plane.head<3>())) >= 0.5) {
+        in.push_back(c);
+        mean += grid.centres[c];
+      }
+    if (in.size() < 3) break;
+    mean /= static_cast<double>(in.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (size_t c : in) cov += (grid.centres[c] - mean) * (grid.centres[c] - mean).transpose();
+    Eigen::Vector3d n = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+    if (n.dot(plane.head<3>()) < 0) n = -n;
+    plane << n, -n.dot(mean);
+  }
+  return plane;
+}
+
+// A support has nothing under it: of the cells still in the cloud whose
+// projection falls within the plane's outline (its inliers' footprint,
+// grown by a margin), those beyond its band on the side away from the
+// cameras. A box's top or a bracket's leg has the table under its edges.
+constexpr double kMaxBeneath = 0.05;  // of the plane's cells
+
+size_t cells_beneath(const Grid& grid, const std::vector<bool>& alive,
+                     const std::vector<bool>& on_plane, const Eigen::Vector4d& plane, double g) {
+  const Eigen::Vector3d normal = plane.head<3>();
+  const Eigen::Vector3d u = normal.unitOrthogonal(), v = normal.cross(u);
+  const double cell = std::max(4.0 * g, 0.01);
+  const auto key = [&](const Eigen::Vector3d& p, int du, int dv) {
+    const auto a = static_cast<std::int64_t>(std::floor(p.dot(u) / cell)) + du;
+    const auto b = static_cast<std::int64_t>(std::floor(p.dot(v) / cell)) + dv;
+    return (static_cast<std::uint64_t>(a) << 32) ^ static_cast<std::uint64_t>(b & 0xFFFFFFFF);
+  };
+  std::unordered_set<std::uint64_t> outline;
+  for (size_t c = 0; c < grid.centres.size(); ++c)
+    if (on_plane[c])
+      for (int du = -1; du <= 1; ++du)
+        for (int dv = -1; dv <= 1; ++dv) outline.insert(key(grid.centres[c], du, dv));
+  size_t beneath = 0;
+  for (size_t c = 0; c < grid.centres.size(); ++c)
+    if (alive[c] && !on_plane[c] && normal.dot(grid.centres[c]) + plane[3] < -grid.band[c] &&
+        outline.count(key(grid.centres[c], 0, 0)))
+      ++beneath;
+  return beneath;
+}
+
 std::string percent(double fraction) {
   char text[32];
   std::snprintf(text, sizeof text, "%.1f %%", 100.0 * fraction);
   return text;
+}
+
+// One view's supporting planes, largest first, removed; returns the mask
+// of the points kept. A plane with things beneath it is a face (a box's top,
+// a bracket's leg): kept, and left out of the next searches so that the
+// table under it can still be found.
+std::vector<bool> remove_support_planes(const View& view, const ViewScale& scale,
+                                        double pooled_noise, double g, const SupportPlaneOptions& o,
+                                        size_t index, std::vector<PlaneDecision>& decisions,
+                                        std::vector<double>& bands) {
+  const Grid grid = make_grid({&view}, {scale}, pooled_noise, g, o.distance_m, nullptr);
+  const size_t n = grid.centres.size();
+  std::vector<bool> alive(n, true), candidate(n, true);
+  if (n < 3) return std::vector<bool>(view.cloud.points.size(), true);
+  std::vector<double> sorted = grid.band;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(n / 2), sorted.end());
+  const double band = sorted[n / 2];
+  bands.push_back(band);
+  for (int k = 0; k < o.max_planes; ++k) {
+    std::vector<size_t> ids;
+    for (size_t c = 0; c < n; ++c)
+      if (alive[c] && candidate[c]) ids.push_back(c);
+    if (ids.size() < 3) break;
+    o3d::PointCloud pcd;
+    for (size_t c : ids) pcd.points_.push_back(grid.centres[c]);
+    open3d::utility::random::Seed(static_cast<int>(o.seed + static_cast<unsigned>(k)));
+    const auto [model, sample_inliers] = pcd.SegmentPlane(band, 3, o.iterations);
+    if (sample_inliers.empty() || !(model.head<3>().norm() > 0) || !model.allFinite()) break;
+    Eigen::Vector4d plane = refit(grid, ids, model / model.head<3>().norm());
+    // Toward the camera: it sees the side of a support that things stand on.
+    if (plane.head<3>().dot(view.camera_position) + plane[3] < 0) plane = -plane;
+
+    PlaneDecision d;
+    d.view = index;
+    d.plane = plane;
+    std::vector<bool> on_plane(n, false);
+    std::vector<size_t> walls;
+    for (size_t c : ids) {
+      if (std::abs(plane.head<3>().dot(grid.centres[c]) + plane[3]) >= grid.band[c]) continue;
+      // A wall standing on the plane reaches into its band; it faces across.
+      if (std::abs(grid.normals[c].dot(plane.head<3>())) < 0.5)
+        walls.push_back(c);
+      else
+        on_plane[c] = true;
+    }
+    // Only a wall that rises out of the band is one; a noisy normal on the
+    // table is not.
+    {
+      o3d::PointCloud above;
+      for (size_t c = 0; c < n; ++c)
+        if (alive[c] && plane.head<3>().dot(grid.centres[c]) + plane[3] >= grid.band[c])
+          above.points_.push_back(grid.centres[c]);
+      const o3d::KDTreeFlann tree(above);
+      std::vector<int> idx;
+      std::vector<double> d2;
+      for (size_t c : walls) {
+        if (!above.points_.empty() && tree.SearchRadius(grid.centres[c], 2.5 * g, idx, d2) > 0)
+          ++d.wall_cells;
+        else
+          on_plane[c] = true;
+      }
+    }
+    for (size_t c = 0; c < n; ++c) d.cells += on_plane[c] ? 1 : 0;
+    d.fraction = static_cast<double>(d.cells) / static_cast<double>(n);
+    if (d.fraction < o.min_fraction) {
+      d.reason = "holds " + percent(d.fraction) + " of the view, under planes.min_fraction";
+      decisions.push_back(d);
+      break;  // the next planes are smaller still
+    }
+    d.cells_beneath = cells_beneath(grid, alive, on_plane, plane, g);
+    if (static_cast<double>(d.cells_beneath) > kMaxBeneath * static_cast<double>(d.cells)) {
+      d.reason = std::to_string(d.cells_beneath) +
+                 " cells lie beneath it within its outline: a face of the part or of a fixture";
+      for (size_t c = 0; c < n; ++c)
+        if (on_plane[c]) candidate[c] = false;
+    } else {
+      d.removed = true;
+      d.reason = "a support: holds " + percent(d.fraction) + " of the view, nothing beneath it";
+      for (size_t c = 0; c < n; ++c)
+        if (on_plane[c]) alive[c] = false;
+    }
+    decisions.push_back(d);
+  }
+  std::vector<bool> keep(view.cloud.points.size());
+  for (size_t i = 0; i < keep.size(); ++i) keep[i] = alive[static_cast<size_t>(grid.cell_of[0][i])];
+  return keep;
 }
 
 void check(const IsolateOptions& o) {
@@ -143,83 +291,36 @@ Isolation isolate_part(const std::vector<View>& views, const DataScale& scale,
 
   open3d::utility::VerbosityContextManager quiet(open3d::utility::VerbosityLevel::Error);
   quiet.Enter();
-  const double g = o.grid_m.value_or(
-      1.5 * std::max({scale.coarse_spacing_m, scale.spacing_m, 1e-4}));
+  const double g =
+      o.grid_m.value_or(1.5 * std::max({scale.coarse_spacing_m, scale.spacing_m, 1e-4}));
   out.grid_m = g;
-  const Grid grid = make_grid(views, scale, g, o.planes.distance_m);
-  const size_t n = grid.centres.size();
-  out.cells = n;
-
   std::vector<Aim> aims;
   for (const View& v : views)
     if (v.camera_axis.norm() > 0.5) aims.push_back({v.camera_position, v.camera_axis.normalized()});
 
+  // Supporting planes, view by view: before registration each view's table
+  // agrees with itself, but not with the others' by the hand-eye error.
+  std::vector<std::vector<bool>> keep(views.size());
+  std::vector<double> bands;
+  for (size_t v = 0; v < views.size(); ++v) {
+    const ViewScale measured = v < scale.views.size() ? scale.views[v] : ViewScale{};
+    keep[v] = o.planes.enabled ? remove_support_planes(views[v], measured, scale.noise_m, g,
+                                                       o.planes, v, out.planes, bands)
+                               : std::vector<bool>(views[v].cloud.points.size(), true);
+  }
+  if (!bands.empty()) {
+    std::nth_element(bands.begin(), bands.begin() + static_cast<long>(bands.size() / 2),
+                     bands.end());
+    out.plane_band_m = bands[bands.size() / 2];
+  }
+  std::vector<const View*> all;
+  for (const View& v : views) all.push_back(&v);
+  std::vector<ViewScale> scales(views.size());
+  for (size_t v = 0; v < views.size() && v < scale.views.size(); ++v) scales[v] = scale.views[v];
+  const Grid grid = make_grid(all, scales, scale.noise_m, g, std::nullopt, &keep);
+  const size_t n = grid.centres.size();
+  out.cells = n;
   std::vector<bool> alive(n, true);
-  {
-    std::vector<double> bands = grid.band;
-    std::nth_element(bands.begin(), bands.begin() + static_cast<long>(n / 2), bands.end());
-    out.plane_band_m = bands[n / 2];
-  }
-
-  // Supporting planes, largest first. A plane most views aim at is the
-  // part's own face (a box's top, a bracket's leg): kept, and left out of
-  // the next searches so that the table behind it can still be found.
-  std::vector<bool> candidate(n, true);
-  for (int k = 0; o.planes.enabled && k < o.planes.max_planes; ++k) {
-    std::vector<size_t> ids;
-    for (size_t c = 0; c < n; ++c)
-      if (alive[c] && candidate[c]) ids.push_back(c);
-    if (ids.size() < 3) break;
-    o3d::PointCloud pcd;
-    for (size_t c : ids) pcd.points_.push_back(grid.centres[c]);
-    open3d::utility::random::Seed(static_cast<int>(o.planes.seed + static_cast<unsigned>(k)));
-    const auto [model, sample_inliers] =
-        pcd.SegmentPlane(out.plane_band_m, 3, o.planes.iterations);
-    if (sample_inliers.empty() || !(model.head<3>().norm() > 0) || !model.allFinite()) break;
-    Eigen::Vector4d plane = model / model.head<3>().norm();
-    // Toward the cameras: they see the side of a support that things stand on.
-    double side = 0;
-    for (const Aim& a : aims) side += plane.head<3>().dot(a.origin) + plane[3];
-    if (side < 0) plane = -plane;
-
-    PlaneDecision d;
-    d.plane = plane;
-    std::vector<bool> on_plane(n, false);
-    for (size_t c : ids) {
-      if (std::abs(plane.head<3>().dot(grid.centres[c]) + plane[3]) >= grid.band[c]) continue;
-      // A wall standing on the plane reaches into its band; it faces across.
-      if (std::abs(grid.normals[c].dot(plane.head<3>())) < 0.5) {
-        ++d.wall_cells;
-        continue;
-      }
-      on_plane[c] = true;
-      ++d.cells;
-    }
-    d.fraction = static_cast<double>(d.cells) / static_cast<double>(n);
-    for (const Aim& a : aims) {
-      const int hit = first_hit(grid, a, g, [&](size_t c) { return alive[c]; });
-      if (hit >= 0 && on_plane[static_cast<size_t>(hit)]) ++d.aims_on_it;
-    }
-    if (d.fraction < o.planes.min_fraction) {
-      d.reason = "holds " + percent(d.fraction) + " of the cloud, under planes.min_fraction";
-      out.planes.push_back(d);
-      break;  // the next planes are smaller still
-    }
-    if (!aims.empty() && 2 * d.aims_on_it > aims.size()) {
-      d.reason = std::to_string(d.aims_on_it) + " of " + std::to_string(aims.size()) +
-                 " views aim at it: a face of the part";
-      for (size_t c = 0; c < n; ++c)
-        if (on_plane[c]) candidate[c] = false;
-    } else {
-      d.removed = true;
-      d.reason = "a support: holds " + percent(d.fraction) + " of the cloud, " +
-                 std::to_string(d.aims_on_it) + " of " + std::to_string(aims.size()) +
-                 " views aim at it";
-      for (size_t c = 0; c < n; ++c)
-        if (on_plane[c]) alive[c] = false;
-    }
-    out.planes.push_back(d);
-  }
   const auto points_alive = [&] {
     size_t p = 0;
     for (size_t c = 0; c < n; ++c)
@@ -253,22 +354,43 @@ Isolation isolate_part(const std::vector<View>& views, const DataScale& scale,
       ++s.cells;
       s.points += grid.points[c];
       s.centroid += grid.centres[c];
-      lo[static_cast<size_t>(label[c])] = lo[static_cast<size_t>(label[c])].cwiseMin(grid.centres[c]);
-      hi[static_cast<size_t>(label[c])] = hi[static_cast<size_t>(label[c])].cwiseMax(grid.centres[c]);
+      lo[static_cast<size_t>(label[c])] =
+          lo[static_cast<size_t>(label[c])].cwiseMin(grid.centres[c]);
+      hi[static_cast<size_t>(label[c])] =
+          hi[static_cast<size_t>(label[c])].cwiseMax(grid.centres[c]);
     }
-    for (ClusterDecision& s : stats) s.centroid /= static_cast<double>(std::max<size_t>(s.cells, 1));
+    for (ClusterDecision& s : stats)
+      s.centroid /= static_cast<double>(std::max<size_t>(s.cells, 1));
+    // Each view's vote is shared among the clusters in proportion to their
+    // cells within 10 degrees of its optical axis (what the middle of its
+    // image shows); a view whose cone holds nothing votes for the cluster
+    // its axis passes closest to.
+    const double cos_cone = std::cos(10.0 * 3.14159265358979 / 180.0);
     for (const Aim& a : aims) {
-      const int hit = first_hit(grid, a, g, [&](size_t c) { return label[c] >= 0; });
-      if (hit < 0) continue;
+      std::vector<double> in_cone(stats.size(), 0.0);
+      double total = 0;
+      for (size_t c = 0; c < n; ++c) {
+        if (label[c] < 0) continue;
+        const Eigen::Vector3d d = grid.centres[c] - a.origin;
+        if (d.dot(a.axis) > cos_cone * d.norm()) {
+          in_cone[static_cast<size_t>(label[c])] += 1.0;
+          total += 1.0;
+        }
+      }
+      if (total == 0) {
+        const int hit = first_hit(grid, a, g, [&](size_t c) { return label[c] >= 0; });
+        if (hit < 0) continue;
+        in_cone[static_cast<size_t>(label[static_cast<size_t>(hit)])] = total = 1.0;
+      }
       ++out.aimed_views;
-      ++stats[static_cast<size_t>(label[static_cast<size_t>(hit)])].votes;
+      for (size_t k = 0; k < stats.size(); ++k) stats[k].votes += in_cone[k] / total;
     }
     std::vector<size_t> order(stats.size());
     for (size_t k = 0; k < order.size(); ++k) order[k] = k;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
       return stats[a].cells != stats[b].cells ? stats[a].cells > stats[b].cells : a < b;
     });
-    size_t top_votes = 0;
+    double top_votes = 0;
     for (const ClusterDecision& s : stats) top_votes = std::max(top_votes, s.votes);
     const bool by_aim = o.clusters.select == ClusterSelect::aimed && top_votes > 0;
     for (size_t rank = 0; rank < order.size(); ++rank) {
@@ -281,13 +403,12 @@ Isolation isolate_part(const std::vector<View>& views, const DataScale& scale,
                           : "smaller than the clusters kept";
         continue;
       }
-      const double needed =
-          std::max(1.0, o.clusters.min_vote_fraction * static_cast<double>(top_votes));
-      s.kept = static_cast<double>(s.votes) >= needed;
-      s.reason = s.kept ? std::to_string(s.votes) + " of " + std::to_string(out.aimed_views) +
-                              " views aim at it"
+      s.kept = s.votes > 0 && s.votes >= o.clusters.min_vote_fraction * top_votes;
+      char votes[64];
+      std::snprintf(votes, sizeof votes, "%.2f of %zu views' aim", s.votes, out.aimed_views);
+      s.reason = s.kept         ? std::string(votes) + " is on it"
                  : s.votes == 0 ? "no view aims at it"
-                                : std::to_string(s.votes) + " views aim at it, fewer than " +
+                                : std::string(votes) + " is on it, under " +
                                       percent(o.clusters.min_vote_fraction) +
                                       " of the most aimed-at cluster's";
     }
@@ -316,10 +437,10 @@ Isolation isolate_part(const std::vector<View>& views, const DataScale& scale,
   out.points_out = points_alive();
 
   for (size_t v = 0; v < views.size(); ++v) {
-    std::vector<bool> keep(views[v].cloud.points.size());
-    for (size_t i = 0; i < keep.size(); ++i)
-      keep[i] = alive[static_cast<size_t>(grid.cell_of[v][i])];
-    out.views[v].cloud = keep_points(views[v].cloud, keep);
+    std::vector<bool> keep_point(views[v].cloud.points.size());
+    for (size_t i = 0; i < keep_point.size(); ++i)
+      keep_point[i] = grid.cell_of[v][i] >= 0 && alive[static_cast<size_t>(grid.cell_of[v][i])];
+    out.views[v].cloud = keep_points(views[v].cloud, keep_point);
   }
   quiet.Exit();
   return out;

@@ -1,5 +1,7 @@
 #include "nde5d/recon/multi_view.hpp"
 
+#include <algorithm>
+#include <optional>
 #include <string>
 
 #include "nde5d/core/error.hpp"
@@ -30,12 +32,20 @@ RegisteredViews register_views(const std::vector<CapturedView>& views,
   const double grid = options.icp.max_correspondence_m.back();
 
   RegisteredViews out;
-  PointCloud& merged = out.merged;
-  bool has_uncolored = false;
-  for (size_t i = 0; i < views.size(); ++i) {
-    report_progress(progress, "register", i, views.size());
+  out.reports.resize(views.size());
+  std::vector<size_t> order(views.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (std::all_of(views.begin(), views.end(), [](const CapturedView& v) { return v.has_pose; }))
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return views[a].cloud.points.size() > views[b].cloud.points.size();
+    });
+  PointCloud merged;  // registration target, in processing order
+  std::vector<std::optional<View>> accepted(views.size());
+  for (size_t step = 0; step < order.size(); ++step) {
+    report_progress(progress, "register", step, views.size());
+    const size_t i = order[step];
     const CapturedView& v = views[i];
-    ViewRegistration& r = out.reports.emplace_back();
+    ViewRegistration& r = out.reports[i];
     r.index = i;
     r.has_pose = v.has_pose;
     if (v.cloud.points.empty()) {
@@ -48,13 +58,8 @@ RegisteredViews register_views(const std::vector<CapturedView>& views,
     } else if (v.has_pose && !options.refine) {
       r.method = ViewMethod::as_given;
     } else {
-      const PointCloud source = voxel_downsample(v.cloud, grid);
-      // Until a view without colours arrives, only some merged points have
-      // them; registration needs the points alone.
-      const bool partial_colors = !merged.colors.empty() && merged.colors.size() != merged.points.size();
-      const PointCloud target =
-          partial_colors ? voxel_downsample(PointCloud{merged.points, {}, {}}, grid)
-                         : voxel_downsample(merged, grid);
+      const PointCloud source = voxel_downsample(PointCloud{v.cloud.points, {}, {}}, grid);
+      const PointCloud target = voxel_downsample(merged, grid);
       r.method = v.has_pose ? ViewMethod::icp : ViewMethod::global;
       const RegistrationResult found =
           v.has_pose ? refine_icp(source, target, Pose::Identity(), options.icp)
@@ -62,7 +67,17 @@ RegisteredViews register_views(const std::vector<CapturedView>& views,
       r.fitness = found.fitness;
       r.inlier_rmse_m = found.inlier_rmse_m;
       r.T_model_view = found.T_target_source;
-      if (found.fitness < options.min_fitness) {
+      if (v.has_pose && !(found.fitness >= found.initial_fitness + 0.02 ||
+                          (found.inlier_rmse_m <= 0.9 * found.initial_rmse_m &&
+                           found.fitness >= found.initial_fitness))) {
+        r.method = ViewMethod::icp_no_gain;
+        r.fitness = found.initial_fitness;
+        r.inlier_rmse_m = found.initial_rmse_m;
+        r.T_model_view = Pose::Identity();
+      }
+      // Refused only when even ICP's best fit is poor: a pose kept as given
+      // may fit loosely where the views barely overlap.
+      if (std::max(found.fitness, r.fitness) < options.min_fitness) {
         r.refusal = ViewRefusal::low_fitness;
         continue;
       }
@@ -71,17 +86,28 @@ RegisteredViews register_views(const std::vector<CapturedView>& views,
     View view{transformed(v.cloud, r.T_model_view), T_model_camera.translation(),
               T_model_camera.linear().col(2)};
     merged.points.insert(merged.points.end(), view.cloud.points.begin(), view.cloud.points.end());
-    merged.colors.insert(merged.colors.end(), view.cloud.colors.begin(), view.cloud.colors.end());
+    accepted[i] = std::move(view);
+  }
+  // Outputs in input order.
+  bool has_uncolored = false;
+  for (size_t i = 0; i < views.size(); ++i) {
+    if (!accepted[i]) continue;
+    View& view = *accepted[i];
+    out.merged.points.insert(out.merged.points.end(), view.cloud.points.begin(),
+                             view.cloud.points.end());
+    out.merged.colors.insert(out.merged.colors.end(), view.cloud.colors.begin(),
+                             view.cloud.colors.end());
     if (view.cloud.colors.empty() && !has_uncolored) {
       has_uncolored = true;
       out.first_uncolored = i;
     }
     out.views.push_back(std::move(view));
   }
-  if (merged.colors.empty()) {
+  PointCloud& merged_out = out.merged;
+  if (merged_out.colors.empty()) {
     out.colors = MergedColors::none;
   } else if (has_uncolored) {
-    merged.colors.clear();
+    merged_out.colors.clear();
     out.colors = MergedColors::dropped;
   } else {
     out.colors = MergedColors::kept;

@@ -74,6 +74,8 @@ RegistrationResult icp(const o3d::PointCloud& source, o3d::PointCloud& target,
   if (!target.HasNormals())
     target.EstimateNormals(o3d::KDTreeSearchParamHybrid(o.normal_radius_m, 30));
   Eigen::Matrix4d T = initial;
+  const reg::RegistrationResult before =
+      reg::EvaluateRegistration(source, target, o.max_correspondence_m.back(), initial);
   reg::RegistrationResult last;
   for (double distance : o.max_correspondence_m) {
     last = reg::RegistrationICP(source, target, distance, T,
@@ -85,6 +87,8 @@ RegistrationResult icp(const o3d::PointCloud& source, o3d::PointCloud& target,
   r.T_target_source = to_pose(T);
   r.fitness = last.fitness_;
   r.inlier_rmse_m = last.inlier_rmse_;
+  r.initial_fitness = before.fitness_;
+  r.initial_rmse_m = before.inlier_rmse_;
   return r;
 }
 

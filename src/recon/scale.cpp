@@ -23,12 +23,13 @@ double quantile(std::vector<double> v, double q) {
 
 }  // namespace
 
-DataScale measure_scale(const std::vector<const PointCloud*>& clouds, size_t samples_per_view) {
+DataScale measure_scale(const std::vector<View>& views, size_t samples_per_view) {
   DataScale out;
-  out.views.resize(clouds.size());
-  std::vector<std::vector<double>> spacing(clouds.size()), noise(clouds.size());
-  for (size_t v = 0; v < clouds.size(); ++v) {
-    const std::vector<Eigen::Vector3d>& pts = clouds[v]->points;
+  out.views.resize(views.size());
+  std::vector<std::vector<double>> spacing(views.size()), noise(views.size()),
+      per_depth2(views.size());
+  for (size_t v = 0; v < views.size(); ++v) {
+    const std::vector<Eigen::Vector3d>& pts = views[v].cloud.points;
     if (pts.size() < 30 || samples_per_view == 0) continue;
     open3d::geometry::PointCloud pcd;
     pcd.points_ = pts;
@@ -36,6 +37,7 @@ DataScale measure_scale(const std::vector<const PointCloud*>& clouds, size_t sam
     const size_t n = std::min(samples_per_view, pts.size());
     spacing[v].assign(n, 0.0);
     noise[v].assign(n, 0.0);
+    per_depth2[v].assign(n, 0.0);
     tbb::parallel_for(size_t{0}, n, [&](size_t s) {
       const Eigen::Vector3d& p = pts[s * pts.size() / n];
       std::vector<int> idx;
@@ -54,15 +56,18 @@ DataScale measure_scale(const std::vector<const PointCloud*>& clouds, size_t sam
       }
       // The smallest eigenvalue is the scatter about the best plane; a plane
       // fit takes 3 degrees of freedom from the `found` residuals.
-      const double lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
-                                cov, Eigen::EigenvaluesOnly)
-                                .eigenvalues()[0];
+      const double lambda =
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov, Eigen::EigenvaluesOnly)
+              .eigenvalues()[0];
       noise[v][s] = std::sqrt(std::max(lambda, 0.0) / std::max(found - 3, 1));
+      const double z = views[v].depth_of(p);
+      per_depth2[v][s] = z > 0 ? noise[v][s] / (z * z) : 0.0;
     });
-    out.views[v] = {quantile(spacing[v], 0.5), quantile(noise[v], 0.5), n};
+    out.views[v] = {quantile(spacing[v], 0.5), quantile(noise[v], 0.5),
+                    quantile(per_depth2[v], 0.5), n};
   }
   std::vector<double> all_spacing, all_noise;
-  for (size_t v = 0; v < clouds.size(); ++v) {
+  for (size_t v = 0; v < views.size(); ++v) {
     all_spacing.insert(all_spacing.end(), spacing[v].begin(), spacing[v].end());
     all_noise.insert(all_noise.end(), noise[v].begin(), noise[v].end());
   }

@@ -5,6 +5,7 @@
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/geometry/TriangleMesh.h>
 #include <open3d/utility/Logging.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -33,6 +34,41 @@ void remove_small_components(o3d::TriangleMesh& mesh, double fraction, SurfaceRe
   mesh.RemoveUnreferencedVertices();
 }
 
+// Bilateral projection (Fleishman et al. 2003, on points): each point moves
+// along its normal by the weighted mean offset of its neighbours within
+// `radius`, the weights falling with distance (sigma radius / 2) and with
+// the offset itself (sigma `range`), so that a step or the far face of an
+// edge, whose offsets are large, does not pull the point. Poisson follows
+// its points closely; this is where the views' noise is averaged out.
+void denoise_along_normals(o3d::PointCloud& cloud, double radius, double range, int iterations) {
+  const double s2 = 2.0 * (0.5 * radius) * (0.5 * radius);
+  const double r2 = 2.0 * range * range;
+  for (int it = 0; it < iterations; ++it) {
+    const o3d::KDTreeFlann tree(cloud);
+    std::vector<Eigen::Vector3d> moved(cloud.points_.size());
+    tbb::parallel_for(size_t{0}, cloud.points_.size(), [&](size_t i) {
+      const Eigen::Vector3d& p = cloud.points_[i];
+      const Eigen::Vector3d& n = cloud.normals_[i];
+      std::vector<int> idx;
+      std::vector<double> d2;
+      tree.SearchRadius(p, radius, idx, d2);
+      double sum = 0, weight = 0;
+      for (size_t k = 0; k < idx.size(); ++k) {
+        const auto j = static_cast<size_t>(idx[k]);
+        const double offset = n.dot(cloud.points_[j] - p);
+        // Neighbours facing away (the other side of a thin wall) are not this surface.
+        const double facing = n.dot(cloud.normals_[j]);
+        if (facing <= 0) continue;
+        const double w = facing * std::exp(-d2[k] / s2 - offset * offset / r2);
+        sum += w * offset;
+        weight += w;
+      }
+      moved[i] = weight > 0 ? p + (sum / weight) * n : p;
+    });
+    cloud.points_ = std::move(moved);
+  }
+}
+
 }  // namespace
 
 Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o,
@@ -46,9 +82,7 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   if (scale) {
     r.scale = *scale;
   } else {
-    std::vector<const PointCloud*> clouds;
-    for (const View& v : views) clouds.push_back(&v.cloud);
-    r.scale = measure_scale(clouds);
+    r.scale = measure_scale(views);
   }
   // Lengths from the data (header); a view too small to measure leaves the
   // grid at the scale of a D435 at half a metre.
@@ -90,6 +124,10 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   r.after_outliers = cloud->points_.size();
   if (cloud->points_.size() < 100) throw InputError("reconstruct: nothing left after cleaning");
   for (auto& n : cloud->normals_) n.normalize();
+  r.denoise_radius_m = o.denoise_radius_m.value_or(2.5 * grain);
+  if (r.denoise_radius_m > 0)
+    denoise_along_normals(*cloud, r.denoise_radius_m, 2.0 * std::max(noise, 0.25 * grain),
+                          o.denoise_iterations);
   advance();
 
   // The octree spans 1.1 times the cloud's largest side; its finest cell

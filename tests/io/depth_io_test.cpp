@@ -2,23 +2,25 @@
 
 #include <gtest/gtest.h>
 #include <turbojpeg.h>
-#include <unistd.h>
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <functional>
-#include <random>
 #include <string>
 #include <vector>
 
+#include "io/depth_io_util.hpp"
 #include "nde5d/core/error.hpp"
 
 namespace fs = std::filesystem;
 using nde5d::CameraIntrinsics;
 using nde5d::DepthImage;
 using nde5d::FileError;
+using nde5d::io_test::DepthIoTest;
+using nde5d::io_test::expect_file_error;
+using nde5d::io_test::pattern;
+using nde5d::io_test::read_file;
+using nde5d::io_test::write_file;
 namespace io = nde5d::io;
 
 namespace {
@@ -117,81 +119,6 @@ std::vector<unsigned char> samples16(const std::vector<std::uint16_t>& v) {
   }
   return out;
 }
-
-// ---------------------------------------------------------------------------
-
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << text;
-  ASSERT_TRUE(out.good()) << p;
-}
-
-void write_file(const fs::path& p, const std::vector<unsigned char>& bytes) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(bytes.data()),
-            static_cast<std::streamsize>(bytes.size()));
-  ASSERT_TRUE(out.good()) << p;
-}
-
-std::vector<unsigned char> read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-/// Runs `f`, expects a FileError whose message starts with `file` and
-/// contains every one of `words`.
-void expect_file_error(const std::function<void()>& f, const fs::path& file,
-                       const std::vector<std::string>& words) {
-  try {
-    f();
-    ADD_FAILURE() << "no FileError for " << file;
-  } catch (const FileError& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind(file.string() + ": ", 0), 0U) << what;
-    for (const std::string& w : words)
-      EXPECT_NE(what.find(w), std::string::npos) << "'" << w << "' not in: " << what;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not a FileError: " << e.what();
-  }
-}
-
-DepthImage pattern(int w, int h, std::uint32_t seed) {
-  DepthImage img;
-  img.width = w;
-  img.height = h;
-  img.depth_scale = 5000.0;
-  std::mt19937 rng(seed);
-  std::uniform_int_distribution<int> dist(0, 65535);
-  img.data.resize(static_cast<size_t>(w) * static_cast<size_t>(h));
-  for (auto& v : img.data) v = static_cast<std::uint16_t>(dist(rng));
-  img.data.front() = 0;
-  img.data.back() = 65535;
-  if (img.data.size() > 3) {
-    img.data[1] = 1;
-    img.data[2] = 0x0100;  // a byte swap would turn these into each other
-  }
-  return img;
-}
-
-class DepthIoTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("nde5d_depth_io_" + std::to_string(::getpid()) + "_" +
-                                        info->test_suite_name() + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  [[nodiscard]] size_t files_in_dir() const {
-    return static_cast<size_t>(
-        std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
-  }
-  fs::path dir_;
-};
 
 // ---------------------------------------------------------------------------
 // PNG round trip and reading.

@@ -99,14 +99,17 @@ TEST(StageProgress, ReconstructCountsFramesViewsAndSurfaceSteps) {
   ReconstructJob job;
   job.capture = dir;
   job.refine = false;
+  // Progress, not isolation, is tested here: the scene is too coarse for it.
+  job.isolate.planes.enabled = false;
+  job.isolate.clusters.enabled = false;
   job.surface.poisson_depth = 6;
   job.surface.voxel_m = 0.02;
   job.surface.normal_radius_m = 0.06;
   job.surface.max_distance_m = 0.05;
   Recorder r;
   run_reconstruct(job, dir / "out", &r);
-  EXPECT_EQ(r.steps(),
-            (std::vector<std::string>{"load_and_filter", "clean", "register", "surface", "write"}));
+  EXPECT_EQ(r.steps(), (std::vector<std::string>{"load_and_filter", "clean", "isolate", "register",
+                                                 "surface", "write"}));
   r.expect_well_formed();
   size_t surface_total = 0, register_updates = 0;
   for (const auto& u : r.updates) {

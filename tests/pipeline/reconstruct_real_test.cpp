@@ -90,7 +90,11 @@ TEST(ReconstructRealData, RedwoodFramesWithTrajectory) {
   }
   const auto report = reconstruct("redwood", yaml);
   EXPECT_EQ(report["views_used"], 2);
-  EXPECT_GT(report["registration"][1]["fitness"].get<double>(), 0.5);
+  // The larger view is the model's first; the other is registered onto it.
+  double fitness = 0;
+  for (const auto& r : report["registration"])
+    if (r.contains("fitness")) fitness = r["fitness"].get<double>();
+  EXPECT_GT(fitness, 0.5);
   EXPECT_EQ(report["colors"], "from the colour frames");
   expect_colored_cloud("redwood");
 }

@@ -250,9 +250,7 @@ TEST(ReconCarPanel, DefaultsIsolateThePartWithoutAnEmptyScene) {
   std::vector<View> views;
   for (size_t i = 0; i < poses.size(); ++i)
     views.push_back({clouds[i], poses[i].translation(), poses[i].linear().col(2)});
-  std::vector<const PointCloud*> ptrs;
-  for (const View& v : views) ptrs.push_back(&v.cloud);
-  const DataScale scale = measure_scale(ptrs);
+  const DataScale scale = measure_scale(views);
   const Isolation iso = isolate_part(views, scale, {});
   std::printf("scale: spacing %.2f mm coarse %.2f noise %.2f mm; grid %.2f band %.2f eps %.2f\n",
               scale.spacing_m * 1e3, scale.coarse_spacing_m * 1e3, scale.noise_m * 1e3,
@@ -273,11 +271,13 @@ TEST(ReconCarPanel, DefaultsIsolateThePartWithoutAnEmptyScene) {
   Mesh up;
   up.vertices = panel.vertices;
   for (int f = 0; f < static_cast<int>(panel.triangles.size()); ++f)
-    if (face_normal_area(panel, f).normalized().z() > 0.5) up.triangles.push_back(panel.triangles[f]);
+    if (face_normal_area(panel, f).normalized().z() > 0.5)
+      up.triangles.push_back(panel.triangles[f]);
   const DistanceStats complete = distances_to(sample_surface(up, 100000, 7), mesh);
-  std::printf("defaults: accuracy mean %.3f p95 %.3f mm, completeness(up) p95 %.3f mm, far %.3f %%\n",
-              acc.accuracy.mean_m * 1e3, acc.accuracy.p95_m * 1e3, complete.p95_m * 1e3,
-              acc.area_fraction_far * 100);
+  std::printf(
+      "defaults: accuracy mean %.3f p95 %.3f mm, completeness(up) p95 %.3f mm, far %.3f %%\n",
+      acc.accuracy.mean_m * 1e3, acc.accuracy.p95_m * 1e3, complete.p95_m * 1e3,
+      acc.area_fraction_far * 100);
   EXPECT_LE(acc.accuracy.mean_m, 0.0003);
   EXPECT_LE(acc.accuracy.p95_m, 0.001);
   EXPECT_LE(complete.p95_m, 0.001);

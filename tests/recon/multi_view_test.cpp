@@ -103,12 +103,12 @@ TEST(RegisterViews, WrongPoseIsCorrectedAndStrangersAreRefused) {
   EXPECT_LT(Eigen::AngleAxisd(residual.linear()).angle(), 0.2 * kDeg);
   EXPECT_GT(wrong.fitness, 0.9);
   EXPECT_LT((r.views[1].camera_position - c.poses[1].translation()).norm(), 0.002);
-  // A right pose stays where it was: no point moves 1 mm.
+  // A right pose stays where it was: ICP cannot fit it better, so the pose
+  // as given is kept.
   const ViewRegistration& right = r.reports[2];
-  EXPECT_EQ(right.method, ViewMethod::icp);
+  EXPECT_EQ(right.method, ViewMethod::icp_no_gain);
   ASSERT_TRUE(right.is_accepted());
-  for (const Eigen::Vector3d& p : c.views[2].cloud.points)
-    ASSERT_LT((right.T_model_view * p - p).norm(), 0.001);
+  EXPECT_TRUE(right.T_model_view.isApprox(Pose::Identity()));
 
   EXPECT_EQ(r.reports[3].method, ViewMethod::icp);
   EXPECT_EQ(r.reports[3].refusal, ViewRefusal::low_fitness);

@@ -1,6 +1,6 @@
 #pragma once
-// Depth-camera files: 16-bit depth PNGs, intrinsics, and a capture folder's
-// capture.yaml (frames, their poses, the camera model).
+// Depth-camera files: 16-bit depth PNGs and TIFFs, intrinsics, and a capture
+// folder's capture.yaml (frames, their poses, the camera model).
 
 #include <filesystem>
 #include <optional>
@@ -15,6 +15,22 @@ namespace nde5d::io {
 /// the file for a missing, unreadable or truncated file, a colour image, or
 /// a bit depth other than 16.
 DepthImage read_depth_png(const std::filesystem::path& path, double depth_scale);
+
+/// Reads a 16-bit unsigned single-channel TIFF (0 = no data; the OpenNI/PCL
+/// grabbers' depth format): any compression this libtiff decodes (none,
+/// PackBits, LZW, Deflate, ...), strips or tiles, either byte order, the
+/// first and only image, top-left origin. `depth_scale` is raw units per
+/// metre. Throws OptionError for a depth_scale that is not positive, and
+/// FileError naming the file for a missing, empty, truncated or corrupt file,
+/// another format, samples that are not 16-bit unsigned (8-bit, signed,
+/// float), more than one sample a pixel (RGB, grey+alpha), a palette, zero
+/// size, several pages or another orientation. libtiff prints nothing.
+DepthImage read_depth_tiff(const std::filesystem::path& path, double depth_scale);
+
+/// A capture's depth frame: read_depth_png or read_depth_tiff, chosen by the
+/// file's signature (not its extension). Throws as they do, and FileError
+/// naming the file for one that is neither a PNG nor a TIFF.
+DepthImage read_depth_frame(const std::filesystem::path& path, double depth_scale);
 
 /// Reads an 8-bit colour (or grey) PNG or JPEG as RGB. Throws FileError
 /// naming the file for a missing, empty, truncated or corrupt file, another
@@ -51,10 +67,11 @@ struct Capture {
 ///   depth_scale: 1000
 ///   frames: [{depth: d.png, color: c.png, T_world_camera: {xyz: [..], quat_wxyz: [..]}
 ///             | [16 numbers, row-major 4x4]}]
-/// Paths are relative to `dir`. Throws FileError naming capture.yaml and the
-/// field (frames[2].T_world_camera) for anything missing or malformed, a
-/// non-unit quaternion, a matrix that is not a rigid transform, no frames,
-/// or a depth file that does not exist.
+/// Paths are relative to `dir`. A depth frame is a 16-bit PNG or TIFF, read
+/// with read_depth_frame (this function only checks that it exists). Throws
+/// FileError naming capture.yaml and the field (frames[2].T_world_camera)
+/// for anything missing or malformed, a non-unit quaternion, a matrix that
+/// is not a rigid transform, no frames, or a depth file that does not exist.
 Capture read_capture(const std::filesystem::path& dir);
 
 }  // namespace nde5d::io

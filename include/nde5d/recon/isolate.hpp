@@ -1,6 +1,7 @@
 #pragma once
 // Finding the part in registered views without a human (issue 11): the
-// supporting planes (a table, the floor, a fixture plate) are removed, the
+// supporting planes (a table, the floor, a fixture plate: large planes with
+// nothing beneath them) are removed, the
 // rest is split into connected clusters, and the clusters the cameras aim at
 // are kept: a robot's views of a part look at the part, not at the vice
 // beside it. Every decision comes back with its reason, for report.json.
@@ -34,16 +35,16 @@ struct SupportPlaneOptions {
 };
 
 enum class ClusterSelect {
-  aimed,    ///< the clusters the views' optical axes hit first
+  aimed,    ///< the clusters in the middle of the views, by their votes
   largest,  ///< the `keep` largest
 };
 
 struct PartClusterOptions {
   bool enabled = true;
-  ClusterSelect select = ClusterSelect::aimed;
-  std::optional<double> eps_m;  ///< DBSCAN radius (absent: 3 x the analysis grid)
-  int min_points = 10;          ///< grid cells that make a DBSCAN core point
-  int keep = 1;                 ///< `largest` only
+  ClusterSelect select = ClusterSelect::aimed;  ///< how clusters are chosen
+  std::optional<double> eps_m;                  ///< DBSCAN radius (absent: 3 x the analysis grid)
+  int min_points = 10;                          ///< grid cells that make a DBSCAN core point
+  int keep = 1;                                 ///< `largest` only
   /// `aimed`: a cluster is kept when it has at least this fraction of the
   /// votes of the most aimed-at one.
   double min_vote_fraction = 0.5;
@@ -56,11 +57,14 @@ struct IsolateOptions {
 };
 
 struct PlaneDecision {
+  size_t view = 0;                                  ///< planes are found view by view
   Eigen::Vector4d plane = Eigen::Vector4d::Zero();  ///< unit normal toward the cameras, offset
-  size_t cells = 0;                                 ///< grid cells within the band
-  double fraction = 0.0;                            ///< of all grid cells
+  size_t cells = 0;                                 ///< the view's grid cells within the band
+  double fraction = 0.0;                            ///< of the view's grid cells
   size_t wall_cells = 0;  ///< within the band but facing across it: kept (a part's wall)
-  size_t aims_on_it = 0;  ///< views whose optical axis hits it first
+  /// Cells beyond its band on the far side from the cameras, within its
+  /// outline: a support has (almost) none.
+  size_t cells_beneath = 0;
   bool removed = false;
   std::string reason;
 };
@@ -69,7 +73,9 @@ struct ClusterDecision {
   size_t cells = 0;
   size_t points = 0;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  size_t votes = 0;  ///< views aiming at it first
+  /// Views aiming at it: each view's one vote shared by the clusters within
+  /// 10 degrees of its optical axis, by their cells there.
+  double votes = 0.0;
   bool kept = false;
   std::string reason;
 };

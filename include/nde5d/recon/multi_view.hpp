@@ -38,6 +38,7 @@ enum class ViewMethod {
   as_given,       ///< kept where its pose puts it: the first view, or `refine` off
   defines_frame,  ///< the first view, pose unknown: its camera frame becomes the model's
   icp,            ///< its known pose refined by ICP against the model
+  icp_no_gain,    ///< ICP ran but fitted no better than the pose as given, which is kept
   global,         ///< pose unknown: global registration against the model, then ICP
 };
 
@@ -82,10 +83,16 @@ struct RegisteredViews {
   std::vector<ViewRegistration> reports;  ///< one per input view, in input order
 };
 
-/// Registers `views` in order, each against the merge of those accepted
+/// Registers `views` one at a time, each against the merge of those accepted
 /// before it: the first view with points is kept as given (its frame is the
 /// model's when it has no pose); a later view with a pose is refined by ICP
 /// (unless `options.refine` is off), one without by global registration.
+/// When every view has a pose they are taken largest first, so that the
+/// model grows from the view that saw most; otherwise in input order. An
+/// ICP refinement is kept only when it fits better than the pose as given
+/// (fitness up by 0.02, or inlier RMSE down by 10 % at no loss of fitness):
+/// ICP on a noisy view slides along flat faces by more than a good pose is
+/// off.
 /// Both clouds are thinned to the finest ICP distance first, so each view
 /// costs about the same however large the model grows. A view is refused
 /// when it has no points or its fitness is below `options.min_fitness`.

@@ -30,6 +30,9 @@ struct RegistrationResult {
   Pose T_target_source = Pose::Identity();  ///< maps source points onto the target
   double fitness = 0.0;  ///< fraction of source points with a correspondence (finest scale)
   double inlier_rmse_m = 0.0;
+  /// The same two at the initial pose, before any iteration.
+  double initial_fitness = 0.0;
+  double initial_rmse_m = 0.0;
 };
 
 /// Refines `initial` by point-to-plane ICP over the scales in `options`.

@@ -7,7 +7,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "nde5d/core/mesh.hpp"
+#include "nde5d/recon/view.hpp"
 
 namespace nde5d::recon {
 
@@ -17,7 +17,15 @@ struct ViewScale {
   /// Median RMS of the points about the local plane through their 24 nearest
   /// neighbours: the depth noise along the surface normal.
   double noise_m = 0.0;
+  /// The same noise divided by each sample's depth squared: stereo noise
+  /// grows as z^2, so a point at depth z has noise about this times z^2.
+  double noise_per_depth2 = 0.0;
   size_t samples = 0;  ///< points the medians were taken over
+
+  /// The noise expected at depth `z` (noise_m when the view has no depths).
+  [[nodiscard]] double noise_at(double z) const {
+    return noise_per_depth2 > 0 ? noise_per_depth2 * z * z : noise_m;
+  }
 };
 
 /// All views together: each view's scale and the pooled medians.
@@ -30,10 +38,9 @@ struct DataScale {
   double coarse_spacing_m = 0.0;
 };
 
-/// Measures each cloud on up to `samples_per_view` evenly spread points
-/// (deterministic). Clouds with fewer than 30 points get a zero scale and
+/// Measures each view on up to `samples_per_view` evenly spread points
+/// (deterministic). Views with fewer than 30 points get a zero scale and
 /// are left out of the pooled medians.
-DataScale measure_scale(const std::vector<const PointCloud*>& clouds,
-                        size_t samples_per_view = 2000);
+DataScale measure_scale(const std::vector<View>& views, size_t samples_per_view = 2000);
 
 }  // namespace nde5d::recon

@@ -18,16 +18,9 @@
 #include "nde5d/core/progress.hpp"
 #include "nde5d/core/toolpath.hpp"
 #include "nde5d/recon/scale.hpp"
+#include "nde5d/recon/view.hpp"
 
 namespace nde5d::recon {
-
-/// One view: its points in the world frame and where its camera was.
-struct View {
-  PointCloud cloud;
-  Eigen::Vector3d camera_position = Eigen::Vector3d::Zero();
-  /// The camera's optical axis (unit; zero when unknown): what it aimed at.
-  Eigen::Vector3d camera_axis = Eigen::Vector3d::Zero();
-};
 
 enum class Smoothing { none, laplacian, taubin };
 
@@ -47,6 +40,10 @@ struct SurfaceOptions {
   /// Drop vertices farther than this from every input point (absent: from
   /// the data; 0: keep).
   std::optional<double> max_distance_m;
+  /// Points are moved along their normals by the bilateral mean of their
+  /// neighbours within this radius before Poisson (absent: 2.5 voxels; 0: off).
+  std::optional<double> denoise_radius_m;
+  int denoise_iterations = 2;
   /// Drop connected pieces whose area is below this fraction of the whole
   /// mesh's (Poisson's floating islands; 0: keep all).
   double min_component_fraction = 0.01;
@@ -65,6 +62,7 @@ struct SurfaceReport {
   double normal_radius_m = 0.0;
   int poisson_depth = 0;
   double max_distance_m = 0.0;
+  double denoise_radius_m = 0.0;
   size_t input_points = 0;
   size_t after_voxel = 0;
   size_t after_outliers = 0;
