@@ -58,7 +58,7 @@ const Schema<SurfaceOptions>& surface_options_schema() {
     t.number("density_quantile", &SurfaceOptions::density_quantile, Range::from_below(0, 1),
              "Trim vertices of the lowest Poisson densities, this fraction");
     t.length("max_distance", &SurfaceOptions::max_distance_m, Range::at_least(0),
-             "Trim vertices farther from every point (absent: max(2 voxels, 3 x the noise); 0: keep)");
+             "Trim beyond this from every point (absent: from the data; 0: keep)");
     t.integer("outlier_neighbours", &SurfaceOptions::outlier_neighbours, 0, 1'000'000,
               "Statistical outlier removal before Poisson (0: none)");
     t.number("outlier_std_ratio", &SurfaceOptions::outlier_std_ratio, Range::above(0),
