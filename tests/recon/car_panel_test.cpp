@@ -24,104 +24,11 @@
 namespace nde5d::recon {
 namespace {
 
-constexpr double kHalfX = 0.20;  // panel 0.4 m x 0.3 m
-constexpr double kHalfY = 0.15;
-constexpr double kLift = 0.010;  // lowest point of the top sheet above the table
-constexpr double kStep = 0.019;  // honeycomb step
-constexpr double kStepY = 0.05;  // the step runs along x at this y
-
-// Height of the panel's top surface.
-double panel_height(double x, double y) {
-  const double u = x / kHalfX;
-  const double v = y / kHalfY;
-  double z = kLift + 0.015 * (1.0 - u * u) + 0.005 * (1.0 - v * v);  // gentle crown
-  // A ramp rising 10 mm from x = -0.10 to x = -0.03.
-  z += 0.010 * std::clamp((x + 0.10) / 0.07, 0.0, 1.0);
-  if (y > kStepY) z += kStep;
-  return z;
-}
-
-// Heightfield top sheet plus vertical skirts down to the table (a solid
-// piece resting on it). The step is a vertical wall: its grid line carries
-// two rows of vertices, one at each level.
-Mesh make_panel(int nx, int ny) {
-  Mesh m;
-  // Row coordinates; the step line is duplicated (lower then upper level).
-  std::vector<double> ys;
-  std::vector<bool> upper;
-  for (int j = 0; j <= ny; ++j) {
-    const double y = -kHalfY + 2.0 * kHalfY * j / ny;
-    ys.push_back(y);
-    upper.push_back(y > kStepY);
-  }
-  // Insert the step line exactly.
-  std::vector<double> rows;
-  std::vector<int> level;  // 0: lower, 1: upper
-  for (size_t j = 0; j < ys.size(); ++j) {
-    if (j > 0 && ys[j - 1] <= kStepY && ys[j] > kStepY) {
-      rows.push_back(kStepY);
-      level.push_back(0);
-      rows.push_back(kStepY);
-      level.push_back(1);
-    }
-    if (std::abs(ys[j] - kStepY) < 1e-12) continue;
-    rows.push_back(ys[j]);
-    level.push_back(upper[j] ? 1 : 0);
-  }
-  const int nr = static_cast<int>(rows.size());
-  const int cols = nx + 1;
-  auto top = [&](double x, int r) {
-    const double base = panel_height(x, kStepY - 1e-9);
-    if (std::abs(rows[r] - kStepY) < 1e-12) return level[r] ? base + kStep : base;
-    return panel_height(x, rows[r]);
-  };
-  for (int r = 0; r < nr; ++r)
-    for (int i = 0; i < cols; ++i) {
-      const double x = -kHalfX + 2.0 * kHalfX * i / nx;
-      m.vertices.emplace_back(x, rows[r], top(x, r));
-    }
-  auto id = [&](int i, int r) { return r * cols + i; };
-  for (int r = 0; r + 1 < nr; ++r)
-    for (int i = 0; i < nx; ++i) {
-      // CCW seen from above (+z); for the step wall (same y) the quad is
-      // vertical, facing -y, which this winding also gives.
-      m.triangles.emplace_back(id(i, r), id(i + 1, r), id(i + 1, r + 1));
-      m.triangles.emplace_back(id(i, r), id(i + 1, r + 1), id(i, r + 1));
-    }
-  // Skirts: each boundary vertex gets a copy at z = 0.
-  auto skirt = [&](const std::vector<int>& loop) {
-    // `loop` runs counter-clockwise seen from above, so outward is to its right.
-    const int base = static_cast<int>(m.vertices.size());
-    for (const int v : loop) m.vertices.emplace_back(m.vertices[v].x(), m.vertices[v].y(), 0.0);
-    for (size_t k = 0; k + 1 < loop.size(); ++k) {
-      const int a = loop[k], b = loop[k + 1];
-      const int a0 = base + static_cast<int>(k), b0 = base + static_cast<int>(k + 1);
-      m.triangles.emplace_back(a, a0, b0);
-      m.triangles.emplace_back(a, b0, b);
-    }
-  };
-  std::vector<int> loop;
-  for (int i = 0; i < cols; ++i) loop.push_back(id(i, 0));  // front, -y
-  skirt(loop);
-  loop.clear();
-  for (int r = 0; r < nr; ++r) loop.push_back(id(nx, r));  // right, +x
-  skirt(loop);
-  loop.clear();
-  for (int i = nx; i >= 0; --i) loop.push_back(id(i, nr - 1));  // back, +y
-  skirt(loop);
-  loop.clear();
-  for (int r = nr - 1; r >= 0; --r) loop.push_back(id(0, r));  // left, -x
-  skirt(loop);
-  compute_vertex_normals(m);
-  return m;
-}
-
-void append(Mesh& to, const Mesh& from) {
-  const int offset = static_cast<int>(to.vertices.size());
-  to.vertices.insert(to.vertices.end(), from.vertices.begin(), from.vertices.end());
-  for (const auto& t : from.triangles)
-    to.triangles.emplace_back(t + Eigen::Vector3i::Constant(offset));
-}
+// The panel is the shared fixture (tests/fixtures/shapes.hpp).
+constexpr double kHalfX = fixtures::CarPanel::half_x_m;
+constexpr double kHalfY = fixtures::CarPanel::half_y_m;
+Mesh make_panel(int nx, int ny) { return fixtures::car_panel(nx, ny); }
+using fixtures::append;
 
 double area(const Mesh& m, int f) { return 0.5 * face_normal_area(m, f).norm(); }
 
