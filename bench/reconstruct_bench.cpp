@@ -60,6 +60,11 @@ void run(const char* label, fixtures::Scene scene, const depth::CameraModel& cam
   std::printf("%s: %zu views of %d x %d, %zu points kept, %zu triangles\n", label,
               scene.frames.size(), camera.intrinsics.width, camera.intrinsics.height, s.points,
               s.mesh.triangles.size());
+  std::printf("  measured spacing %.2f mm, noise %.2f mm; isolation grid %.2f mm, voxel %.2f mm\n",
+              1e3 * report["scale"]["spacing_m"].get<double>(),
+              1e3 * report["scale"]["noise_m"].get<double>(),
+              1e3 * report["isolation"]["grid_m"].get<double>(),
+              1e3 * surface["voxel_m"].get<double>());
   for (const char* stage : {"load_and_filter", "isolate", "register", "surface"})
     if (t.contains(stage)) std::printf("  %-16s %7.2f s\n", stage, t[stage].get<double>());
   std::printf(

@@ -345,12 +345,14 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
                        {"normal_radius_m", surface.normal_radius_m},
                        {"poisson_depth", surface.poisson_depth},
                        {"max_distance_m", surface.max_distance_m},
+                       {"rim_distance_m", surface.rim_distance_m},
                        {"input_points", surface.input_points},
                        {"after_voxel", surface.after_voxel},
                        {"after_outliers", surface.after_outliers},
                        {"poisson_vertices", surface.poisson_vertices},
                        {"trimmed_by_density", surface.trimmed_by_density},
                        {"trimmed_by_distance", surface.trimmed_by_distance},
+                       {"trimmed_at_rim", surface.trimmed_at_rim},
                        {"triangles", surface.triangles}};
 
   if (job.reference) {

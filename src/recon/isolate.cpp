@@ -1,10 +1,10 @@
 #include "nde5d/recon/isolate.hpp"
 
 #include <open3d/geometry/KDTreeFlann.h>
-#include <open3d/geometry/KDTreeSearchParam.h>
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/utility/Logging.h>
 #include <open3d/utility/Random.h>
+#include <tbb/parallel_for.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -35,20 +35,26 @@ struct Grid {
 };
 
 // The cells of the points of `views` whose mask is true (all when `keep`
-// is null); a dropped point's cell is -1.
+// is null); a dropped point's cell is -1. Normals only when asked: the
+// plane search needs them, clustering does not.
 Grid make_grid(const std::vector<const View*>& views, const std::vector<ViewScale>& scales,
                double pooled_noise, double g, const std::optional<double>& fixed_band,
-               const std::vector<std::vector<bool>>* keep) {
+               const std::vector<std::vector<bool>>* keep, bool with_normals) {
   Grid grid;
   std::unordered_map<std::uint64_t, int> index;
   std::vector<double> noise_sum;
+  std::vector<Eigen::Matrix3d> second;  // per cell: sum of p p^T, p about `origin`
+  std::vector<Eigen::Vector3i> coords;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (const View* v : views)
+    if (!v->cloud.points.empty()) {
+      origin = v->cloud.points.front();
+      break;
+    }
   // 21 bits per axis: 2 million cells of a few millimetres is kilometres.
-  const auto key = [g](const Eigen::Vector3d& p) {
-    const auto axis = [g](double x) {
-      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x / g)) + (1 << 20)) &
-             0x1FFFFFu;
-    };
-    return axis(p.x()) | (axis(p.y()) << 21) | (axis(p.z()) << 42);
+  const auto key = [](const Eigen::Vector3i& c) {
+    const auto axis = [](int x) { return static_cast<std::uint64_t>(x + (1 << 20)) & 0x1FFFFFu; };
+    return axis(c.x()) | (axis(c.y()) << 21) | (axis(c.z()) << 42);
   };
   grid.cell_of.resize(views.size());
   for (size_t v = 0; v < views.size(); ++v) {
@@ -57,31 +63,53 @@ Grid make_grid(const std::vector<const View*>& views, const std::vector<ViewScal
     grid.cell_of[v].assign(pts.size(), -1);
     for (size_t i = 0; i < pts.size(); ++i) {
       if (keep && !(*keep)[v][i]) continue;
-      const auto [it, fresh] =
-          index.try_emplace(key(pts[i]), static_cast<int>(grid.centres.size()));
+      const Eigen::Vector3d p = pts[i] - origin;
+      const Eigen::Vector3i cell = (p / g).array().floor().cast<int>();
+      const auto [it, fresh] = index.try_emplace(key(cell), static_cast<int>(grid.centres.size()));
       if (fresh) {
         grid.centres.emplace_back(Eigen::Vector3d::Zero());
         grid.points.push_back(0);
         noise_sum.push_back(0.0);
+        coords.push_back(cell);
+        if (with_normals) second.emplace_back(Eigen::Matrix3d::Zero());
       }
       const auto c = static_cast<size_t>(it->second);
-      grid.centres[c] += pts[i];
+      grid.centres[c] += p;
+      if (with_normals) second[c] += p * p.transpose();
       ++grid.points[c];
       noise_sum[c] += measured.noise_at(views[v]->depth_of(pts[i]));
       grid.cell_of[v][i] = it->second;
     }
   }
+  // A cell's normal is that of the points in it and its 26 neighbours,
+  // from the summed moments: 1.5 cells around, sharp enough that a wall's
+  // foot is not tilted by the floor it stands on.
+  if (with_normals) {
+    grid.normals.resize(grid.centres.size());
+    tbb::parallel_for(size_t{0}, grid.centres.size(), [&](size_t c) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d sum2 = Eigen::Matrix3d::Zero();
+      double count = 0;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = index.find(key(coords[c] + Eigen::Vector3i(dx, dy, dz)));
+            if (it == index.end()) continue;
+            const auto k = static_cast<size_t>(it->second);
+            sum += grid.centres[k];
+            sum2 += second[k];
+            count += static_cast<double>(grid.points[k]);
+          }
+      const Eigen::Vector3d mean = sum / count;
+      const Eigen::Matrix3d cov = sum2 / count - mean * mean.transpose();
+      grid.normals[c] = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+    });
+  }
   grid.band.resize(grid.centres.size());
   for (size_t c = 0; c < grid.centres.size(); ++c) {
     const auto n = static_cast<double>(grid.points[c]);
-    grid.centres[c] /= n;
+    grid.centres[c] = grid.centres[c] / n + origin;
     grid.band[c] = fixed_band ? *fixed_band : std::max(3.0 * noise_sum[c] / n, g);
-  }
-  if (!grid.centres.empty()) {
-    o3d::PointCloud pcd;
-    pcd.points_ = grid.centres;
-    pcd.EstimateNormals(o3d::KDTreeSearchParamHybrid(5.0 * g, 30));
-    grid.normals = std::move(pcd.normals_);
   }
   return grid;
 }
@@ -182,7 +210,7 @@ std::vector<bool> remove_support_planes(const View& view, const ViewScale& scale
                                         double pooled_noise, double g, const SupportPlaneOptions& o,
                                         size_t index, std::vector<PlaneDecision>& decisions,
                                         std::vector<double>& bands) {
-  const Grid grid = make_grid({&view}, {scale}, pooled_noise, g, o.distance_m, nullptr);
+  const Grid grid = make_grid({&view}, {scale}, pooled_noise, g, o.distance_m, nullptr, true);
   const size_t n = grid.centres.size();
   std::vector<bool> alive(n, true), candidate(n, true);
   if (n < 3) return std::vector<bool>(view.cloud.points.size(), true);
@@ -317,7 +345,7 @@ Isolation isolate_part(const std::vector<View>& views, const DataScale& scale,
   for (const View& v : views) all.push_back(&v);
   std::vector<ViewScale> scales(views.size());
   for (size_t v = 0; v < views.size() && v < scale.views.size(); ++v) scales[v] = scale.views[v];
-  const Grid grid = make_grid(all, scales, scale.noise_m, g, std::nullopt, &keep);
+  const Grid grid = make_grid(all, scales, scale.noise_m, g, std::nullopt, &keep, false);
   const size_t n = grid.centres.size();
   out.cells = n;
   std::vector<bool> alive(n, true);

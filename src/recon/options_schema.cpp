@@ -5,31 +5,6 @@ namespace nde5d::recon {
 using schema::Range;
 using schema::Schema;
 
-const Schema<PlaneOptions>& plane_options_schema() {
-  static const Schema<PlaneOptions> s = [] {
-    Schema<PlaneOptions> t;
-    t.length("distance", &PlaneOptions::distance_m, Range::above(0),
-             "Inlier band of the RANSAC plane");
-    t.number("min_fraction", &PlaneOptions::min_fraction, Range::closed(0, 1),
-             "A plane holding less of the cloud is kept");
-    t.integer("iterations", &PlaneOptions::iterations, 1, 100'000'000, "RANSAC iterations");
-    return t;
-  }();
-  return s;
-}
-
-const Schema<ClusterOptions>& cluster_options_schema() {
-  static const Schema<ClusterOptions> s = [] {
-    Schema<ClusterOptions> t;
-    t.length("eps", &ClusterOptions::eps_m, Range::above(0), "DBSCAN neighbourhood radius");
-    t.integer("min_points", &ClusterOptions::min_points, 1, 1'000'000'000,
-              "Points that make a core point");
-    t.integer("keep", &ClusterOptions::keep, 1, 1'000'000, "Largest clusters kept");
-    return t;
-  }();
-  return s;
-}
-
 const Schema<OutlierOptions>& outlier_options_schema() {
   static const Schema<OutlierOptions> s = [] {
     Schema<OutlierOptions> t;
@@ -54,11 +29,13 @@ const Schema<SurfaceOptions>& surface_options_schema() {
     t.length("normal_radius", &SurfaceOptions::normal_radius_m, Range::above(0),
              "Neighbourhood for normals (absent: max(5 voxels, 8 x the noise))");
     t.integer("poisson_depth", &SurfaceOptions::poisson_depth, 4, 12,
-              "Octree depth of Poisson (absent: finest cell half a voxel)");
+              "Octree depth of Poisson (absent: finest cell at most a voxel)");
     t.number("density_quantile", &SurfaceOptions::density_quantile, Range::from_below(0, 1),
              "Trim vertices of the lowest Poisson densities, this fraction");
     t.length("max_distance", &SurfaceOptions::max_distance_m, Range::at_least(0),
              "Trim beyond this from every point (absent: from the data; 0: keep)");
+    t.length("rim_distance", &SurfaceOptions::rim_distance_m, Range::at_least(0),
+             "Peel the border where farther than this from every point (absent: 1 voxel)");
     t.integer("outlier_neighbours", &SurfaceOptions::outlier_neighbours, 0, 1'000'000,
               "Statistical outlier removal before Poisson (0: none)");
     t.number("outlier_std_ratio", &SurfaceOptions::outlier_std_ratio, Range::above(0),

@@ -1,5 +1,6 @@
 #include "nde5d/recon/registration.hpp"
 
+#include <open3d/geometry/KDTreeFlann.h>
 #include <open3d/geometry/KDTreeSearchParam.h>
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/pipelines/registration/CorrespondenceChecker.h>
@@ -8,8 +9,11 @@
 #include <open3d/pipelines/registration/TransformationEstimation.h>
 #include <open3d/utility/Logging.h>
 #include <open3d/utility/Random.h>
+#include <tbb/parallel_for.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -67,28 +71,110 @@ void check_icp_options(const IcpOptions& o) {
                       "must be positive, got " + std::to_string(o.normal_radius_m));
 }
 
+// Point-to-plane ICP (Chen and Medioni), Gauss-Newton on a small rotation
+// and translation per iteration. A source point's match is the nearest of
+// its 8 nearest target points within the distance whose normal agrees with
+// its own within 60 degrees. With normals oriented toward the cameras this
+// keeps the two faces of a thin wall apart: Open3D 0.16.1's ICP takes the
+// nearest point whatever it faces, and slid a view that saw a bracket's
+// outer face onto the inner face 7 mm away. Without normals on the source
+// (or with normals estimated here, unoriented) a normal and its opposite
+// agree, as in plain ICP.
+struct Fit {
+  size_t matched = 0;
+  double sum_d2 = 0.0;  ///< squared point distances of the matches
+  Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> Jtr = Eigen::Matrix<double, 6, 1>::Zero();
+};
+
+constexpr double kMinNormalAgreement = 0.5;  // cos 60 degrees
+
+// Matches under T, summed in fixed chunks and then in order, so that a
+// run gives the same pose bit for bit whatever the threads did.
+Fit match(const o3d::PointCloud& source, const o3d::PointCloud& target,
+          const o3d::KDTreeFlann& tree, const Eigen::Matrix4d& T, double distance, bool oriented) {
+  const size_t n = source.points_.size();
+  const size_t chunks = std::min<size_t>(64, n);
+  std::vector<Fit> part(chunks);
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = T.topRightCorner<3, 1>();
+  const bool source_normals = source.normals_.size() == n;
+  tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
+    Fit& f = part[c];
+    std::vector<int> idx;
+    std::vector<double> d2;
+    for (size_t i = c * n / chunks; i < (c + 1) * n / chunks; ++i) {
+      const Eigen::Vector3d p = R * source.points_[i] + t;
+      // The nearest point mostly faces the same way; the 8 nearest are
+      // searched only when it does not.
+      int found = tree.SearchHybrid(p, distance, 1, idx, d2);
+      const auto agrees = [&](int k) {
+        if (!source_normals) return true;
+        const double agree =
+            (R * source.normals_[i]).dot(target.normals_[static_cast<size_t>(idx[k])]);
+        return (oriented ? agree : std::abs(agree)) >= kMinNormalAgreement;
+      };
+      int best = found > 0 && agrees(0) ? 0 : -1;
+      if (found > 0 && best < 0) {
+        found = tree.SearchHybrid(p, distance, 8, idx, d2);
+        for (int k = 1; k < found && best < 0; ++k)  // nearest first
+          if (agrees(k)) best = k;
+      }
+      if (best < 0) continue;
+      const Eigen::Vector3d& q = target.points_[static_cast<size_t>(idx[best])];
+      const Eigen::Vector3d& nq = target.normals_[static_cast<size_t>(idx[best])];
+      Eigen::Matrix<double, 6, 1> J;
+      J << p.cross(nq), nq;
+      const double r = nq.dot(p - q);
+      f.JtJ += J * J.transpose();
+      f.Jtr += J * r;
+      f.sum_d2 += d2[static_cast<size_t>(best)];
+      ++f.matched;
+    }
+  });
+  Fit total;
+  for (const Fit& f : part) {
+    total.matched += f.matched;
+    total.sum_d2 += f.sum_d2;
+    total.JtJ += f.JtJ;
+    total.Jtr += f.Jtr;
+  }
+  return total;
+}
+
 RegistrationResult icp(const o3d::PointCloud& source, o3d::PointCloud& target,
                        const Eigen::Matrix4d& initial, const IcpOptions& o) {
-  // Point-to-plane without target normals silently returns the initial pose
-  // (docs/architecture.md, "Open3D registration"), so make sure they exist.
+  const bool oriented = target.HasNormals() && source.HasNormals();
   if (!target.HasNormals())
     target.EstimateNormals(o3d::KDTreeSearchParamHybrid(o.normal_radius_m, 30));
-  Eigen::Matrix4d T = initial;
-  const reg::RegistrationResult before =
-      reg::EvaluateRegistration(source, target, o.max_correspondence_m.back(), initial);
-  reg::RegistrationResult last;
-  for (double distance : o.max_correspondence_m) {
-    last = reg::RegistrationICP(source, target, distance, T,
-                                reg::TransformationEstimationPointToPlane(),
-                                reg::ICPConvergenceCriteria(1e-6, 1e-6, o.max_iterations));
-    T = last.transformation_;
-  }
+  const o3d::KDTreeFlann tree(target);
+  const auto summary = [&](const Fit& f, double& fitness, double& rmse) {
+    fitness = static_cast<double>(f.matched) / static_cast<double>(source.points_.size());
+    rmse = f.matched > 0 ? std::sqrt(f.sum_d2 / static_cast<double>(f.matched)) : 0.0;
+  };
   RegistrationResult r;
+  summary(match(source, target, tree, initial, o.max_correspondence_m.back(), oriented),
+          r.initial_fitness, r.initial_rmse_m);
+  Eigen::Matrix4d T = initial;
+  for (double distance : o.max_correspondence_m) {
+    for (int it = 0; it < o.max_iterations; ++it) {
+      const Fit f = match(source, target, tree, T, distance, oriented);
+      if (f.matched < 6) break;
+      const Eigen::Matrix<double, 6, 1> x = f.JtJ.ldlt().solve(-f.Jtr);
+      if (!x.allFinite()) break;
+      Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
+      const double angle = x.head<3>().norm();
+      if (angle > 0)
+        step.topLeftCorner<3, 3>() =
+            Eigen::AngleAxisd(angle, x.head<3>() / angle).toRotationMatrix();
+      step.topRightCorner<3, 1>() = x.tail<3>();
+      T = step * T;
+      if (angle < 1e-6 && x.tail<3>().norm() < 1e-6) break;  // 1 um: converged
+    }
+  }
+  summary(match(source, target, tree, T, o.max_correspondence_m.back(), oriented), r.fitness,
+          r.inlier_rmse_m);
   r.T_target_source = to_pose(T);
-  r.fitness = last.fitness_;
-  r.inlier_rmse_m = last.inlier_rmse_;
-  r.initial_fitness = before.fitness_;
-  r.initial_rmse_m = before.inlier_rmse_;
   return r;
 }
 

@@ -9,7 +9,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <unordered_map>
 
 #include "nde5d/core/error.hpp"
 
@@ -32,6 +34,65 @@ void remove_small_components(o3d::TriangleMesh& mesh, double fraction, SurfaceRe
   for (bool b : remove) r.component_triangles_removed += b ? 1 : 0;
   mesh.RemoveTrianglesByMask(remove);
   mesh.RemoveUnreferencedVertices();
+}
+
+// Poisson closes the surface: past the data's edge it carries on and
+// curls, and a distance trim loose enough to leave no holes inside the data
+// leaves that curl too. Peeling from the border inward removes the vertices
+// farther than `limit` from every point, as far as they reach; a sparse
+// spot inside the data is not on the border and stays. Marks them in
+// `remove` (which holds the earlier trims) and returns how many.
+size_t peel_rim(const o3d::TriangleMesh& mesh, const std::vector<double>& distance, double limit,
+                std::vector<bool>& remove) {
+  const size_t n = mesh.vertices_.size();
+  std::vector<std::vector<int>> neighbours(n);
+  // An edge of a triangle with a removed vertex, or of one triangle only,
+  // is on the border of what is left.
+  std::unordered_map<std::uint64_t, int> edge_uses;
+  const auto edge_key = [](int a, int b) {
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+           static_cast<std::uint32_t>(std::max(a, b));
+  };
+  std::vector<bool> border(n, false);
+  for (const Eigen::Vector3i& t : mesh.triangles_) {
+    const bool gone = remove[static_cast<size_t>(t[0])] || remove[static_cast<size_t>(t[1])] ||
+                      remove[static_cast<size_t>(t[2])];
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      neighbours[static_cast<size_t>(a)].push_back(b);
+      if (gone) {
+        border[static_cast<size_t>(a)] = true;
+      } else {
+        ++edge_uses[edge_key(a, b)];
+      }
+    }
+  }
+  for (const auto& [key, uses] : edge_uses)
+    if (uses == 1) {
+      border[static_cast<size_t>(key >> 32)] = true;
+      border[static_cast<size_t>(key & 0xFFFFFFFFu)] = true;
+    }
+  std::vector<size_t> front;
+  for (size_t v = 0; v < n; ++v)
+    if (border[v] && !remove[v] && distance[v] > limit) front.push_back(v);
+  size_t peeled = 0;
+  for (size_t v : front) {
+    if (remove[v]) continue;
+    remove[v] = true;
+    ++peeled;
+  }
+  while (!front.empty()) {
+    std::vector<size_t> next;
+    for (size_t v : front)
+      for (int w : neighbours[v])
+        if (!remove[static_cast<size_t>(w)] && distance[static_cast<size_t>(w)] > limit) {
+          remove[static_cast<size_t>(w)] = true;
+          ++peeled;
+          next.push_back(static_cast<size_t>(w));
+        }
+    front = std::move(next);
+  }
+  return peeled;
 }
 
 // Bilateral projection (Fleishman et al. 2003, on points): each point moves
@@ -92,6 +153,7 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   const double grain = std::max(r.voxel_m, spacing);
   r.normal_radius_m = o.normal_radius_m.value_or(std::max(5.0 * grain, 8.0 * noise));
   r.max_distance_m = o.max_distance_m.value_or(std::max(2.0 * grain, 3.0 * noise));
+  r.rim_distance_m = o.rim_distance_m.value_or(grain);
   open3d::utility::VerbosityContextManager quiet(open3d::utility::VerbosityLevel::Error);
   quiet.Enter();
 
@@ -131,12 +193,14 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   advance();
 
   // The octree spans 1.1 times the cloud's largest side; its finest cell
-  // should be half the voxel, so that Poisson does not blur what the grid kept.
+  // is at most the voxel, so that Poisson does not blur what the grid kept.
   const Eigen::Vector3d extent = cloud->GetMaxBound() - cloud->GetMinBound();
-  r.poisson_depth = o.poisson_depth.value_or(std::clamp(
-      static_cast<int>(std::ceil(std::log2(1.1 * extent.maxCoeff() / (0.5 * grain)))), 6, 10));
+  r.poisson_depth = o.poisson_depth.value_or(
+      std::clamp(static_cast<int>(std::ceil(std::log2(1.1 * extent.maxCoeff() / grain))), 6, 10));
+  // One thread: Open3D 0.16.1's threaded solver sums in a different order on
+  // every run, so the same job would not give the same mesh bytes.
   auto [poisson, density] = o3d::TriangleMesh::CreateFromPointCloudPoisson(
-      *cloud, static_cast<size_t>(r.poisson_depth), 0.0f, 1.1f, false, 2);
+      *cloud, static_cast<size_t>(r.poisson_depth), 0.0f, 1.1f, false, 1);
   r.poisson_vertices = poisson->vertices_.size();
   advance();
 
@@ -153,19 +217,26 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
         ++r.trimmed_by_density;
       }
   }
-  if (r.max_distance_m > 0) {
+  // Each vertex's distance to the nearest point, for both distance trims.
+  std::vector<double> distance(poisson->vertices_.size(), 0.0);
+  if (r.max_distance_m > 0 || r.rim_distance_m > 0) {
     const o3d::KDTreeFlann tree(*cloud);
-    std::vector<int> idx(1);
-    std::vector<double> d2(1);
-    for (size_t i = 0; i < poisson->vertices_.size(); ++i) {
-      if (remove[i]) continue;
-      if (tree.SearchKNN(poisson->vertices_[i], 1, idx, d2) < 1 ||
-          d2[0] > r.max_distance_m * r.max_distance_m) {
+    tbb::parallel_for(size_t{0}, poisson->vertices_.size(), [&](size_t i) {
+      std::vector<int> idx(1);
+      std::vector<double> d2(1);
+      distance[i] = tree.SearchKNN(poisson->vertices_[i], 1, idx, d2) < 1
+                        ? std::numeric_limits<double>::infinity()
+                        : std::sqrt(d2[0]);
+    });
+  }
+  if (r.max_distance_m > 0)
+    for (size_t i = 0; i < poisson->vertices_.size(); ++i)
+      if (!remove[i] && distance[i] > r.max_distance_m) {
         remove[i] = true;
         ++r.trimmed_by_distance;
       }
-    }
-  }
+  if (r.rim_distance_m > 0)
+    r.trimmed_at_rim = peel_rim(*poisson, distance, r.rim_distance_m, remove);
   poisson->RemoveVerticesByMask(remove);
   poisson->RemoveUnreferencedVertices();
   advance();

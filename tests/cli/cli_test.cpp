@@ -537,15 +537,10 @@ TEST(CliRerun, ReconstructFromItsReportsOptions) {
   clean: {crop: {min: [-0.2, -0.15, 0.01], max: [0.2, 0.15, 0.2]}, outliers: {neighbours: 10}}
   surface: {voxel: 5 mm, normal_radius: 15 mm, poisson_depth: 7, max_distance: 8 mm}
 )");
-  // Open3D 0.16.1's Poisson is not bit-repeatable from one run to the next, even of
-  // the same job: its mesh has the same counts but other bytes. Everything
-  // before it (filters, registration, cleaning: cloud.ply) is.
+  // Poisson runs on one thread: Open3D 0.16.1's threaded solver sums in another
+  // order from run to run, and the trim then keeps a triangle more or less.
   expect_reruns_identically("reconstruct", "--job " + (dir / "job.yaml").string(), dir, dir / "out",
-                            {"cloud.ply"});
-  const auto first = nlohmann::json::parse(read(dir / "out" / "report.json"));
-  const auto again = nlohmann::json::parse(read(dir / "reconstruct_rerun" / "report.json"));
-  EXPECT_EQ(first["surface"], again["surface"]);
-  EXPECT_EQ(first["mesh"], again["mesh"]);
+                            {"cloud.ply", "mesh.ply"});
 }
 
 const fs::path kCellJob = fs::path(NDE5D_SOURCE_DIR) / "examples" / "cell" / "job.yaml";

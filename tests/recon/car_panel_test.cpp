@@ -70,17 +70,19 @@ TEST(ReconCarPanel, TableAndViceRemovedAndAveragingBeatsTheNoise) {
   const std::vector<PointCloud> with_part = capture(full, poses, 11);
   const std::vector<PointCloud> without = capture(empty, poses, 101);
 
-  std::vector<View> views;
-  for (size_t i = 0; i < poses.size(); ++i) {
-    PointCloud c = subtract_scene(with_part[i], without[i], 0.004);
-    ClusterOptions cl;
-    cl.eps_m = 0.008;
-    cl.min_points = 10;
-    cl.keep = 1;
-    c = keep_largest_clusters(c, cl);
-    c = remove_outliers(c, OutlierOptions{});
-    ASSERT_GT(c.points.size(), 10000u) << "view " << i;
-    views.push_back({c, poses[i].translation()});
+  std::vector<View> subtracted;
+  for (size_t i = 0; i < poses.size(); ++i)
+    subtracted.push_back({subtract_scene(with_part[i], without[i], 0.004), poses[i].translation()});
+  // What the subtraction left of the vice's and the table's edges goes with
+  // every cluster but the largest.
+  IsolateOptions isolate;
+  isolate.planes.enabled = false;
+  isolate.clusters.select = ClusterSelect::largest;
+  isolate.clusters.eps_m = 0.008;
+  std::vector<View> views = isolate_part(subtracted, measure_scale(subtracted), isolate).views;
+  for (size_t i = 0; i < views.size(); ++i) {
+    views[i].cloud = remove_outliers(views[i].cloud, OutlierOptions{});
+    ASSERT_GT(views[i].cloud.points.size(), 10000u) << "view " << i;
   }
 
   SurfaceOptions options;

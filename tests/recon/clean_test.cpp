@@ -194,59 +194,6 @@ TEST(ReconClean, SubtractSceneRemovesTableAndViceKeepsPart) {
   EXPECT_EQ(subtract_scene(in, PointCloud{}, 0.015).points.size(), in.points.size());
 }
 
-TEST(ReconClean, RemovePlaneRemovesTheTable) {
-  const PointCloud in = scene();
-  std::optional<Eigen::Vector4d> plane;
-  const PointCloud out = remove_plane(in, PlaneOptions{}, &plane);
-  EXPECT_LE(count(out, kTable), kTablePoints / 100);
-  EXPECT_GE(count(out, kPart), kPartPoints * 99 / 100);
-  EXPECT_EQ(count(out, kOutlier), kOutliers);
-  expect_aligned_subset(in, out);
-  ASSERT_TRUE(plane.has_value());
-  const Eigen::Vector3d n = plane->head<3>();
-  EXPECT_NEAR(n.norm(), 1.0, 1e-9);
-  EXPECT_LE(std::acos(std::min(1.0, std::abs(n.z()))), 1.0 * std::numbers::pi / 180);
-  EXPECT_LE(std::abs((*plane)[3]), 0.001);  // through z = 0 within a noise sigma
-
-  // Same seed, same answer.
-  std::optional<Eigen::Vector4d> again;
-  EXPECT_EQ(remove_plane(in, PlaneOptions{}, &again).points.size(), out.points.size());
-  ASSERT_TRUE(again.has_value());
-  EXPECT_GE(std::abs(again->head<3>().dot(n)), std::cos(1e-3));
-}
-
-TEST(ReconClean, RemovePlaneLeavesASmallPlaneAlone) {
-  const PointCloud in = scene();
-  // The table holds about 80% of the points; demand more and nothing goes.
-  PlaneOptions o;
-  o.min_fraction = 0.9;
-  std::optional<Eigen::Vector4d> plane = Eigen::Vector4d::Zero();
-  const PointCloud out = remove_plane(in, o, &plane);
-  EXPECT_EQ(out.points.size(), in.points.size());
-  EXPECT_FALSE(plane.has_value());
-}
-
-TEST(ReconClean, KeepLargestClustersAfterPlaneRemoval) {
-  const PointCloud in = scene();
-  const PointCloud no_table = remove_plane(in, PlaneOptions{});
-  const int vice_left = count(no_table, kVice);
-  ClusterOptions o;
-  o.eps_m = 0.02;
-  const PointCloud part = keep_largest_clusters(no_table, o);
-  EXPECT_GE(count(part, kPart), kPartPoints * 95 / 100);
-  EXPECT_EQ(count(part, kPart), static_cast<int>(part.points.size()));  // the part and nothing else
-  expect_aligned_subset(in, part);
-
-  o.keep = 2;
-  const PointCloud both = keep_largest_clusters(no_table, o);
-  EXPECT_GE(count(both, kPart), kPartPoints * 95 / 100);
-  EXPECT_GE(count(both, kVice), vice_left * 95 / 100);
-  // A few table points just outside the plane band touch the vice's foot.
-  EXPECT_LE(count(both, kTable), 10);
-  EXPECT_EQ(count(both, kOutlier), 0);
-  expect_aligned_subset(in, both);
-}
-
 TEST(ReconClean, RemoveOutliersDropsFarPoints) {
   const PointCloud in = scene();
   const int rest = static_cast<int>(in.points.size()) - kOutliers;
@@ -310,8 +257,6 @@ TEST(ReconClean, EmptyInputGivesEmptyOutput) {
   const PointCloud none;
   EXPECT_TRUE(crop(none, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()).points.empty());
   EXPECT_TRUE(subtract_scene(none, empty_scene(), 0.01).points.empty());
-  EXPECT_TRUE(remove_plane(none, PlaneOptions{}).points.empty());
-  EXPECT_TRUE(keep_largest_clusters(none, ClusterOptions{}).points.empty());
   EXPECT_TRUE(remove_outliers(none, OutlierOptions{}).points.empty());
   EXPECT_TRUE(voxel_downsample(none, 0.01).points.empty());
 }
@@ -325,26 +270,6 @@ TEST(ReconClean, BadOptionsNameTheOption) {
   expect_option_error([&] { subtract_scene(c, c, 0.0); }, p + "epsilon_m");
   expect_option_error([&] { subtract_scene(c, c, -1.0); }, p + "epsilon_m");
   expect_option_error([&] { subtract_scene(c, c, std::nan("")); }, p + "epsilon_m");
-
-  PlaneOptions plane;
-  plane.distance_m = 0;
-  expect_option_error([&] { remove_plane(c, plane); }, p + "distance_m");
-  plane = {};
-  plane.iterations = 0;
-  expect_option_error([&] { remove_plane(c, plane); }, p + "iterations");
-  plane = {};
-  plane.min_fraction = 1.5;
-  expect_option_error([&] { remove_plane(c, plane); }, p + "min_fraction");
-
-  ClusterOptions cluster;
-  cluster.eps_m = -0.01;
-  expect_option_error([&] { keep_largest_clusters(c, cluster); }, p + "eps_m");
-  cluster = {};
-  cluster.min_points = 0;
-  expect_option_error([&] { keep_largest_clusters(c, cluster); }, p + "min_points");
-  cluster = {};
-  cluster.keep = 0;
-  expect_option_error([&] { keep_largest_clusters(c, cluster); }, p + "keep");
 
   OutlierOptions outlier;
   outlier.neighbours = 1;

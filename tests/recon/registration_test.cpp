@@ -167,6 +167,38 @@ TEST_F(Registration, IcpEstimatesMissingTargetNormals) {
   EXPECT_LT((r.T_target_source.translation() - truth.translation()).norm(), 0.001);
 }
 
+// A 7 mm wall seen from both sides: one view sees the inner face and the
+// top, another the outer face and the top. Nearest-point ICP pulls the outer
+// face onto the inner one, 7 mm away; with the normals each view's camera
+// gives, the faces are told apart and the view stays where its pose put it.
+TEST(RegistrationThinWall, FacesOfAThinWallAreNotMatchedToEachOther) {
+  const Mesh wall = fixtures::box({-0.15, -0.007, 0.0}, {0.15, 0.0, 0.12});
+  std::mt19937 rng(5);
+  std::vector<Surfel> surfels;
+  sample(
+      wall, 40000, rng, [](const Eigen::Vector3d&) { return true; }, surfels);
+  std::normal_distribution<double> noise(0.0, 0.0005);
+  const auto view = [&](double side) {
+    PointCloud c;
+    for (const Surfel& s : surfels)
+      if (s.normal.y() * side > 0.5 || s.normal.z() > 0.5) {
+        c.points.push_back(s.point + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+        c.normals.push_back(s.normal);
+      }
+    return c;
+  };
+  const PointCloud inner = view(+1.0), outer = view(-1.0);
+  const Pose initial = displacement(0.0, Eigen::Vector3d::UnitZ(), {0.001, 0.0, 0.0});
+  const RegistrationResult r = refine_icp(outer, inner, initial, IcpOptions{});
+  PointCloud unoriented = outer;
+  unoriented.normals.clear();
+  const RegistrationResult plain = refine_icp(unoriented, inner, initial, IcpOptions{});
+  RecordProperty("oriented_shift_y_m", std::to_string(r.T_target_source.translation().y()));
+  RecordProperty("unoriented_shift_y_m", std::to_string(plain.T_target_source.translation().y()));
+  EXPECT_LT(std::abs(r.T_target_source.translation().y()), 0.001);
+  EXPECT_LT(rotation_error_rad(r.T_target_source, Pose::Identity()), 0.5 * kDeg);
+}
+
 TEST_F(Registration, GlobalRecoversLargeDisplacements) {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> angle(10 * kDeg, 30 * kDeg);

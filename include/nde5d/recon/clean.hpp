@@ -21,26 +21,6 @@ PointCloud crop(const PointCloud& cloud, const Eigen::Vector3d& lo, const Eigen:
 /// cell captured without the part).
 PointCloud subtract_scene(const PointCloud& cloud, const PointCloud& empty_scene, double epsilon_m);
 
-struct PlaneOptions {
-  double distance_m = 0.003;  ///< inlier band of the RANSAC plane
-  int iterations = 1000;
-  unsigned seed = 1;
-  /// Only a plane holding at least this fraction of the points is removed.
-  double min_fraction = 0.2;
-};
-/// Removes the points of the largest plane (a table), if it is large enough;
-/// `plane` receives (a, b, c, d) with ax + by + cz + d = 0 when one was removed.
-PointCloud remove_plane(const PointCloud& cloud, const PlaneOptions& options,
-                        std::optional<Eigen::Vector4d>* plane = nullptr);
-
-struct ClusterOptions {
-  double eps_m = 0.01;  ///< DBSCAN neighbourhood radius
-  int min_points = 10;
-  int keep = 1;  ///< keep this many largest clusters
-};
-/// Keeps the `keep` largest DBSCAN clusters (noise dropped).
-PointCloud keep_largest_clusters(const PointCloud& cloud, const ClusterOptions& options);
-
 struct OutlierOptions {
   int neighbours = 20;     ///< statistical: mean distance to k neighbours
   double std_ratio = 2.0;  ///< kept if below mean + std_ratio * sigma

@@ -59,8 +59,10 @@ struct ViewRegistration {
   /// RMSE in metres.
   double fitness = 0.0;
   double inlier_rmse_m = 0.0;
-  /// Maps the view's cloud into the model's frame: identity unless icp or
-  /// global ran; for a refused view, what they found (not applied).
+  /// Maps the view's cloud into the model's frame: what icp or global found
+  /// (identity otherwise), then, when every view has a pose, the inverse of
+  /// the views' median correction; for a refused view, what they found (not
+  /// applied).
   Pose T_model_view = Pose::Identity();
 
   [[nodiscard]] bool is_accepted() const { return refusal == ViewRefusal::none; }

@@ -8,10 +8,6 @@
 
 namespace nde5d::recon {
 
-/// PlaneOptions: distance, min_fraction, iterations.
-const schema::Schema<PlaneOptions>& plane_options_schema();
-/// ClusterOptions: eps, min_points, keep.
-const schema::Schema<ClusterOptions>& cluster_options_schema();
 /// OutlierOptions: neighbours, std_ratio, radius, min_in_radius.
 const schema::Schema<OutlierOptions>& outlier_options_schema();
 /// SurfaceOptions: voxel, normal_radius, poisson_depth, density_quantile, ...

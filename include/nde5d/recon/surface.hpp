@@ -27,8 +27,8 @@ enum class Smoothing { none, laplacian, taubin };
 /// The options marked "absent: from the data" follow from the measured
 /// spacing s and noise n of the views (recon/scale.hpp; docs/reconstruction.md):
 /// voxel 1.5 s, normal radius max(5 voxel, 8 n), trimming distance
-/// max(2 voxel, 3 n), and the Poisson depth whose cell is half the voxel
-/// over the cloud's extent.
+/// max(2 voxel, 3 n), rim distance 1 voxel, and the Poisson depth whose
+/// finest cell is at most the voxel over the cloud's extent.
 struct SurfaceOptions {
   std::optional<double> voxel_m;          ///< downsampling grid (absent: from the data; 0: none)
   std::optional<double> normal_radius_m;  ///< normal neighbourhood (absent: from the data)
@@ -40,6 +40,11 @@ struct SurfaceOptions {
   /// Drop vertices farther than this from every input point (absent: from
   /// the data; 0: keep).
   std::optional<double> max_distance_m;
+  /// Then the rim is peeled: from the mesh's border inward, vertices farther
+  /// than this from every input point go, where Poisson carried the surface
+  /// past the data's edge (absent: 1 voxel; 0: off). Holes inside the data
+  /// are not borders and keep the looser max_distance.
+  std::optional<double> rim_distance_m;
   /// Points are moved along their normals by the bilateral mean of their
   /// neighbours within this radius before Poisson (absent: 2.5 voxels; 0: off).
   std::optional<double> denoise_radius_m;
@@ -62,6 +67,7 @@ struct SurfaceReport {
   double normal_radius_m = 0.0;
   int poisson_depth = 0;
   double max_distance_m = 0.0;
+  double rim_distance_m = 0.0;
   double denoise_radius_m = 0.0;
   size_t input_points = 0;
   size_t after_voxel = 0;
@@ -69,6 +75,7 @@ struct SurfaceReport {
   size_t poisson_vertices = 0;
   size_t trimmed_by_density = 0;
   size_t trimmed_by_distance = 0;
+  size_t trimmed_at_rim = 0;
   size_t components_removed = 0;           ///< small pieces dropped
   size_t component_triangles_removed = 0;  ///< their triangles
   size_t triangles_before_decimation = 0;
