@@ -342,6 +342,7 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
   summary.mesh = recon::reconstruct_surface(registered.views, job.surface, &surface,
                                             &surface_progress, &accepted_scale);
   report["surface"] = {{"voxel_m", surface.voxel_m},
+                       {"voxel_grown_to_max_points", surface.voxel_grown},
                        {"normal_radius_m", surface.normal_radius_m},
                        {"poisson_depth", surface.poisson_depth},
                        {"max_distance_m", surface.max_distance_m},

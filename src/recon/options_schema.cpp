@@ -26,6 +26,8 @@ const Schema<SurfaceOptions>& surface_options_schema() {
     Schema<SurfaceOptions> t;
     t.length("voxel", &SurfaceOptions::voxel_m, Range::at_least(0),
              "Downsampling grid (absent: 1.5 x the point spacing; 0: none)");
+    t.integer("max_points", &SurfaceOptions::max_points, 0, 1'000'000'000,
+              "Absent voxel grows until Poisson gets at most this many points (0: no limit)");
     t.length("normal_radius", &SurfaceOptions::normal_radius_m, Range::above(0),
              "Neighbourhood for normals (absent: max(5 voxels, 8 x the noise))");
     t.integer("poisson_depth", &SurfaceOptions::poisson_depth, 4, 12,

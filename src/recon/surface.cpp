@@ -150,6 +150,17 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   const double spacing = r.scale.spacing_m > 0 ? r.scale.spacing_m : 0.0013;
   const double noise = r.scale.noise_m;
   r.voxel_m = o.voxel_m.value_or(1.5 * spacing);
+  if (!o.voxel_m && o.max_points > 0) {
+    // Points in voxels of a surface go as 1 / voxel^2.
+    o3d::PointCloud all;
+    for (const View& v : views)
+      all.points_.insert(all.points_.end(), v.cloud.points.begin(), v.cloud.points.end());
+    const size_t filled = all.points_.empty() ? 0 : all.VoxelDownSample(r.voxel_m)->points_.size();
+    if (filled > o.max_points) {
+      r.voxel_m *= std::sqrt(static_cast<double>(filled) / static_cast<double>(o.max_points));
+      r.voxel_grown = true;
+    }
+  }
   const double grain = std::max(r.voxel_m, spacing);
   r.normal_radius_m = o.normal_radius_m.value_or(std::max(5.0 * grain, 8.0 * noise));
   r.max_distance_m = o.max_distance_m.value_or(std::max(2.0 * grain, 3.0 * noise));

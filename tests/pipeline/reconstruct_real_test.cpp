@@ -65,6 +65,40 @@ TEST(ReconstructRealData, RealSenseD435Frame) {
   EXPECT_GT(report["surface"]["triangles"].get<int>(), 1000);
 }
 
+// The same frame with nothing but the capture, as a new user runs it: the
+// defaults find the table (a real D435's depth bows by millimetres across it,
+// more than its noise) and say why each plane and cluster went or stayed.
+TEST(ReconstructRealData, RealSenseD435FrameWithTheDefaults) {
+  const fs::path d = kDepth / "realsense_d435_graspnet";
+  if (!fs::exists(d / "depth.png")) GTEST_SKIP() << d << " absent";
+  const fs::path dir = fs::path(::testing::TempDir()) / "nde5d_real_d435_defaults";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "capture");
+  std::ofstream(dir / "capture" / "capture.yaml")
+      << "intrinsics: " << (d / "intrinsics.json").string()
+      << "\ndepth_scale: 1000\nframes:\n  - depth: " << (d / "depth.png").string() << "\n";
+  ReconstructJob job;
+  job.capture = dir / "capture";
+  const ReconstructSummary s = run_reconstruct(job, dir / "out");
+  std::ifstream in(dir / "out" / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  const nlohmann::json& planes = report["isolation"]["planes"];
+  ASSERT_FALSE(planes.empty());
+  EXPECT_TRUE(planes[0]["removed"].get<bool>()) << planes[0]["reason"];
+  EXPECT_GT(planes[0]["fraction"].get<double>(), 0.3);  // the table fills the lower image
+  for (const auto& p : planes) EXPECT_FALSE(p["reason"].get<std::string>().empty());
+  const nlohmann::json& clusters = report["isolation"]["clusters"];
+  ASSERT_FALSE(clusters.empty());
+  EXPECT_TRUE(clusters[0]["kept"].get<bool>()) << clusters[0]["reason"];
+  for (const auto& c : clusters) EXPECT_FALSE(c["reason"].get<std::string>().empty());
+  // The table's points are gone, the objects' stay.
+  const auto in_points = report["isolation"]["points"]["in"].get<size_t>();
+  EXPECT_LT(s.points, in_points / 2);
+  EXPECT_GT(s.points, in_points / 20);
+  EXPECT_GT(s.mesh.triangles.size(), 10000u);
+  EXPECT_LE(report["surface"]["after_voxel"].get<size_t>(), 2 * recon::SurfaceOptions{}.max_points);
+}
+
 // Two of the Redwood frames with their poses from trajectory.log (camera to
 // world), registered by ICP on top.
 TEST(ReconstructRealData, RedwoodFramesWithTrajectory) {

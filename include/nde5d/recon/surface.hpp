@@ -30,7 +30,11 @@ enum class Smoothing { none, laplacian, taubin };
 /// max(2 voxel, 3 n), rim distance 1 voxel, and the Poisson depth whose
 /// finest cell is at most the voxel over the cloud's extent.
 struct SurfaceOptions {
-  std::optional<double> voxel_m;          ///< downsampling grid (absent: from the data; 0: none)
+  std::optional<double> voxel_m;  ///< downsampling grid (absent: from the data; 0: none)
+  /// With the voxel from the data, it grows until the views' points fill at
+  /// most this many voxels: Open3D 0.16.1's Poisson takes about 4,000 points
+  /// a second on one thread (0: no limit).
+  size_t max_points = 100'000;
   std::optional<double> normal_radius_m;  ///< normal neighbourhood (absent: from the data)
   int outlier_neighbours = 20;            ///< statistical outlier removal (0: none)
   double outlier_std_ratio = 2.0;
@@ -64,6 +68,7 @@ struct SurfaceReport {
   DataScale scale;  ///< what the views measured
   // The values used, given or from the data.
   double voxel_m = 0.0;
+  bool voxel_grown = false;  ///< the voxel from the spacing held more than max_points
   double normal_radius_m = 0.0;
   int poisson_depth = 0;
   double max_distance_m = 0.0;
