@@ -167,27 +167,6 @@ Eigen::Vector4d refit(const Grid& grid, const std::vector<size_t>& ids, Eigen::V
   return plane;
 }
 
-// 1.4826 x the median absolute deviation of the offsets of the cells within
-// five bands of the plane that face along it: the plane's own spread,
-// robust to the things standing on it.
-double spread_about(const Grid& grid, const std::vector<size_t>& ids,
-                    const Eigen::Vector4d& plane) {
-  std::vector<double> offsets;
-  for (size_t c : ids) {
-    const double r = plane.head<3>().dot(grid.centres[c]) + plane[3];
-    if (std::abs(r) < 5.0 * grid.band[c] && std::abs(grid.normals[c].dot(plane.head<3>())) >= 0.9)
-      offsets.push_back(r);
-  }
-  if (offsets.size() < 3) return 0.0;
-  const auto median = [](std::vector<double>& v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  const double mid = median(offsets);
-  for (double& r : offsets) r = std::abs(r - mid);
-  return 1.4826 * median(offsets);
-}
-
 // A support has nothing under it: of the cells still in the cloud whose
 // projection falls within the plane's outline (its inliers' footprint,
 // grown by a margin), those beyond its band on the side away from the
@@ -195,8 +174,7 @@ double spread_about(const Grid& grid, const std::vector<size_t>& ids,
 constexpr double kMaxBeneath = 0.05;  // of the plane's cells
 
 size_t cells_beneath(const Grid& grid, const std::vector<bool>& alive,
-                     const std::vector<bool>& on_plane, const Eigen::Vector4d& plane, double g,
-                     double min_band) {
+                     const std::vector<bool>& on_plane, const Eigen::Vector4d& plane, double g) {
   const Eigen::Vector3d normal = plane.head<3>();
   const Eigen::Vector3d u = normal.unitOrthogonal(), v = normal.cross(u);
   const double cell = std::max(4.0 * g, 0.01);
@@ -212,8 +190,7 @@ size_t cells_beneath(const Grid& grid, const std::vector<bool>& alive,
         for (int dv = -1; dv <= 1; ++dv) outline.insert(key(grid.centres[c], du, dv));
   size_t beneath = 0;
   for (size_t c = 0; c < grid.centres.size(); ++c)
-    if (alive[c] && !on_plane[c] &&
-        normal.dot(grid.centres[c]) + plane[3] < -std::max(grid.band[c], min_band) &&
+    if (alive[c] && !on_plane[c] && normal.dot(grid.centres[c]) + plane[3] < -grid.band[c] &&
         outline.count(key(grid.centres[c], 0, 0)))
       ++beneath;
   return beneath;
@@ -255,19 +232,13 @@ std::vector<bool> remove_support_planes(const View& view, const ViewScale& scale
     // Toward the camera: it sees the side of a support that things stand on.
     if (plane.head<3>().dot(view.camera_position) + plane[3] < 0) plane = -plane;
 
-    // A real table is not flat to the noise: a D435's depth bows by a few
-    // millimetres over a metre, and a band from the noise alone splits it
-    // into strips, each with the next beneath it. The band widens to three
-    // robust deviations of the cells facing along the plane near it.
-    const double widen = 3.0 * spread_about(grid, ids, plane);
-    const auto band_of = [&](size_t c) { return std::max(grid.band[c], widen); };
     PlaneDecision d;
     d.view = index;
     d.plane = plane;
     std::vector<bool> on_plane(n, false);
     std::vector<size_t> walls;
     for (size_t c : ids) {
-      if (std::abs(plane.head<3>().dot(grid.centres[c]) + plane[3]) >= band_of(c)) continue;
+      if (std::abs(plane.head<3>().dot(grid.centres[c]) + plane[3]) >= grid.band[c]) continue;
       // A wall standing on the plane reaches into its band; it faces across.
       if (std::abs(grid.normals[c].dot(plane.head<3>())) < 0.5)
         walls.push_back(c);
@@ -279,7 +250,7 @@ std::vector<bool> remove_support_planes(const View& view, const ViewScale& scale
     {
       o3d::PointCloud above;
       for (size_t c = 0; c < n; ++c)
-        if (alive[c] && plane.head<3>().dot(grid.centres[c]) + plane[3] >= band_of(c))
+        if (alive[c] && plane.head<3>().dot(grid.centres[c]) + plane[3] >= grid.band[c])
           above.points_.push_back(grid.centres[c]);
       const o3d::KDTreeFlann tree(above);
       std::vector<int> idx;
@@ -298,7 +269,7 @@ std::vector<bool> remove_support_planes(const View& view, const ViewScale& scale
       decisions.push_back(d);
       break;  // the next planes are smaller still
     }
-    d.cells_beneath = cells_beneath(grid, alive, on_plane, plane, g, widen);
+    d.cells_beneath = cells_beneath(grid, alive, on_plane, plane, g);
     if (static_cast<double>(d.cells_beneath) > kMaxBeneath * static_cast<double>(d.cells)) {
       d.reason = std::to_string(d.cells_beneath) +
                  " cells lie beneath it within its outline: a face of the part or of a fixture";
