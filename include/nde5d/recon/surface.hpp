@@ -32,8 +32,8 @@ enum class Smoothing { none, laplacian, taubin };
 struct SurfaceOptions {
   std::optional<double> voxel_m;  ///< downsampling grid (absent: from the data; 0: none)
   /// With the voxel from the data, it grows until the views' points fill at
-  /// most this many voxels: Open3D 0.16.1's Poisson takes about 4,000 points
-  /// a second on one thread (0: no limit).
+  /// most this many voxels: Poisson's time grows with its points (0: no
+  /// limit).
   size_t max_points = 100'000;
   std::optional<double> normal_radius_m;  ///< normal neighbourhood (absent: from the data)
   int outlier_neighbours = 20;            ///< statistical outlier removal (0: none)
