@@ -5,7 +5,11 @@
 // same frames and poses, in the same run. Both are scored after one rigid
 // best fit of the mesh to the part (tests/fixtures/scene_score.hpp).
 //
-//   build/bench/bench_reconstruct_family [first=0] [count=20]
+//   build/bench/bench_reconstruct_family [first=0] [count=20] [touching=4]
+//
+// `touching` scenes of the hard case (the vice's jaw touching the part,
+// fixtures::vice_touching_spec(6, 9, ...)) follow the family, apart from
+// its tally.
 
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/geometry/TriangleMesh.h>
@@ -88,6 +92,7 @@ struct Tally {
 int main(int argc, char** argv) {
   const unsigned first = argc > 1 ? static_cast<unsigned>(std::stoul(argv[1])) : 0;
   const unsigned count = argc > 2 ? static_cast<unsigned>(std::stoul(argv[2])) : 20;
+  const unsigned touching = argc > 3 ? static_cast<unsigned>(std::stoul(argv[3])) : 4;
   open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Error);
   std::printf("hardware threads %u, TBB uses %d; scenes %u..%u of the family, defaults only\n",
               std::thread::hardware_concurrency(), tbb::info::default_concurrency(), first,
@@ -95,9 +100,14 @@ int main(int argc, char** argv) {
   std::printf("%-32s | %-36s | %-27s | %s\n", "scene", "nde5d: mean p95 seen far rigid  s",
               "Open3D: mean p95 seen far", "bars");
   const fs::path tmp = fs::temp_directory_path() / "nde5d_bench_family";
-  Tally t;
-  for (unsigned i = first; i < first + count; ++i) {
-    const fixtures::Scene scene = fixtures::make_scene(fixtures::family_spec(i));
+  // One scene with the defaults, beside the Open3D pipeline; prints its row.
+  struct Row {
+    fixtures::SceneScore s, r;
+    bool meets = false;
+    std::string name;
+  };
+  const auto run = [&](const fixtures::SceneSpec& spec) {
+    const fixtures::Scene scene = fixtures::make_scene(spec);
     fs::remove_all(tmp);
     fixtures::write_capture(scene, tmp / "capture");
     pipeline::ReconstructJob job;
@@ -105,15 +115,26 @@ int main(int argc, char** argv) {
     const auto t0 = Clock::now();
     const Mesh mesh = pipeline::run_reconstruct(job, tmp / "out").mesh;
     const double seconds = since(t0);
-    const fixtures::SceneScore s = fixtures::score(mesh, scene);
-    const fixtures::SceneScore r = fixtures::score(open3d_script(scene), scene);
-    const bool meets = fixtures::meets_bars(s, scene);
+    Row row{fixtures::score(mesh, scene), fixtures::score(open3d_script(scene), scene), false,
+            scene.name};
+    const fixtures::SceneScore& s = row.s;
+    const fixtures::SceneScore& r = row.r;
+    row.meets = fixtures::meets_bars(s, scene);
     std::printf("%-32s | %5.3f %5.3f %5.3f %5.2f%% %4.2f %4.0f | %5.3f %5.3f %5.3f %6.2f%% | %s\n",
                 scene.name.c_str(), s.accuracy.mean_m * 1e3, s.accuracy.p95_m * 1e3,
                 s.completeness.p95_m * 1e3, s.far_area_fraction * 100, s.rigid_residual_m * 1e3,
                 seconds, r.accuracy.mean_m * 1e3, r.accuracy.p95_m * 1e3,
-                r.completeness.p95_m * 1e3, r.far_area_fraction * 100, meets ? "met" : "MISSED");
+                r.completeness.p95_m * 1e3, r.far_area_fraction * 100,
+                row.meets ? "met" : "MISSED");
     std::fflush(stdout);
+    return row;
+  };
+  Tally t;
+  for (unsigned i = first; i < first + count; ++i) {
+    const Row row = run(fixtures::family_spec(i));
+    const fixtures::SceneScore& s = row.s;
+    const fixtures::SceneScore& r = row.r;
+    const bool meets = row.meets;
     ++t.scenes;
     t.meets += meets ? 1 : 0;
     t.wins_mean += s.accuracy.mean_m < r.accuracy.mean_m ? 1 : 0;
@@ -125,9 +146,14 @@ int main(int argc, char** argv) {
     if (s.accuracy.p95_m > t.worst_p95) {
       t.worst_p95 = s.accuracy.p95_m;
       t.worst_mean = s.accuracy.mean_m;
-      t.worst = scene.name;
+      t.worst = row.name;
     }
   }
+  // The hard case, apart from the family: the vice's jaw touches the part,
+  // and the defaults keep it (an empty-scene capture removes it; see
+  // docs/reconstruction.md).
+  if (touching > 0) std::printf("the hard case, the vice touching the part (defaults only):\n");
+  for (unsigned k = 0; k < touching; ++k) (void)run(fixtures::vice_touching_spec(6 + 3 * k));
   fs::remove_all(tmp);
   std::printf(
       "bars met on %d of %d scenes; nde5d beats Open3D on mean in %d, on p95 in %d; loses by "

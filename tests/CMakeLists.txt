@@ -52,7 +52,7 @@ nde5d_test(pipeline_tests
           pipeline/progress_test.cpp pipeline/reconstruct_real_test.cpp
   LIBS nde5d::pipeline)
 nde5d_test(reconstruct_family_tests
-  SOURCES pipeline/reconstruct_family_test.cpp
+  SOURCES pipeline/reconstruct_family_test.cpp recon/isolate_family_test.cpp
   LIBS nde5d::pipeline nde5d_scene_score)
 nde5d_test(cli_tests
   SOURCES cli/cli_test.cpp

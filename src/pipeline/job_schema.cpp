@@ -272,6 +272,8 @@ const Schema<ReconstructJob>& registration_schema() {
     t.number("min_fitness", &ReconstructJob::min_fitness, Range::closed(0, 1),
              "A view fitting worse is refused (and reported)");
     t.field(icp_distances_field());
+    t.length("max_motion_noise", &ReconstructJob::max_motion_noise_m, Range::at_least(0),
+             "Known poses: ICP moves only where depth noise / sqrt(hold) <= this (0: all six)");
     t.length(
         "voxel", [](ReconstructJob& j) -> double& { return j.global.voxel_m; }, Range::above(0),
         "Global registration (unknown poses): FPFH grid");

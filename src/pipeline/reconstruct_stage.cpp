@@ -123,6 +123,7 @@ recon::RegisterViewsOptions registration_options(const ReconstructJob& job) {
   o.refine = job.refine;
   o.min_fitness = job.min_fitness;
   o.icp = job.icp;
+  o.max_motion_noise_m = job.max_motion_noise_m;
   o.global = job.global;
   return o;
 }
@@ -194,6 +195,8 @@ nlohmann::json isolation_json(const recon::Isolation& iso, const std::vector<std
           {"clusters", clusters},
           {"smaller_clusters_dropped", {{"count", unlisted}, {"points", unlisted_points}}},
           {"noise_cells_dropped", iso.noise_cells},
+          {"low_cells", iso.low_cells},
+          {"low_cells_dropped", iso.low_cells_dropped},
           {"points",
            {{"in", iso.points_in},
             {"after_planes", iso.points_after_planes},
@@ -280,8 +283,9 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
   timings.start("register");
   std::vector<recon::CapturedView> captured;
   captured.reserve(views.size());
-  for (LoadedView& v : views)
-    captured.push_back({std::move(v.cloud), v.T_world_camera, v.has_pose});
+  for (size_t i = 0; i < views.size(); ++i)
+    captured.push_back({std::move(views[i].cloud), views[i].T_world_camera, views[i].has_pose,
+                        i < scale.views.size() ? scale.views[i].noise_m : 0.0});
   StageProgress register_progress(timings);
   recon::RegisteredViews registered =
       recon::register_views(captured, registration_options(job), &register_progress);

@@ -32,6 +32,18 @@ struct Grid {
   std::vector<size_t> points;             // per cell
   std::vector<double> band;               // per cell
   std::vector<std::vector<int>> cell_of;  // per view, per point
+  std::vector<Eigen::Vector3i> coords;    // per cell
+  std::unordered_map<std::uint64_t, int> index;
+
+  static std::uint64_t key(const Eigen::Vector3i& c) {
+    // 21 bits per axis: 2 million cells of a few millimetres is kilometres.
+    const auto axis = [](int x) { return static_cast<std::uint64_t>(x + (1 << 20)) & 0x1FFFFFu; };
+    return axis(c.x()) | (axis(c.y()) << 21) | (axis(c.z()) << 42);
+  }
+  [[nodiscard]] int find(const Eigen::Vector3i& c) const {
+    const auto it = index.find(key(c));
+    return it == index.end() ? -1 : it->second;
+  }
 };
 
 // The cells of the points of `views` whose mask is true (all when `keep`
@@ -41,21 +53,17 @@ Grid make_grid(const std::vector<const View*>& views, const std::vector<ViewScal
                double pooled_noise, double g, const std::optional<double>& fixed_band,
                const std::vector<std::vector<bool>>* keep, bool with_normals) {
   Grid grid;
-  std::unordered_map<std::uint64_t, int> index;
+  std::unordered_map<std::uint64_t, int>& index = grid.index;
   std::vector<double> noise_sum;
   std::vector<Eigen::Matrix3d> second;  // per cell: sum of p p^T, p about `origin`
-  std::vector<Eigen::Vector3i> coords;
+  std::vector<Eigen::Vector3i>& coords = grid.coords;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   for (const View* v : views)
     if (!v->cloud.points.empty()) {
       origin = v->cloud.points.front();
       break;
     }
-  // 21 bits per axis: 2 million cells of a few millimetres is kilometres.
-  const auto key = [](const Eigen::Vector3i& c) {
-    const auto axis = [](int x) { return static_cast<std::uint64_t>(x + (1 << 20)) & 0x1FFFFFu; };
-    return axis(c.x()) | (axis(c.y()) << 21) | (axis(c.z()) << 42);
-  };
+  const auto key = &Grid::key;
   grid.cell_of.resize(views.size());
   for (size_t v = 0; v < views.size(); ++v) {
     const ViewScale measured = scales[v].noise_m > 0 ? scales[v] : ViewScale{0, pooled_noise, 0, 0};
@@ -202,14 +210,22 @@ std::string percent(double fraction) {
   return text;
 }
 
+// Points kept this close to a removed support (in bands) are `low`: a
+// wall's foot, or the support's own noise tail and flying pixels, which
+// would otherwise join everything on the table into one cluster.
+constexpr double kLowBands = 2.0;
+constexpr int kFaceNeighbours = 6;  // of the 26 around a cell, also just above the plane
+
 // One view's supporting planes, largest first, removed; returns the mask
-// of the points kept. A plane with things beneath it is a face (a box's top,
-// a bracket's leg): kept, and left out of the next searches so that the
+// of the points kept, and marks those kept close above a removed plane in
+// `low`. A plane with things beneath it is a face (a box's top, a
+// bracket's leg): kept, and left out of the next searches so that the
 // table under it can still be found.
 std::vector<bool> remove_support_planes(const View& view, const ViewScale& scale,
                                         double pooled_noise, double g, const SupportPlaneOptions& o,
                                         size_t index, std::vector<PlaneDecision>& decisions,
-                                        std::vector<double>& bands) {
+                                        std::vector<double>& bands, std::vector<bool>& low) {
+  std::vector<Eigen::Vector4d> removed;
   const Grid grid = make_grid({&view}, {scale}, pooled_noise, g, o.distance_m, nullptr, true);
   const size_t n = grid.centres.size();
   std::vector<bool> alive(n, true), candidate(n, true);
@@ -277,14 +293,39 @@ std::vector<bool> remove_support_planes(const View& view, const ViewScale& scale
         if (on_plane[c]) candidate[c] = false;
     } else {
       d.removed = true;
+      removed.push_back(plane);
       d.reason = "a support: holds " + percent(d.fraction) + " of the view, nothing beneath it";
       for (size_t c = 0; c < n; ++c)
         if (on_plane[c]) alive[c] = false;
     }
     decisions.push_back(d);
   }
+  // Cells kept just above a removed plane. A face lying there (a thin
+  // bracket leg on the table) has such cells all round; the support's
+  // noise tail and flying pixels are scattered, and a wall's foot is a line.
+  std::vector<bool> near(n, false), is_low(n, false);
+  for (size_t c = 0; c < n; ++c)
+    for (const Eigen::Vector4d& plane : removed)
+      if (alive[c] && plane.head<3>().dot(grid.centres[c]) + plane[3] < kLowBands * grid.band[c])
+        near[c] = true;
+  for (size_t c = 0; c < n; ++c) {
+    if (!near[c]) continue;
+    int around = 0;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int k = grid.find(grid.coords[c] + Eigen::Vector3i(dx, dy, dz));
+          if (k >= 0 && static_cast<size_t>(k) != c && near[static_cast<size_t>(k)]) ++around;
+        }
+    is_low[c] = around < kFaceNeighbours;
+  }
   std::vector<bool> keep(view.cloud.points.size());
-  for (size_t i = 0; i < keep.size(); ++i) keep[i] = alive[static_cast<size_t>(grid.cell_of[0][i])];
+  low.assign(keep.size(), false);
+  for (size_t i = 0; i < keep.size(); ++i) {
+    const auto c = static_cast<size_t>(grid.cell_of[0][i]);
+    keep[i] = alive[c];
+    low[i] = is_low[c];
+  }
   return keep;
 }
 
@@ -328,13 +369,14 @@ Isolation isolate_part(const std::vector<View>& views, const DataScale& scale,
 
   // Supporting planes, view by view: before registration each view's table
   // agrees with itself, but not with the others' by the hand-eye error.
-  std::vector<std::vector<bool>> keep(views.size());
+  std::vector<std::vector<bool>> keep(views.size()), low(views.size());
   std::vector<double> bands;
   for (size_t v = 0; v < views.size(); ++v) {
     const ViewScale measured = v < scale.views.size() ? scale.views[v] : ViewScale{};
     keep[v] = o.planes.enabled ? remove_support_planes(views[v], measured, scale.noise_m, g,
-                                                       o.planes, v, out.planes, bands)
+                                                       o.planes, v, out.planes, bands, low[v])
                                : std::vector<bool>(views[v].cloud.points.size(), true);
+    low[v].resize(keep[v].size(), false);
   }
   if (!bands.empty()) {
     std::nth_element(bands.begin(), bands.begin() + static_cast<long>(bands.size() / 2),
@@ -359,9 +401,26 @@ Isolation isolate_part(const std::vector<View>& views, const DataScale& scale,
 
   if (o.clusters.enabled) {
     out.cluster_eps_m = o.clusters.eps_m.value_or(3.0 * g);
-    std::vector<size_t> ids;
-    for (size_t c = 0; c < n; ++c)
-      if (alive[c]) ids.push_back(c);
+    // A cell most of whose points lie just above a removed support is low.
+    // Clusters are found among the cells above (the support's leftovers
+    // would join everything on it), and a low cell then goes with the
+    // cluster of the nearest cell above within reach of its band.
+    std::vector<size_t> low_points(n, 0);
+    for (size_t v = 0; v < views.size(); ++v)
+      for (size_t i = 0; i < low[v].size(); ++i)
+        if (low[v][i] && grid.cell_of[v][i] >= 0)
+          ++low_points[static_cast<size_t>(grid.cell_of[v][i])];
+    std::vector<bool> is_low(n);
+    std::vector<size_t> ids, low_ids;
+    for (size_t c = 0; c < n; ++c) {
+      is_low[c] = 2 * low_points[c] > grid.points[c];
+      (is_low[c] ? low_ids : ids).push_back(c);
+    }
+    if (ids.size() < static_cast<size_t>(o.clusters.min_points)) {  // a part flat on its support
+      ids.insert(ids.end(), low_ids.begin(), low_ids.end());
+      low_ids.clear();
+    }
+    out.low_cells = low_ids.size();
     o3d::PointCloud pcd;
     for (size_t c : ids) pcd.points_.push_back(grid.centres[c]);
     const std::vector<int> found =
@@ -372,6 +431,17 @@ Isolation isolate_part(const std::vector<View>& views, const DataScale& scale,
       label[ids[k]] = found[k];
       clusters = std::max(clusters, found[k] + 1);
       if (found[k] < 0) ++out.noise_cells;
+    }
+    if (!low_ids.empty() && !pcd.points_.empty()) {
+      const o3d::KDTreeFlann tree(pcd);
+      std::vector<int> nearest(1);
+      std::vector<double> d2(1);
+      for (size_t c : low_ids) {
+        const double reach = out.cluster_eps_m + kLowBands * grid.band[c];
+        if (tree.SearchKNN(grid.centres[c], 1, nearest, d2) == 1 && d2[0] <= reach * reach)
+          label[c] = found[static_cast<size_t>(nearest[0])];
+        if (label[c] < 0) ++out.low_cells_dropped;
+      }
     }
     std::vector<ClusterDecision> stats(static_cast<size_t>(clusters));
     std::vector<Eigen::Vector3d> lo(stats.size(), Eigen::Vector3d::Constant(1e300));

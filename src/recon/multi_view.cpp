@@ -86,6 +86,11 @@ void anchor_at_the_median_pose(const std::vector<CapturedView>& views,
   }
 }
 
+IcpOptions with_noise(IcpOptions o, const CapturedView& v) {
+  o.noise_m = v.noise_m;
+  return o;
+}
+
 }  // namespace
 
 RegisteredViews register_views(const std::vector<CapturedView>& views,
@@ -98,6 +103,8 @@ RegisteredViews register_views(const std::vector<CapturedView>& views,
   // ICP against every merged point would grow with each view; a grid at the
   // finest correspondence distance keeps it linear.
   const double grid = options.icp.max_correspondence_m.back();
+  IcpOptions known_pose = options.icp;
+  known_pose.max_motion_noise_m = options.max_motion_noise_m;
 
   RegisteredViews out;
   out.reports.resize(views.size());
@@ -130,7 +137,7 @@ RegisteredViews register_views(const std::vector<CapturedView>& views,
     } else {
       r.method = v.has_pose ? ViewMethod::icp : ViewMethod::global;
       const RegistrationResult found =
-          v.has_pose ? refine_icp(source, target, Pose::Identity(), options.icp)
+          v.has_pose ? refine_icp(source, target, Pose::Identity(), with_noise(known_pose, v))
                      : register_global(source, target, options.global, options.icp);
       r.fitness = found.fitness;
       r.inlier_rmse_m = found.inlier_rmse_m;

@@ -11,6 +11,7 @@
 #include <open3d/utility/Random.h>
 #include <tbb/parallel_for.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -66,6 +67,11 @@ void check_icp_options(const IcpOptions& o) {
   if (o.max_iterations < 1)
     throw OptionError("icp.max_iterations",
                       "must be at least 1, got " + std::to_string(o.max_iterations));
+  if (!(o.max_motion_noise_m >= 0) || !std::isfinite(o.max_motion_noise_m))
+    throw OptionError("icp.max_motion_noise",
+                      "must be a length >= 0, got " + std::to_string(o.max_motion_noise_m));
+  if (!(o.noise_m >= 0) || !std::isfinite(o.noise_m))
+    throw OptionError("icp.noise", "must be a length >= 0, got " + std::to_string(o.noise_m));
   if (!(o.normal_radius_m > 0))
     throw OptionError("icp.normal_radius",
                       "must be positive, got " + std::to_string(o.normal_radius_m));
@@ -142,6 +148,48 @@ Fit match(const o3d::PointCloud& source, const o3d::PointCloud& target,
   return total;
 }
 
+// The Gauss-Newton step along only the motions the matches hold (after
+// Zhang, Kaess and Singh, "On degeneracy of optimization-based state
+// estimation problems", ICRA 2016). The motions are taken as a rotation
+// about the source's centroid scaled by its RMS radius L, and a
+// translation, so that both are lengths at the cloud's scale; an
+// eigenvalue lambda of J^T J / N is then the mean squared change of a
+// point-to-plane residual per unit of motion: 1 for a translation across a
+// plane, 0 for a slide along it. Where the depth noise over sqrt(lambda)
+// exceeds max_motion_noise_m, the noise, not the surface, decides where ICP
+// goes (a gently curved panel let a view with an exact pose wander by
+// millimetres), and the pose stays as it is.
+Eigen::Matrix<double, 6, 1> held_step(const o3d::PointCloud& source, const Fit& f,
+                                      const Eigen::Matrix4d& T, const IcpOptions& o) {
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = T.topRightCorner<3, 1>();
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : source.points_) c += R * p + t;
+  c /= static_cast<double>(source.points_.size());
+  double spread = 0;
+  for (const Eigen::Vector3d& p : source.points_) spread += (R * p + t - c).squaredNorm();
+  const double L = std::max(std::sqrt(spread / static_cast<double>(source.points_.size())), 1e-6);
+  // x = A y: y = (L w, v) about c; x = (w, v + c x w) about the origin.
+  Eigen::Matrix3d cross;
+  cross << 0, -c.z(), c.y(), c.z(), 0, -c.x(), -c.y(), c.x(), 0;
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  A.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() / L;
+  A.bottomLeftCorner<3, 3>() = cross / L;
+  A.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity();
+  const auto n = static_cast<double>(f.matched);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(A.transpose() * f.JtJ * A /
+                                                                         n);
+  const Eigen::Matrix<double, 6, 1> g = -A.transpose() * f.Jtr / n;
+  const double noise = o.noise_m;
+  Eigen::Matrix<double, 6, 1> y = Eigen::Matrix<double, 6, 1>::Zero();
+  for (int k = 0; k < 6; ++k) {
+    const double lambda = eigen.eigenvalues()[k];
+    if (lambda > 0 && noise <= o.max_motion_noise_m * std::sqrt(lambda))
+      y += eigen.eigenvectors().col(k) * (eigen.eigenvectors().col(k).dot(g) / lambda);
+  }
+  return A * y;
+}
+
 RegistrationResult icp(const o3d::PointCloud& source, o3d::PointCloud& target,
                        const Eigen::Matrix4d& initial, const IcpOptions& o) {
   const bool oriented = target.HasNormals() && source.HasNormals();
@@ -160,7 +208,10 @@ RegistrationResult icp(const o3d::PointCloud& source, o3d::PointCloud& target,
     for (int it = 0; it < o.max_iterations; ++it) {
       const Fit f = match(source, target, tree, T, distance, oriented);
       if (f.matched < 6) break;
-      const Eigen::Matrix<double, 6, 1> x = f.JtJ.ldlt().solve(-f.Jtr);
+      const Eigen::Matrix<double, 6, 1> x =
+          o.max_motion_noise_m > 0 && o.noise_m > 0
+              ? Eigen::Matrix<double, 6, 1>(held_step(source, f, T, o))
+              : Eigen::Matrix<double, 6, 1>(f.JtJ.ldlt().solve(-f.Jtr));
       if (!x.allFinite()) break;
       Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
       const double angle = x.head<3>().norm();

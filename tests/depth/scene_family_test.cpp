@@ -76,8 +76,8 @@ bool is_panel(PartShape s) { return s == PartShape::curved_panel || s == PartSha
 
 PartShape scene_shape(unsigned index) { return family_spec(index).shape; }
 
-// Scenes rendered in full: one of each shape, with and without fixtures, the
-// vice touching the part and exact poses in 6.
+// Scenes rendered in full: one of each shape, with and without fixtures,
+// exact poses in 6.
 const std::vector<unsigned> kRendered = {0, 6, 12, 8, 19};
 
 const Scene& rendered(unsigned index) {
@@ -103,7 +103,7 @@ const Scene& one_view(unsigned index) {
 TEST(SceneFamily, SpecsCoverShapesFixturesViewsAndScales) {
   std::set<PartShape> shapes;
   std::set<int> views;
-  int with_vice = 0, touching = 0, with_clamps = 0, bare = 0, perturbed = 0;
+  int with_vice = 0, with_clamps = 0, bare = 0, perturbed = 0;
   for (unsigned i = 0; i < kFamily; ++i) {
     const SceneSpec s = family_spec(i);
     shapes.insert(s.shape);
@@ -112,10 +112,10 @@ TEST(SceneFamily, SpecsCoverShapesFixturesViewsAndScales) {
     EXPECT_LE(s.scale, 1.3);
     EXPECT_GE(s.clamps, 0);
     EXPECT_LE(s.clamps, 3);
-    EXPECT_TRUE(!s.vice_touching || s.vice);
+    EXPECT_FALSE(s.vice_touching);  // the hard case is apart: vice_touching_spec
+    EXPECT_TRUE(vice_touching_spec(i).vice_touching);
     EXPECT_EQ(s.seed, i);
     with_vice += s.vice ? 1 : 0;
-    touching += s.vice_touching ? 1 : 0;
     with_clamps += s.clamps > 0 ? 1 : 0;
     bare += !s.vice && s.clamps == 0 ? 1 : 0;
     perturbed += s.perturb ? 1 : 0;
@@ -129,8 +129,6 @@ TEST(SceneFamily, SpecsCoverShapesFixturesViewsAndScales) {
   EXPECT_EQ(*views.rbegin(), 15);
   EXPECT_EQ(views.size(), 13u);  // every count from 3 to 15
   EXPECT_GT(with_vice, 0);
-  EXPECT_GT(touching, 0);
-  EXPECT_LT(touching, with_vice);
   EXPECT_GT(with_clamps, 0);
   EXPECT_GT(bare, 0);
   EXPECT_GT(perturbed, kFamily / 2);
@@ -178,39 +176,48 @@ TEST(SceneFamily, PartsAreClosedOutwardAndRestOnTheTable) {
   EXPECT_LE(pockets, 4 * 0.05 * 0.05 * 0.04 + 1e-12);
 }
 
-TEST(SceneFamily, FixturesStandBesideThePartOrTouchIt) {
-  for (unsigned i = 0; i < kFamily; ++i) {
-    const SceneSpec spec = family_spec(i);
-    const Scene& scene = one_view(i);
-    EXPECT_EQ(scene.all.triangles.size(),
-              scene.part.triangles.size() + scene.fixtures.triangles.size());
-    const auto [lo, hi] = bounding_box(scene.fixtures);
-    EXPECT_EQ(lo.z(), 0.0) << scene.name;  // on the table, the table at z = 0
-    // The vice and clamps without the faces on the table (the table itself,
-    // their bottoms), which every part touches.
-    Mesh upright;
-    upright.vertices = scene.fixtures.vertices;
-    for (const auto& t : scene.fixtures.triangles)
-      if (upright.vertices[static_cast<size_t>(t[0])].z() > 0.0 ||
-          upright.vertices[static_cast<size_t>(t[1])].z() > 0.0 ||
-          upright.vertices[static_cast<size_t>(t[2])].z() > 0.0)
-        upright.triangles.push_back(t);
-    EXPECT_EQ(upright.empty(), !spec.vice && spec.clamps == 0) << scene.name;
-    if (upright.empty()) continue;
-    // Vertices of each against the other's surface: a point contact puts a
-    // part vertex on a jaw, a face contact a jaw corner on the part.
-    const raycast::Scene fixtures(upright), part(scene.part);
-    double gap = raycast::kInfinity;
-    for (const auto& p : scene.part.vertices)
-      gap = std::min(gap, fixtures.closest_point(p).distance);
-    for (const auto& p : upright.vertices)
-      if (p.z() > 0.0) gap = std::min(gap, part.closest_point(p).distance);
-    if (spec.vice_touching) {
-      EXPECT_LT(gap, 1e-6) << scene.name;
-    } else {
-      EXPECT_GE(gap, 0.03 - 1e-9) << scene.name;
-    }
-    EXPECT_LE(gap, 0.08 + 1e-9) << scene.name;
+// The vice and clamps stand 3-8 cm from the part, or (the hard case) the
+// vice's jaw touches it.
+void expect_fixtures_placed(const SceneSpec& spec, const Scene& scene) {
+  EXPECT_EQ(scene.all.triangles.size(),
+            scene.part.triangles.size() + scene.fixtures.triangles.size());
+  const auto [lo, hi] = bounding_box(scene.fixtures);
+  EXPECT_EQ(lo.z(), 0.0) << scene.name;  // on the table, the table at z = 0
+  // The vice and clamps without the faces on the table (the table itself,
+  // their bottoms), which every part touches.
+  Mesh upright;
+  upright.vertices = scene.fixtures.vertices;
+  for (const auto& t : scene.fixtures.triangles)
+    if (upright.vertices[static_cast<size_t>(t[0])].z() > 0.0 ||
+        upright.vertices[static_cast<size_t>(t[1])].z() > 0.0 ||
+        upright.vertices[static_cast<size_t>(t[2])].z() > 0.0)
+      upright.triangles.push_back(t);
+  EXPECT_EQ(upright.empty(), !spec.vice && spec.clamps == 0) << scene.name;
+  if (upright.empty()) return;
+  // Vertices of each against the other's surface: a point contact puts a
+  // part vertex on a jaw, a face contact a jaw corner on the part.
+  const raycast::Scene fixtures(upright), part(scene.part);
+  double gap = raycast::kInfinity;
+  for (const auto& p : scene.part.vertices) gap = std::min(gap, fixtures.closest_point(p).distance);
+  for (const auto& p : upright.vertices)
+    if (p.z() > 0.0) gap = std::min(gap, part.closest_point(p).distance);
+  if (spec.vice_touching) {
+    EXPECT_LT(gap, 1e-6) << scene.name;
+  } else {
+    EXPECT_GE(gap, 0.03 - 1e-9) << scene.name;
+  }
+  EXPECT_LE(gap, 0.08 + 1e-9) << scene.name;
+}
+
+TEST(SceneFamily, FixturesStandBesideThePart) {
+  for (unsigned i = 0; i < kFamily; ++i) expect_fixtures_placed(family_spec(i), one_view(i));
+}
+
+TEST(SceneFamily, TheHardCaseViceTouchesThePart) {
+  for (const unsigned i : {1u, 6u, 12u}) {
+    SceneSpec spec = vice_touching_spec(i);
+    spec.views = 1;
+    expect_fixtures_placed(spec, make_scene(spec));
   }
 }
 

@@ -50,7 +50,6 @@ class ReconstructFamily : public ::testing::TestWithParam<unsigned> {};
 
 TEST_P(ReconstructFamily, DefaultsGiveThePart) {
   const fixtures::SceneSpec spec = fixtures::family_spec(GetParam());
-  if (spec.vice_touching) GTEST_SKIP() << "the vice touches the part: see ViceTouchingThePart";
   const fixtures::Scene scene = fixtures::make_scene(spec);
   const fs::path dir = scratch(std::to_string(GetParam()));
   fixtures::write_capture(scene, dir / "capture");
@@ -92,9 +91,7 @@ INSTANTIATE_TEST_SUITE_P(Seeded, ReconstructFamily, ::testing::Range(0u, 8u));
 // says the cluster the views aim at was kept). An empty-scene capture from
 // the same robot poses removes it: the job names it and nothing else.
 TEST(ReconstructFamilyViceTouching, EmptySceneCaptureRemovesTheVice) {
-  fixtures::SceneSpec spec = fixtures::family_spec(6);
-  ASSERT_TRUE(spec.vice_touching);
-  const fixtures::Scene scene = fixtures::make_scene(spec);
+  const fixtures::Scene scene = fixtures::make_scene(fixtures::vice_touching_spec(6));
   const fs::path dir = scratch("vice_touching");
   fixtures::write_capture(scene, dir / "capture");
   fixtures::Scene empty = scene;

@@ -74,8 +74,9 @@ const Capture& capture() {
     c.poses.resize(3);
     for (size_t i = 0; i < 3; ++i) {
       const Pose reported = i == 1 ? c.error * c.poses[i] : c.poses[i];
+      // Depth quantisation (1 mm steps), as measure_scale finds it.
       c.views.push_back(
-          {view_of(p, c.poses[i], reported, static_cast<unsigned>(i + 1)), reported, true});
+          {view_of(p, c.poses[i], reported, static_cast<unsigned>(i + 1)), reported, true, 0.0003});
     }
     const Mesh ball = fixtures::icosphere(0.08, 3, {0.0, 0.0, 0.3});
     c.views.push_back({view_of(ball, c.poses[0], c.poses[0], 9), c.poses[0], true});

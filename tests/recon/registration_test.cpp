@@ -199,6 +199,58 @@ TEST(RegistrationThinWall, FacesOfAThinWallAreNotMatchedToEachOther) {
   EXPECT_LT(rotation_error_rad(r.T_target_source, Pose::Identity()), 0.5 * kDeg);
 }
 
+// A gently curved sheet (radii 1.5 m and 3 m, 0.3 m square) holds a view
+// across it and in tilt, but barely along it or about its normal:
+// there a view with an exact pose, matched against another noisy view,
+// would go where the noise takes it. With max_motion_noise ICP leaves those
+// motions as given and still corrects the held ones.
+TEST(RegistrationWeakDirections, SlidesTheSurfaceDoesNotHoldStayAsGiven) {
+  Mesh sheet = fixtures::plane(0.3, 0.3, 60, 60);
+  for (Eigen::Vector3d& v : sheet.vertices)
+    v.z() = v.x() * v.x() / (2 * 1.5) + v.y() * v.y() / (2 * 3.0);
+  const auto sampled = [&](unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<Surfel> surfels;
+    sample(
+        sheet, 20000, rng, [](const Eigen::Vector3d&) { return true; }, surfels);
+    std::normal_distribution<double> noise(0.0, 0.0015);
+    PointCloud c;
+    for (const Surfel& s : surfels) {
+      c.points.push_back(s.point + s.normal * noise(rng));
+      c.normals.push_back(s.normal);
+    }
+    return c;
+  };
+  const PointCloud target = sampled(1), source = sampled(2);
+  IcpOptions held;
+  held.max_motion_noise_m = 0.005;
+  held.noise_m = 0.0015;
+  const auto moved = [&](const Pose& T, const Pose& truth) {
+    double most = 0;
+    for (const Eigen::Vector3d& p : source.points)
+      most = std::max(most, (T * p - truth * p).norm());
+    return most;
+  };
+  // The exact pose: nothing held is wrong, so nothing moves by more than the
+  // noise's share.
+  const Pose exact = refine_icp(source, target, Pose::Identity(), held).T_target_source;
+  const Pose free = refine_icp(source, target, Pose::Identity(), IcpOptions{}).T_target_source;
+  RecordProperty("exact_moved_held_m", std::to_string(moved(exact, Pose::Identity())));
+  RecordProperty("exact_moved_free_m", std::to_string(moved(free, Pose::Identity())));
+  EXPECT_LT(moved(exact, Pose::Identity()), 0.0003);
+  // Off across the sheet and in tilt: corrected.
+  const Pose off = displacement(0.4 * kDeg, Eigen::Vector3d::UnitY(), {0.0, 0.0, 0.002});
+  const Pose fixed = refine_icp(source, target, off, held).T_target_source;
+  EXPECT_LT(moved(fixed, Pose::Identity()), 0.0005);
+  EXPECT_GT(moved(off, Pose::Identity()), 0.003);
+  // Out of range.
+  held.max_motion_noise_m = -1.0;
+  EXPECT_THROW((void)refine_icp(source, target, Pose::Identity(), held), OptionError);
+  held.max_motion_noise_m = 0.005;
+  held.noise_m = -1.0;
+  EXPECT_THROW((void)refine_icp(source, target, Pose::Identity(), held), OptionError);
+}
+
 TEST_F(Registration, GlobalRecoversLargeDisplacements) {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> angle(10 * kDeg, 30 * kDeg);

@@ -12,6 +12,7 @@
 #include "nde5d/pipeline/job.hpp"
 #include "nde5d/recon/clean.hpp"
 #include "nde5d/recon/isolate.hpp"
+#include "nde5d/recon/multi_view.hpp"
 #include "nde5d/recon/registration.hpp"
 #include "nde5d/recon/surface.hpp"
 
@@ -34,6 +35,7 @@ struct ReconstructJob {
   bool refine = true;        ///< ICP each view against the views merged before it
   double min_fitness = 0.3;  ///< a view fitting worse is refused (and reported)
   recon::IcpOptions icp;
+  double max_motion_noise_m = recon::kKnownPoseMaxMotionNoiseM;  ///< known poses
   recon::GlobalOptions global;
   // Cleaning.
   std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> crop;

@@ -90,6 +90,10 @@ struct Isolation {
   std::vector<PlaneDecision> planes;
   std::vector<ClusterDecision> clusters;  ///< largest first; noise not included
   size_t noise_cells = 0;                 ///< DBSCAN noise, dropped
+  /// Cells just above a removed support (a wall's foot, the support's noise
+  /// tail), left out of the clustering and joined to the cluster next to them.
+  size_t low_cells = 0;
+  size_t low_cells_dropped = 0;  ///< ... with no cluster within reach
   size_t points_in = 0, points_after_planes = 0, points_out = 0;
 };
 

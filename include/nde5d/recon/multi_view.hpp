@@ -22,7 +22,13 @@ struct CapturedView {
   PointCloud cloud;
   Pose T_world_camera = Pose::Identity();  ///< where the camera was (identity when unknown)
   bool has_pose = true;
+  /// The depth noise of the view's points (recon::ViewScale::noise_m); 0:
+  /// unknown, and ICP corrects all six motions.
+  double noise_m = 0.0;
 };
+
+/// The default of RegisterViewsOptions::max_motion_noise_m.
+inline constexpr double kKnownPoseMaxMotionNoiseM = 0.005;
 
 struct RegisterViewsOptions {
   bool refine = true;        ///< ICP each known-pose view against the model so far
@@ -30,6 +36,10 @@ struct RegisterViewsOptions {
   /// Also sets the grid both clouds are thinned to before registering: the
   /// finest correspondence distance.
   IcpOptions icp;
+  /// Known poses: ICP moves a view only along the motions its matches hold
+  /// (IcpOptions::max_motion_noise_m), and leaves the pose as given along a
+  /// slide the surface does not hold.
+  double max_motion_noise_m = kKnownPoseMaxMotionNoiseM;
   GlobalOptions global;  ///< for views without a pose
 };
 

@@ -17,6 +17,13 @@ struct IcpOptions {
   std::vector<double> max_correspondence_m = {0.02, 0.01, 0.005};
   int max_iterations = 50;  ///< per scale
   double normal_radius_m = 0.02;
+  /// Moves only along the motions the matches hold: those whose noise over
+  /// their constraint, noise / sqrt(lambda), is at most this (lambda: mean
+  /// squared residual change per unit of motion; 0: all six). For a known
+  /// pose, which the data cannot improve along a slide.
+  double max_motion_noise_m = 0.0;
+  /// The source's depth noise for that test; 0: unknown, all six move.
+  double noise_m = 0.0;
 };
 
 struct GlobalOptions {
