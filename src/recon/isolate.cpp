@@ -305,9 +305,12 @@ std::vector<bool> remove_support_planes(const View& view, const ViewScale& scale
   // noise tail and flying pixels are scattered, and a wall's foot is a line.
   std::vector<bool> near(n, false), is_low(n, false);
   for (size_t c = 0; c < n; ++c)
-    for (const Eigen::Vector4d& plane : removed)
-      if (alive[c] && plane.head<3>().dot(grid.centres[c]) + plane[3] < kLowBands * grid.band[c])
-        near[c] = true;
+    for (const Eigen::Vector4d& plane : removed) {
+      // Signed, toward the cameras: what lies under a removed face is not
+      // its noise.
+      const double above = plane.head<3>().dot(grid.centres[c]) + plane[3];
+      if (alive[c] && above > -grid.band[c] && above < kLowBands * grid.band[c]) near[c] = true;
+    }
   for (size_t c = 0; c < n; ++c) {
     if (!near[c]) continue;
     int around = 0;
