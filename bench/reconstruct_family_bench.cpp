@@ -94,9 +94,11 @@ int main(int argc, char** argv) {
   const unsigned count = argc > 2 ? static_cast<unsigned>(std::stoul(argv[2])) : 20;
   const unsigned touching = argc > 3 ? static_cast<unsigned>(std::stoul(argv[3])) : 4;
   open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Error);
-  std::printf("hardware threads %u, TBB uses %d; scenes %u..%u of the family, defaults only\n",
-              std::thread::hardware_concurrency(), tbb::info::default_concurrency(), first,
-              first + count - 1);
+  std::printf(
+      "hardware threads %u, TBB uses %d; %u scenes of the family from %u, %u of the "
+      "hard case; defaults only\n",
+      std::thread::hardware_concurrency(), tbb::info::default_concurrency(), count, first,
+      touching);
   std::printf("%-32s | %-36s | %-27s | %s\n", "scene", "nde5d: mean p95 seen far rigid  s",
               "Open3D: mean p95 seen far", "bars");
   const fs::path tmp = fs::temp_directory_path() / "nde5d_bench_family";
