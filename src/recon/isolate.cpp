@@ -53,17 +53,14 @@ Grid make_grid(const std::vector<const View*>& views, const std::vector<ViewScal
                double pooled_noise, double g, const std::optional<double>& fixed_band,
                const std::vector<std::vector<bool>>* keep, bool with_normals) {
   Grid grid;
-  std::unordered_map<std::uint64_t, int>& index = grid.index;
   std::vector<double> noise_sum;
   std::vector<Eigen::Matrix3d> second;  // per cell: sum of p p^T, p about `origin`
-  std::vector<Eigen::Vector3i>& coords = grid.coords;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   for (const View* v : views)
     if (!v->cloud.points.empty()) {
       origin = v->cloud.points.front();
       break;
     }
-  const auto key = &Grid::key;
   grid.cell_of.resize(views.size());
   for (size_t v = 0; v < views.size(); ++v) {
     const ViewScale measured = scales[v].noise_m > 0 ? scales[v] : ViewScale{0, pooled_noise, 0, 0};
@@ -73,12 +70,13 @@ Grid make_grid(const std::vector<const View*>& views, const std::vector<ViewScal
       if (keep && !(*keep)[v][i]) continue;
       const Eigen::Vector3d p = pts[i] - origin;
       const Eigen::Vector3i cell = (p / g).array().floor().cast<int>();
-      const auto [it, fresh] = index.try_emplace(key(cell), static_cast<int>(grid.centres.size()));
+      const auto [it, fresh] =
+          grid.index.try_emplace(Grid::key(cell), static_cast<int>(grid.centres.size()));
       if (fresh) {
         grid.centres.emplace_back(Eigen::Vector3d::Zero());
         grid.points.push_back(0);
         noise_sum.push_back(0.0);
-        coords.push_back(cell);
+        grid.coords.push_back(cell);
         if (with_normals) second.emplace_back(Eigen::Matrix3d::Zero());
       }
       const auto c = static_cast<size_t>(it->second);
@@ -101,9 +99,9 @@ Grid make_grid(const std::vector<const View*>& views, const std::vector<ViewScal
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dz = -1; dz <= 1; ++dz) {
-            const auto it = index.find(key(coords[c] + Eigen::Vector3i(dx, dy, dz)));
-            if (it == index.end()) continue;
-            const auto k = static_cast<size_t>(it->second);
+            const int found = grid.find(grid.coords[c] + Eigen::Vector3i(dx, dy, dz));
+            if (found < 0) continue;
+            const auto k = static_cast<size_t>(found);
             sum += grid.centres[k];
             sum2 += second[k];
             count += static_cast<double>(grid.points[k]);
