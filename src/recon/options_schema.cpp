@@ -25,23 +25,27 @@ const Schema<SurfaceOptions>& surface_options_schema() {
   static const Schema<SurfaceOptions> s = [] {
     Schema<SurfaceOptions> t;
     t.length("voxel", &SurfaceOptions::voxel_m, Range::at_least(0),
-             "Downsampling grid (absent: 1.5 x the point spacing; 0: none)");
+             "Downsampling grid (absent: 0.75 x the point spacing; 0: none)");
     t.integer("max_points", &SurfaceOptions::max_points, 0, 1'000'000'000,
               "Absent voxel grows until Poisson gets at most this many points (0: no limit)");
-    t.length("normal_radius", &SurfaceOptions::normal_radius_m, Range::above(0),
-             "Neighbourhood for normals (absent: max(5 voxels, 8 x the noise))");
+    t.length(
+        "normal_radius", &SurfaceOptions::normal_radius_m, Range::above(0),
+        "Neighbourhood for normals (absent: max(5 G, 8 x the noise); G = max(voxel, spacing))");
     t.integer("poisson_depth", &SurfaceOptions::poisson_depth, 4, 12,
-              "Octree depth of Poisson (absent: finest cell at most a voxel)");
+              "Octree depth of Poisson (absent: finest cell at most max(voxel, spacing))");
     t.number("density_quantile", &SurfaceOptions::density_quantile, Range::from_below(0, 1),
              "Trim vertices of the lowest Poisson densities, this fraction");
     t.length("max_distance", &SurfaceOptions::max_distance_m, Range::at_least(0),
              "Trim beyond this from every point (absent: from the data; 0: keep)");
-    t.length("rim_distance", &SurfaceOptions::rim_distance_m, Range::at_least(0),
-             "Peel the border where farther than this from every point (absent: 1 voxel)");
+    t.length(
+        "rim_distance", &SurfaceOptions::rim_distance_m, Range::at_least(0),
+        "Peel the border where farther than this from every point (absent: max(voxel, spacing))");
     t.integer("outlier_neighbours", &SurfaceOptions::outlier_neighbours, 0, 1'000'000,
-              "Statistical outlier removal before Poisson (0: none)");
-    t.number("outlier_std_ratio", &SurfaceOptions::outlier_std_ratio, Range::above(0),
-             "Its std ratio");
+              "Outliers before Poisson: neighbours asked (0: keep all)");
+    t.integer("outlier_support", &SurfaceOptions::outlier_support, 0, 1'000'000,
+              "Kept when this many of them have tangent planes passing near it (0: keep all)");
+    t.length("outlier_tolerance", &SurfaceOptions::outlier_tolerance_m, Range::above(0),
+             "How near (absent: 2 x max(noise, G / 4))");
     t.number("min_component_fraction", &SurfaceOptions::min_component_fraction,
              Range::from_below(0, 1), "Pieces under this fraction of the area are removed");
     t.choice("smoothing", &SurfaceOptions::smoothing, "Mesh smoothing");

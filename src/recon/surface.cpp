@@ -6,6 +6,7 @@
 #include <open3d/geometry/TriangleMesh.h>
 #include <open3d/utility/Logging.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
@@ -130,7 +131,59 @@ void denoise_along_normals(o3d::PointCloud& cloud, double radius, double range, 
   }
 }
 
+// How many voxels of side `voxel` the views' points fill: the point count
+// VoxelDownSample would give, from sorted integer keys (Open3D's hash map
+// took 1.3 s per call on 2.2 million points).
+size_t count_voxels(const std::vector<View>& views, double voxel) {
+  size_t n = 0;
+  for (const View& v : views) n += v.cloud.points.size();
+  std::vector<std::uint64_t> keys;
+  keys.reserve(n);
+  for (const View& v : views)
+    for (const Eigen::Vector3d& p : v.cloud.points) {
+      const Eigen::Array3d c = (p.array() / voxel).floor();
+      // 21 bits a coordinate: 2 million voxels across, far beyond any capture.
+      const auto bits = [](double x) {
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(x) + (1 << 20)) & 0x1FFFFF;
+      };
+      keys.push_back(bits(c.x()) << 42 | bits(c.y()) << 21 | bits(c.z()));
+    }
+  tbb::parallel_sort(keys.begin(), keys.end());
+  return static_cast<size_t>(std::unique(keys.begin(), keys.end()) - keys.begin());
+}
+
 }  // namespace
+
+std::vector<bool> supported_points(const std::vector<Eigen::Vector3d>& points,
+                                   const std::vector<Eigen::Vector3d>& normals, int neighbours,
+                                   int support, double tolerance_m) {
+  if (normals.size() != points.size())
+    throw InputError("supported_points: " + std::to_string(points.size()) + " points but " +
+                     std::to_string(normals.size()) + " normals");
+  std::vector<bool> keep(points.size(), true);
+  if (neighbours <= 0 || support <= 0 || points.empty()) return keep;
+  o3d::PointCloud cloud;
+  cloud.points_ = points;
+  const o3d::KDTreeFlann tree(cloud);
+  std::vector<char> kept(points.size(), 0);  // vector<bool> is not safe to write in parallel
+  tbb::parallel_for(size_t{0}, points.size(), [&](size_t i) {
+    std::vector<int> idx;
+    std::vector<double> d2;
+    tree.SearchKNN(points[i], neighbours + 1, idx, d2);
+    int found = 0;
+    for (const int j : idx) {
+      const auto q = static_cast<size_t>(j);
+      if (q == i) continue;
+      const Eigen::Vector3d n = normals[q].normalized();
+      if (n.dot(normals[i].normalized()) > 0.5 &&
+          std::abs(n.dot(points[i] - points[q])) <= tolerance_m)
+        ++found;
+    }
+    kept[i] = found >= support ? 1 : 0;
+  });
+  for (size_t i = 0; i < points.size(); ++i) keep[i] = kept[i] != 0;
+  return keep;
+}
 
 Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o,
                          SurfaceReport* report, Progress* progress, const DataScale* scale) {
@@ -149,15 +202,15 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   // grid at the scale of a D435 at half a metre.
   const double spacing = r.scale.spacing_m > 0 ? r.scale.spacing_m : 0.0013;
   const double noise = r.scale.noise_m;
-  r.voxel_m = o.voxel_m.value_or(1.5 * spacing);
+  r.voxel_m = o.voxel_m.value_or(0.75 * spacing);
   if (!o.voxel_m && o.max_points > 0) {
-    // Points in voxels of a surface go as 1 / voxel^2.
-    o3d::PointCloud all;
-    for (const View& v : views)
-      all.points_.insert(all.points_.end(), v.cloud.points.begin(), v.cloud.points.end());
-    const size_t filled = all.points_.empty() ? 0 : all.VoxelDownSample(r.voxel_m)->points_.size();
-    if (filled > o.max_points) {
-      r.voxel_m *= std::sqrt(static_cast<double>(filled) / static_cast<double>(o.max_points));
+    // Points in voxels of a surface go as 1 / voxel^2 once the voxel is
+    // coarser than the spacing, and more slowly below it: grow until they fit.
+    for (int grow = 0; grow < 8; ++grow) {
+      const size_t filled = count_voxels(views, r.voxel_m);
+      if (filled <= o.max_points) break;
+      r.voxel_m *= std::max(
+          1.05, std::sqrt(static_cast<double>(filled) / static_cast<double>(o.max_points)));
       r.voxel_grown = true;
     }
   }
@@ -190,13 +243,19 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   std::shared_ptr<o3d::PointCloud> cloud =
       r.voxel_m > 0 ? merged.VoxelDownSample(r.voxel_m) : std::make_shared<o3d::PointCloud>(merged);
   r.after_voxel = cloud->points_.size();
-  if (o.outlier_neighbours > 0) {
-    cloud = std::get<0>(cloud->RemoveStatisticalOutliers(static_cast<size_t>(o.outlier_neighbours),
-                                                         o.outlier_std_ratio));
+  for (auto& n : cloud->normals_) n.normalize();
+  r.outlier_tolerance_m = o.outlier_tolerance_m.value_or(2.0 * std::max(noise, 0.25 * grain));
+  {
+    const std::vector<bool> keep =
+        supported_points(cloud->points_, cloud->normals_, o.outlier_neighbours, o.outlier_support,
+                         r.outlier_tolerance_m);
+    std::vector<size_t> kept;
+    for (size_t i = 0; i < keep.size(); ++i)
+      if (keep[i]) kept.push_back(i);
+    if (kept.size() < keep.size()) cloud = cloud->SelectByIndex(kept);
   }
   r.after_outliers = cloud->points_.size();
   if (cloud->points_.size() < 100) throw InputError("reconstruct: nothing left after cleaning");
-  for (auto& n : cloud->normals_) n.normalize();
   r.denoise_radius_m = o.denoise_radius_m.value_or(2.5 * grain);
   if (r.denoise_radius_m > 0)
     denoise_along_normals(*cloud, r.denoise_radius_m, 2.0 * std::max(noise, 0.25 * grain),

@@ -216,5 +216,39 @@ TEST(ReconSurface, RefusesTooFewPoints) {
   EXPECT_THROW(reconstruct_surface({v}, {}), InputError);
 }
 
+// A noisy plane, dense on one half and seen at a grazing angle on the other
+// (rows 5x apart), beside a silhouette's flying pixels: one per image row
+// (1.5 mm apart along the edge), each somewhere between the edge and a
+// background 5 cm below. The plane stays whole, the flying pixels go.
+TEST(ReconSurfaceOutliers, SparseSurfaceStaysFlyingPixelsGo) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.0005);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Eigen::Vector3d> points, normals;
+  for (int j = 0; j < 100; ++j)  // the dense half first
+    for (int i = 0; i < 100; ++i) {
+      const double y = j < 50 ? j * 0.001 : 0.05 + (j - 50) * 0.005;
+      points.emplace_back(i * 0.001, y, noise(rng));
+      normals.emplace_back(Eigen::Vector3d(noise(rng), noise(rng), 1.0));
+    }
+  const size_t surface = points.size();
+  for (int i = 0; i < 2000; ++i) {  // facing the plane's way: the worst case
+    points.emplace_back(i * 0.0015, 0.3, 0.005 + 0.045 * unit(rng));
+    normals.emplace_back(Eigen::Vector3d::UnitZ());
+  }
+  const std::vector<bool> keep = supported_points(points, normals, 20, 5, 0.002);
+  const auto kept = [&](size_t from, size_t to) {
+    return static_cast<double>(std::count(keep.begin() + static_cast<long>(from),
+                                          keep.begin() + static_cast<long>(to), true)) /
+           static_cast<double>(to - from);
+  };
+  EXPECT_GT(kept(0, surface / 2), 0.99);
+  EXPECT_GT(kept(surface / 2, surface), 0.99);
+  EXPECT_LT(kept(surface, points.size()), 0.2);
+  EXPECT_EQ(supported_points(points, normals, 0, 5, 0.002), std::vector<bool>(points.size(), true));
+  normals.pop_back();
+  EXPECT_THROW((void)supported_points(points, normals, 20, 5, 0.002), InputError);
+}
+
 }  // namespace
 }  // namespace nde5d::recon

@@ -26,9 +26,10 @@ enum class Smoothing { none, laplacian, taubin };
 
 /// The options marked "absent: from the data" follow from the measured
 /// spacing s and noise n of the views (recon/scale.hpp; docs/reconstruction.md):
-/// voxel 1.5 s, normal radius max(5 voxel, 8 n), trimming distance
-/// max(2 voxel, 3 n), rim distance 1 voxel, and the Poisson depth whose
-/// finest cell is at most the voxel over the cloud's extent.
+/// voxel 0.75 s, and with g = max(voxel, s): normal radius max(5 g, 8 n),
+/// outlier tolerance 2 max(n, g / 4), trimming distance max(2 g, 3 n), rim
+/// distance g, and the Poisson depth whose finest cell is at most g over
+/// the cloud's extent.
 struct SurfaceOptions {
   std::optional<double> voxel_m;  ///< downsampling grid (absent: from the data; 0: none)
   /// With the voxel from the data, it grows until the views' points fill at
@@ -36,8 +37,13 @@ struct SurfaceOptions {
   /// limit).
   size_t max_points = 100'000;
   std::optional<double> normal_radius_m;  ///< normal neighbourhood (absent: from the data)
-  int outlier_neighbours = 20;            ///< statistical outlier removal (0: none)
-  double outlier_std_ratio = 2.0;
+  /// Outliers before Poisson: a point stays when `outlier_support` of its
+  /// `outlier_neighbours` nearest neighbours have tangent planes within
+  /// `outlier_tolerance_m` of it (either count 0: keep all; tolerance
+  /// absent: from the data).
+  int outlier_neighbours = 20;
+  int outlier_support = 5;
+  std::optional<double> outlier_tolerance_m;
   std::optional<int> poisson_depth;  ///< octree depth of the Poisson solve (absent: from the data)
   double density_quantile =
       0.02;  ///< drop vertices whose Poisson density is in this lowest fraction
@@ -46,7 +52,7 @@ struct SurfaceOptions {
   std::optional<double> max_distance_m;
   /// Then the rim is peeled: from the mesh's border inward, vertices farther
   /// than this from every input point go, where Poisson carried the surface
-  /// past the data's edge (absent: 1 voxel; 0: off). Holes inside the data
+  /// past the data's edge (absent: max(voxel, s); 0: off). Holes inside the data
   /// are not borders and keep the looser max_distance.
   std::optional<double> rim_distance_m;
   /// Points are moved along their normals by the bilateral mean of their
@@ -74,6 +80,7 @@ struct SurfaceReport {
   double max_distance_m = 0.0;
   double rim_distance_m = 0.0;
   double denoise_radius_m = 0.0;
+  double outlier_tolerance_m = 0.0;
   size_t input_points = 0;
   size_t after_voxel = 0;
   size_t after_outliers = 0;
@@ -86,6 +93,18 @@ struct SurfaceReport {
   size_t triangles_before_decimation = 0;
   size_t triangles = 0;
 };
+
+/// The outlier test before Poisson. Flying pixels left at silhouettes lie
+/// between two surfaces, on neither. Point i is kept when at least `support`
+/// of its `neighbours` nearest points, facing its way (normals within 60
+/// degrees), have tangent planes passing within `tolerance_m` of it.
+/// Unlike a statistical filter on neighbour distances, this keeps a surface
+/// seen sparsely (by one view, at a grazing angle): it is still a surface.
+/// Normals need not be unit. `neighbours` or `support` <= 0 keeps all.
+/// Throws InputError when the counts of points and normals differ.
+std::vector<bool> supported_points(const std::vector<Eigen::Vector3d>& points,
+                                   const std::vector<Eigen::Vector3d>& normals, int neighbours,
+                                   int support, double tolerance_m);
 
 /// Reconstructs a triangle mesh (outward normals toward the cameras).
 /// Steps in order: per-view normals, merge, voxel, outliers, Poisson,
