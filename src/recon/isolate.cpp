@@ -1,5 +1,7 @@
 #include "nde5d/recon/isolate.hpp"
 
+#include "voxel_key.hpp"
+
 #include <open3d/geometry/KDTreeFlann.h>
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/utility/Logging.h>
@@ -35,13 +37,8 @@ struct Grid {
   std::vector<Eigen::Vector3i> coords;    // per cell
   std::unordered_map<std::uint64_t, int> index;
 
-  static std::uint64_t key(const Eigen::Vector3i& c) {
-    // 21 bits per axis: 2 million cells of a few millimetres is kilometres.
-    const auto axis = [](int x) { return static_cast<std::uint64_t>(x + (1 << 20)) & 0x1FFFFFu; };
-    return axis(c.x()) | (axis(c.y()) << 21) | (axis(c.z()) << 42);
-  }
   [[nodiscard]] int find(const Eigen::Vector3i& c) const {
-    const auto it = index.find(key(c));
+    const auto it = index.find(voxel_key(c));
     return it == index.end() ? -1 : it->second;
   }
 };
@@ -71,7 +68,7 @@ Grid make_grid(const std::vector<const View*>& views, const std::vector<ViewScal
       const Eigen::Vector3d p = pts[i] - origin;
       const Eigen::Vector3i cell = (p / g).array().floor().cast<int>();
       const auto [it, fresh] =
-          grid.index.try_emplace(Grid::key(cell), static_cast<int>(grid.centres.size()));
+          grid.index.try_emplace(voxel_key(cell), static_cast<int>(grid.centres.size()));
       if (fresh) {
         grid.centres.emplace_back(Eigen::Vector3d::Zero());
         grid.points.push_back(0);

@@ -1,5 +1,7 @@
 #include "nde5d/recon/surface.hpp"
 
+#include "voxel_key.hpp"
+
 #include <open3d/geometry/KDTreeFlann.h>
 #include <open3d/geometry/KDTreeSearchParam.h>
 #include <open3d/geometry/PointCloud.h>
@@ -140,14 +142,8 @@ size_t count_voxels(const std::vector<View>& views, double voxel) {
   std::vector<std::uint64_t> keys;
   keys.reserve(n);
   for (const View& v : views)
-    for (const Eigen::Vector3d& p : v.cloud.points) {
-      const Eigen::Array3d c = (p.array() / voxel).floor();
-      // 21 bits a coordinate: 2 million voxels across, far beyond any capture.
-      const auto bits = [](double x) {
-        return static_cast<std::uint64_t>(static_cast<std::int64_t>(x) + (1 << 20)) & 0x1FFFFF;
-      };
-      keys.push_back(bits(c.x()) << 42 | bits(c.y()) << 21 | bits(c.z()));
-    }
+    for (const Eigen::Vector3d& p : v.cloud.points)
+      keys.push_back(voxel_key((p / voxel).array().floor().cast<int>()));
   tbb::parallel_sort(keys.begin(), keys.end());
   return static_cast<size_t>(std::unique(keys.begin(), keys.end()) - keys.begin());
 }
@@ -165,6 +161,8 @@ std::vector<bool> supported_points(const std::vector<Eigen::Vector3d>& points,
   o3d::PointCloud cloud;
   cloud.points_ = points;
   const o3d::KDTreeFlann tree(cloud);
+  std::vector<Eigen::Vector3d> unit(normals.size());
+  for (size_t i = 0; i < normals.size(); ++i) unit[i] = normals[i].normalized();
   std::vector<char> kept(points.size(), 0);  // vector<bool> is not safe to write in parallel
   tbb::parallel_for(size_t{0}, points.size(), [&](size_t i) {
     std::vector<int> idx;
@@ -174,9 +172,7 @@ std::vector<bool> supported_points(const std::vector<Eigen::Vector3d>& points,
     for (const int j : idx) {
       const auto q = static_cast<size_t>(j);
       if (q == i) continue;
-      const Eigen::Vector3d n = normals[q].normalized();
-      if (n.dot(normals[i].normalized()) > 0.5 &&
-          std::abs(n.dot(points[i] - points[q])) <= tolerance_m)
+      if (unit[q].dot(unit[i]) > 0.5 && std::abs(unit[q].dot(points[i] - points[q])) <= tolerance_m)
         ++found;
     }
     kept[i] = found >= support ? 1 : 0;
