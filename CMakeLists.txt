@@ -108,7 +108,7 @@ nde5d_module(motion
   PRIVATE TBB::tbb spdlog::spdlog)
 nde5d_module(recon
   SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/isolate.cpp
-          src/recon/multi_view.cpp src/recon/scale.cpp
+          src/recon/joint_registration.cpp src/recon/multi_view.cpp src/recon/scale.cpp
           src/recon/options_schema.cpp src/recon/registration.cpp src/recon/surface.cpp
   PUBLIC nde5d::core nde5d::depth nde5d::raycast
   PRIVATE Open3D::Open3D TBB::tbb)

@@ -36,7 +36,8 @@ nde5d_test(depth_tests
           depth/virtual_camera_test.cpp
   LIBS nde5d::depth nde5d::io nde5d_scenes)
 nde5d_test(recon_tests
-  SOURCES recon/accuracy_test.cpp recon/clean_test.cpp recon/multi_view_test.cpp
+  SOURCES recon/accuracy_test.cpp recon/clean_test.cpp recon/joint_registration_test.cpp
+          recon/multi_view_test.cpp
           recon/registration_test.cpp recon/surface_test.cpp recon/car_panel_test.cpp
   LIBS nde5d::recon nde5d::plan nde5d::order)
 nde5d_test(order_tests

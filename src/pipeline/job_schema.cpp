@@ -268,12 +268,17 @@ const Schema<ReconstructJob>& registration_schema() {
   static const Schema<ReconstructJob> s = [] {
     Schema<ReconstructJob> t;
     t.boolean("refine", &ReconstructJob::refine,
-              "ICP each view against the views merged before it");
+              "Correct the poses from the views' overlap (all views at once when every view "
+              "has a pose)");
     t.number("min_fitness", &ReconstructJob::min_fitness, Range::closed(0, 1),
              "A view fitting worse is refused (and reported)");
     t.field(icp_distances_field());
     t.length("max_motion_noise", &ReconstructJob::max_motion_noise_m, Range::at_least(0),
-             "Known poses: ICP moves only where depth noise / sqrt(hold) <= this (0: all six)");
+             "Some view without a pose: ICP moves a known pose only where depth noise / "
+             "sqrt(hold) <= this (0: all six)");
+    t.length("half_correction_noise", &ReconstructJob::half_correction_noise_m, Range::above(0),
+             "Every view with a pose: a motion the views hold moves halfway to where they pull "
+             "it where depth noise / sqrt(hold) is this, less where it is larger");
     t.length(
         "voxel", [](ReconstructJob& j) -> double& { return j.global.voxel_m; }, Range::above(0),
         "Global registration (unknown poses): FPFH grid");

@@ -124,6 +124,7 @@ recon::RegisterViewsOptions registration_options(const ReconstructJob& job) {
   o.min_fitness = job.min_fitness;
   o.icp = job.icp;
   o.max_motion_noise_m = job.max_motion_noise_m;
+  o.half_correction_noise_m = job.half_correction_noise_m;
   o.global = job.global;
   return o;
 }
@@ -131,7 +132,7 @@ recon::RegisterViewsOptions registration_options(const ReconstructJob& job) {
 nlohmann::json registration_json(const recon::ViewRegistration& r, const std::string& view) {
   nlohmann::json entry = {{"view", view}, {"known_pose", r.has_pose}};
   if (r.method == recon::ViewMethod::icp || r.method == recon::ViewMethod::global ||
-      r.method == recon::ViewMethod::icp_no_gain) {
+      r.method == recon::ViewMethod::icp_no_gain || r.method == recon::ViewMethod::joint) {
     entry["fitness"] = r.fitness;
     entry["inlier_rmse_m"] = r.inlier_rmse_m;
   }

@@ -5,12 +5,12 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <array>
 #include <optional>
 #include <string>
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/recon/clean.hpp"
+#include "nde5d/recon/joint_registration.hpp"
 
 namespace nde5d::recon {
 
@@ -35,92 +35,26 @@ PointCloud transformed(const PointCloud& c, const Pose& T) {
   return out;
 }
 
-// ICP brings every view into the frame of the first, whose own pose error
-// then places the whole model; corrections that slide along a weakly held
-// direction add up too. When every view has a pose, the model is moved by
-// the inverse of the median correction instead (per component of the
-// rotation vector and the translation), so that it sits where the poses put
-// it: independent hand-eye errors cancel, and one grossly wrong pose, whose
-// correction is large, does not move the model.
-double median(std::vector<double> v) {
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(m), v.end());
-  if (v.size() % 2 == 1) return v[m];
-  return 0.5 * (v[m] + *std::max_element(v.begin(), v.begin() + static_cast<long>(m)));
-}
-
-void anchor_at_the_median_pose(const std::vector<CapturedView>& views,
-                               std::vector<ViewRegistration>& reports,
-                               std::vector<std::optional<View>>& accepted) {
-  if (!std::all_of(views.begin(), views.end(), [](const CapturedView& v) { return v.has_pose; }))
-    return;
-  std::array<std::vector<double>, 6> parts;
-  for (size_t i = 0; i < views.size(); ++i) {
-    if (!accepted[i]) continue;
-    const Eigen::AngleAxisd r(reports[i].T_model_view.linear());
-    const Eigen::Vector3d w = r.angle() * r.axis();
-    const Eigen::Vector3d t = reports[i].T_model_view.translation();
-    for (int k = 0; k < 3; ++k) {
-      parts[static_cast<size_t>(k)].push_back(w[k]);
-      parts[static_cast<size_t>(k + 3)].push_back(t[k]);
-    }
-  }
-  if (parts[0].size() < 2) return;
-  Eigen::Vector3d w, t;
-  for (int k = 0; k < 3; ++k) {
-    w[k] = median(parts[static_cast<size_t>(k)]);
-    t[k] = median(parts[static_cast<size_t>(k + 3)]);
-  }
-  Pose median_correction = Pose::Identity();
-  if (w.norm() > 0)
-    median_correction.linear() = Eigen::AngleAxisd(w.norm(), w / w.norm()).toRotationMatrix();
-  median_correction.translation() = t;
-  const Pose back = median_correction.inverse();
-  for (size_t i = 0; i < views.size(); ++i) {
-    if (!accepted[i]) continue;
-    reports[i].T_model_view = back * reports[i].T_model_view;
-    View& v = *accepted[i];
-    v.cloud = transformed(v.cloud, back);
-    v.camera_position = back * v.camera_position;
-    v.camera_axis = back.linear() * v.camera_axis;
-  }
-}
-
 IcpOptions with_noise(IcpOptions o, const CapturedView& v) {
   o.noise_m = v.noise_m;
   return o;
 }
 
-}  // namespace
-
-RegisteredViews register_views(const std::vector<CapturedView>& views,
-                               const RegisterViewsOptions& options, Progress* progress) {
-  if (options.icp.max_correspondence_m.empty())
-    throw OptionError("icp.max_correspondence", "needs at least one distance");
-  if (!(options.min_fitness >= 0 && options.min_fitness <= 1))
-    throw OptionError("min_fitness",
-                      "must be in [0, 1], got " + std::to_string(options.min_fitness));
-  // ICP against every merged point would grow with each view; a grid at the
-  // finest correspondence distance keeps it linear.
+// Each view against the views accepted before it, in input order: views
+// without a pose need a model to be found in, and views with one, when
+// `refine` is off, are kept as given.
+void register_one_at_a_time(const std::vector<CapturedView>& views,
+                            const RegisterViewsOptions& options,
+                            std::vector<ViewRegistration>& reports,
+                            std::vector<std::optional<View>>& accepted, Progress* progress) {
   const double grid = options.icp.max_correspondence_m.back();
   IcpOptions known_pose = options.icp;
   known_pose.max_motion_noise_m = options.max_motion_noise_m;
-
-  RegisteredViews out;
-  out.reports.resize(views.size());
-  std::vector<size_t> order(views.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  if (std::all_of(views.begin(), views.end(), [](const CapturedView& v) { return v.has_pose; }))
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-      return views[a].cloud.points.size() > views[b].cloud.points.size();
-    });
-  PointCloud target;  // the accepted views on the ICP grid, oriented, in processing order
-  std::vector<std::optional<View>> accepted(views.size());
-  for (size_t step = 0; step < order.size(); ++step) {
-    report_progress(progress, "register", step, views.size());
-    const size_t i = order[step];
+  PointCloud target;  // the accepted views on the ICP grid, oriented, in input order
+  for (size_t i = 0; i < views.size(); ++i) {
+    report_progress(progress, "register", i, views.size());
     const CapturedView& v = views[i];
-    ViewRegistration& r = out.reports[i];
+    ViewRegistration& r = reports[i];
     r.index = i;
     r.has_pose = v.has_pose;
     if (v.cloud.points.empty()) {
@@ -165,7 +99,95 @@ RegisteredViews register_views(const std::vector<CapturedView>& views,
     target.normals.insert(target.normals.end(), placed.normals.begin(), placed.normals.end());
     accepted[i] = std::move(view);
   }
-  anchor_at_the_median_pose(views, out.reports, accepted);
+}
+
+// Every view with every other at once (recon::register_jointly), when all
+// have poses. A view fitting the others worse than `min_fitness` before and
+// after is refused, and the rest are solved again without it.
+void register_all_at_once(const std::vector<CapturedView>& views,
+                          const RegisterViewsOptions& options,
+                          std::vector<ViewRegistration>& reports,
+                          std::vector<std::optional<View>>& accepted, Progress* progress) {
+  const double grid = options.icp.max_correspondence_m.back();
+  JointOptions joint;
+  joint.max_correspondence_m = options.icp.max_correspondence_m;
+  joint.max_iterations = options.icp.max_iterations;
+  joint.half_correction_noise_m = options.half_correction_noise_m;
+  std::vector<size_t> in;  // the views still in the problem
+  for (size_t i = 0; i < views.size(); ++i) {
+    reports[i].index = i;
+    reports[i].has_pose = true;
+    if (views[i].cloud.points.empty()) {
+      reports[i].method = ViewMethod::none;
+      reports[i].refusal = ViewRefusal::no_points;
+    } else {
+      in.push_back(i);
+    }
+  }
+  std::vector<JointView> samples(views.size());
+  for (size_t i : in) {
+    report_progress(progress, "register", i, views.size());
+    const Eigen::Vector3d camera = views[i].T_world_camera.translation();
+    samples[i] = {oriented_sample(views[i].cloud, grid, options.icp.normal_radius_m, camera),
+                  camera, views[i].noise_m};
+  }
+  JointResult found;
+  for (bool refused = true; refused && !in.empty();) {
+    std::vector<JointView> problem;
+    for (size_t i : in) problem.push_back(samples[i]);
+    found = register_jointly(problem, joint);
+    std::vector<size_t> kept;
+    refused = false;
+    // The view with the most points is kept however it fits, as the first
+    // view is one at a time: the model is never empty for want of overlap.
+    const size_t largest = static_cast<size_t>(
+        std::max_element(in.begin(), in.end(),
+                         [&](size_t a, size_t b) {
+                           return views[a].cloud.points.size() < views[b].cloud.points.size();
+                         }) -
+        in.begin());
+    for (size_t k = 0; k < in.size(); ++k) {
+      ViewRegistration& r = reports[in[k]];
+      r.method = in.size() > 1 ? ViewMethod::joint : ViewMethod::as_given;
+      r.fitness = found.fitness[k];
+      r.inlier_rmse_m = found.rmse_m[k];
+      r.T_model_view = found.corrections[k];
+      if (k != largest &&
+          std::max(found.fitness[k], found.initial_fitness[k]) < options.min_fitness) {
+        r.refusal = ViewRefusal::low_fitness;
+        refused = true;
+      } else {
+        kept.push_back(in[k]);
+      }
+    }
+    in = std::move(kept);
+  }
+  for (size_t i : in) {
+    const ViewRegistration& r = reports[i];
+    const Pose T_model_camera = r.T_model_view * views[i].T_world_camera;
+    accepted[i] = View{transformed(views[i].cloud, r.T_model_view), T_model_camera.translation(),
+                       T_model_camera.linear().col(2)};
+  }
+}
+
+}  // namespace
+
+RegisteredViews register_views(const std::vector<CapturedView>& views,
+                               const RegisterViewsOptions& options, Progress* progress) {
+  if (options.icp.max_correspondence_m.empty())
+    throw OptionError("icp.max_correspondence", "needs at least one distance");
+  if (!(options.min_fitness >= 0 && options.min_fitness <= 1))
+    throw OptionError("min_fitness",
+                      "must be in [0, 1], got " + std::to_string(options.min_fitness));
+  RegisteredViews out;
+  out.reports.resize(views.size());
+  std::vector<std::optional<View>> accepted(views.size());
+  const bool all_posed =
+      std::all_of(views.begin(), views.end(), [](const CapturedView& v) { return v.has_pose; });
+  if (all_posed && options.refine)
+    register_all_at_once(views, options, out.reports, accepted, progress);
+  else
+    register_one_at_a_time(views, options, out.reports, accepted, progress);
   // Outputs in input order.
   bool has_uncolored = false;
   for (size_t i = 0; i < views.size(); ++i) {

@@ -57,26 +57,6 @@ Pose to_pose(const Eigen::Matrix4d& T) {
   return pose;
 }
 
-void check_icp_options(const IcpOptions& o) {
-  if (o.max_correspondence_m.empty())
-    throw OptionError("icp.max_correspondence", "needs at least one distance");
-  for (double d : o.max_correspondence_m)
-    if (!(d > 0) || !std::isfinite(d))
-      throw OptionError("icp.max_correspondence",
-                        "distances must be positive, got " + std::to_string(d));
-  if (o.max_iterations < 1)
-    throw OptionError("icp.max_iterations",
-                      "must be at least 1, got " + std::to_string(o.max_iterations));
-  if (!(o.max_motion_noise_m >= 0) || !std::isfinite(o.max_motion_noise_m))
-    throw OptionError("icp.max_motion_noise",
-                      "must be a length >= 0, got " + std::to_string(o.max_motion_noise_m));
-  if (!(o.noise_m >= 0) || !std::isfinite(o.noise_m))
-    throw OptionError("icp.noise", "must be a length >= 0, got " + std::to_string(o.noise_m));
-  if (!(o.normal_radius_m > 0))
-    throw OptionError("icp.normal_radius",
-                      "must be positive, got " + std::to_string(o.normal_radius_m));
-}
-
 // Point-to-plane ICP (Chen and Medioni), Gauss-Newton on a small rotation
 // and translation per iteration. A source point's match is the nearest of
 // its 8 nearest target points within the distance whose normal agrees with
@@ -230,6 +210,26 @@ RegistrationResult icp(const o3d::PointCloud& source, o3d::PointCloud& target,
 }
 
 }  // namespace
+
+void check_icp_options(const IcpOptions& o) {
+  if (o.max_correspondence_m.empty())
+    throw OptionError("icp.max_correspondence", "needs at least one distance");
+  for (double d : o.max_correspondence_m)
+    if (!(d > 0) || !std::isfinite(d))
+      throw OptionError("icp.max_correspondence",
+                        "distances must be positive, got " + std::to_string(d));
+  if (o.max_iterations < 1)
+    throw OptionError("icp.max_iterations",
+                      "must be at least 1, got " + std::to_string(o.max_iterations));
+  if (!(o.max_motion_noise_m >= 0) || !std::isfinite(o.max_motion_noise_m))
+    throw OptionError("icp.max_motion_noise",
+                      "must be a length >= 0, got " + std::to_string(o.max_motion_noise_m));
+  if (!(o.noise_m >= 0) || !std::isfinite(o.noise_m))
+    throw OptionError("icp.noise", "must be a length >= 0, got " + std::to_string(o.noise_m));
+  if (!(o.normal_radius_m > 0))
+    throw OptionError("icp.normal_radius",
+                      "must be positive, got " + std::to_string(o.normal_radius_m));
+}
 
 RegistrationResult refine_icp(const PointCloud& source, const PointCloud& target,
                               const Pose& initial, const IcpOptions& options) {

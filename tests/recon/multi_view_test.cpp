@@ -1,6 +1,6 @@
-// Views merged one at a time: a view whose pose is off by a few millimetres
-// is pulled back onto the model, a view of something else and an empty view
-// are refused, and what happened to each view is reported.
+// Views merged into one model: a view whose pose is off by a few
+// millimetres is pulled back onto the others, a view of something else and
+// an empty view are refused, and what happened to each view is reported.
 
 #include "nde5d/recon/multi_view.hpp"
 
@@ -93,25 +93,24 @@ TEST(RegisterViews, WrongPoseIsCorrectedAndStrangersAreRefused) {
   ASSERT_EQ(r.reports.size(), 5u);
   for (size_t i = 0; i < r.reports.size(); ++i) EXPECT_EQ(r.reports[i].index, i);
 
-  EXPECT_EQ(r.reports[0].method, ViewMethod::as_given);
-  EXPECT_TRUE(r.reports[0].T_model_view.isApprox(Pose::Identity()));
-  // The correction undoes the pose error: within 1 mm and 0.2 deg.
+  // All views have poses: registered at once, none privileged. The views
+  // come to agree: the wrong pose's correction, relative to the first
+  // view's, undoes its error within 1 mm and 0.2 deg, and the right pose
+  // stays within 1 mm of the first.
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(r.reports[i].method, ViewMethod::joint) << i;
+  const Pose first = r.reports[0].T_model_view;
   const ViewRegistration& wrong = r.reports[1];
-  EXPECT_EQ(wrong.method, ViewMethod::icp);
   ASSERT_TRUE(wrong.is_accepted());
-  const Pose residual = wrong.T_model_view * c.error;
+  const Pose residual = first.inverse() * wrong.T_model_view * c.error;
   EXPECT_LT(residual.translation().norm(), 0.001);
   EXPECT_LT(Eigen::AngleAxisd(residual.linear()).angle(), 0.2 * kDeg);
   EXPECT_GT(wrong.fitness, 0.9);
-  EXPECT_LT((r.views[1].camera_position - c.poses[1].translation()).norm(), 0.002);
-  // A right pose stays where it was: ICP cannot fit it better, so the pose
-  // as given is kept.
+  EXPECT_LT((first.inverse() * r.views[1].camera_position - c.poses[1].translation()).norm(),
+            0.002);
   const ViewRegistration& right = r.reports[2];
-  EXPECT_EQ(right.method, ViewMethod::icp_no_gain);
   ASSERT_TRUE(right.is_accepted());
-  EXPECT_TRUE(right.T_model_view.isApprox(Pose::Identity()));
+  EXPECT_LT((first.inverse() * right.T_model_view).translation().norm(), 0.001);
 
-  EXPECT_EQ(r.reports[3].method, ViewMethod::icp);
   EXPECT_EQ(r.reports[3].refusal, ViewRefusal::low_fitness);
   EXPECT_LT(r.reports[3].fitness, RegisterViewsOptions{}.min_fitness);
   EXPECT_EQ(r.reports[4].method, ViewMethod::none);

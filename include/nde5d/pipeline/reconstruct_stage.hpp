@@ -32,10 +32,11 @@ struct ReconstructJob {
   std::optional<depth::HoleFill> hole_fill;
   double baseline_m = 0.050;
   // Registration.
-  bool refine = true;        ///< ICP each view against the views merged before it
+  bool refine = true;        ///< correct the poses from the views' overlap
   double min_fitness = 0.3;  ///< a view fitting worse is refused (and reported)
   recon::IcpOptions icp;
-  double max_motion_noise_m = recon::kKnownPoseMaxMotionNoiseM;  ///< known poses
+  double max_motion_noise_m = recon::kKnownPoseMaxMotionNoiseM;  ///< known poses, one at a time
+  double half_correction_noise_m = 0.015;                        ///< every view with a pose
   recon::GlobalOptions global;
   // Cleaning.
   std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> crop;

@@ -42,6 +42,11 @@ struct RegistrationResult {
   double initial_rmse_m = 0.0;
 };
 
+/// Throws OptionError naming the field ("icp.max_correspondence", ...) for
+/// an empty or non-positive distance list, fewer than 1 iteration, or a
+/// negative noise or motion noise, or a non-positive normal radius.
+void check_icp_options(const IcpOptions& options);
+
 /// Refines `initial` by point-to-plane ICP over the scales in `options`.
 /// Throws InputError for an empty cloud.
 RegistrationResult refine_icp(const PointCloud& source, const PointCloud& target,
