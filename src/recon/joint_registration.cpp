@@ -96,10 +96,13 @@ Contribution match_view(const Placed& p, const open3d::geometry::KDTreeFlann& tr
   for (size_t a = p.first[i]; a < p.first[i + 1]; ++a) {
     const Eigen::Vector3d& x = p.all.points_[a];
     const Eigen::Vector3d& nx = p.all.normals_[a];
-    const int found = tree.SearchHybrid(x, distance, kNeighbours, idx, d2);
+    // The nearest points, then the distance: a radius search visits every
+    // point within it, hundreds where many views overlap.
+    const int found = tree.SearchKNN(x, kNeighbours, idx, d2);
     std::fill(used.begin(), used.end(), 0);
     bool any = false;
     for (int k = 0; k < found; ++k) {  // nearest first
+      if (d2[static_cast<size_t>(k)] > distance * distance) break;
       const auto b = static_cast<size_t>(idx[static_cast<size_t>(k)]);
       const size_t j = p.view[b];
       if (j == i || used[j]) continue;
