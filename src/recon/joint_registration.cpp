@@ -8,7 +8,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <string>
 
 #include "nde5d/core/error.hpp"
@@ -73,11 +72,16 @@ Placed place(const std::vector<JointView>& views, const std::vector<Pose>& C) {
 // What one source view contributes to the normal equations: its own block,
 // its coupling with each view it matched, and those views' own blocks.
 struct Contribution {
+  explicit Contribution(size_t views)
+      : H_ij(views, Mat6::Zero()),
+        H_jj(views, Mat6::Zero()),
+        g_j(views, Vec6::Zero()),
+        residuals_with(views, 0) {}
   Mat6 H_ii = Mat6::Zero();
   Vec6 g_i = Vec6::Zero();
-  std::map<size_t, std::pair<Mat6, Mat6>> H_ij_jj;  ///< j -> (H_ij, H_jj)
-  std::map<size_t, Vec6> g_j;
-  std::map<size_t, size_t> residuals_with;  ///< j -> residuals with view j
+  std::vector<Mat6> H_ij, H_jj;  ///< per other view j
+  std::vector<Vec6> g_j;
+  std::vector<size_t> residuals_with;  ///< per other view j: residuals with it
   size_t residuals = 0;
   size_t points_matched = 0;
   double sum_d2 = 0.0;  ///< squared distance of each matched point to its nearest match
@@ -89,7 +93,7 @@ struct Contribution {
 // times its radius, then a translation.
 Contribution match_view(const Placed& p, const open3d::geometry::KDTreeFlann& tree, size_t i,
                         double distance, const std::vector<double>& noise) {
-  Contribution c;
+  Contribution c(noise.size());
   std::vector<int> idx;
   std::vector<double> d2;
   std::vector<char> used(noise.size());
@@ -126,10 +130,9 @@ Contribution match_view(const Placed& p, const open3d::geometry::KDTreeFlann& tr
       const double w = 1.0 / (1.0 + r * r / (kCauchyScale * kCauchyScale * s2));
       c.H_ii += w * Ji * Ji.transpose();
       c.g_i += w * r * Ji;
-      auto& blocks = c.H_ij_jj.try_emplace(j, Mat6::Zero(), Mat6::Zero()).first->second;
-      blocks.first += w * Ji * Jj.transpose();
-      blocks.second += w * Jj * Jj.transpose();
-      c.g_j.try_emplace(j, Vec6::Zero()).first->second += w * r * Jj;
+      c.H_ij[j] += w * Ji * Jj.transpose();
+      c.H_jj[j] += w * Jj * Jj.transpose();
+      c.g_j[j] += w * r * Jj;
       ++c.residuals_with[j];
       ++c.residuals;
     }
@@ -141,7 +144,7 @@ Contribution match_view(const Placed& p, const open3d::geometry::KDTreeFlann& tr
 std::vector<Contribution> match_all(const Placed& p, double distance,
                                     const std::vector<double>& noise) {
   const open3d::geometry::KDTreeFlann tree(p.all);
-  std::vector<Contribution> out(noise.size());
+  std::vector<Contribution> out(noise.size(), Contribution(0));
   tbb::parallel_for(size_t{0}, noise.size(),
                     [&](size_t i) { out[i] = match_view(p, tree, i, distance, noise); });
   return out;
@@ -194,14 +197,15 @@ JointResult register_jointly(const std::vector<JointView>& views, const JointOpt
         H.block<6, 6>(bi, bi) += c[i].H_ii;
         g.segment<6>(bi) += c[i].g_i;
         residuals[i] += static_cast<double>(c[i].residuals);
-        for (const auto& [j, blocks] : c[i].H_ij_jj) {
+        for (size_t j = 0; j < n; ++j) {
+          if (c[i].residuals_with[j] == 0) continue;
           const auto bj = static_cast<Eigen::Index>(6 * j);
-          H.block<6, 6>(bi, bj) += blocks.first;
-          H.block<6, 6>(bj, bi) += blocks.first.transpose();
-          H.block<6, 6>(bj, bj) += blocks.second;
+          H.block<6, 6>(bi, bj) += c[i].H_ij[j];
+          H.block<6, 6>(bj, bi) += c[i].H_ij[j].transpose();
+          H.block<6, 6>(bj, bj) += c[i].H_jj[j];
+          g.segment<6>(bj) += c[i].g_j[j];
+          residuals[j] += static_cast<double>(c[i].residuals_with[j]);
         }
-        for (const auto& [j, gj] : c[i].g_j) g.segment<6>(static_cast<Eigen::Index>(6 * j)) += gj;
-        for (const auto& [j, m] : c[i].residuals_with) residuals[j] += static_cast<double>(m);
       }
       // Scaled by each view's residual count, an eigenvalue of H is the hold
       // of a motion: the mean squared change of the moved views' residuals
