@@ -174,6 +174,7 @@ JointResult register_jointly(const std::vector<JointView>& views, const JointOpt
     noise.push_back(v.noise_m > 0 ? v.noise_m : kUnknownNoiseM);
   }
   JointResult out;
+  if (n == 0) return out;
   out.corrections.assign(n, Pose::Identity());
   std::vector<Pose>& C = out.corrections;
   const double finest = options.max_correspondence_m.back();

@@ -123,7 +123,7 @@ TEST(JointRegistration, HandEyeErrorsAreCorrectedAndTheModelStaysPut) {
   }
 }
 
-TEST(JointRegistration, BadOptionsAreRefused) {
+TEST(JointRegistration, BadOptionsAreRefusedAndNoViewsAreNoWork) {
   const std::vector<JointView> views = {dome_view(cameras()[0], 0.0005, 1)};
   JointOptions o;
   o.max_correspondence_m = {};
@@ -134,6 +134,11 @@ TEST(JointRegistration, BadOptionsAreRefused) {
   JointView no_normals = views[0];
   no_normals.cloud.normals.clear();
   EXPECT_THROW(register_jointly({no_normals}, JointOptions{}), InputError);
+  EXPECT_TRUE(register_jointly({}, JointOptions{}).corrections.empty());
+  // A lone view has nothing to fit and stays as given.
+  const JointResult lone = register_jointly(views, JointOptions{});
+  EXPECT_TRUE(lone.corrections[0].isApprox(Pose::Identity()));
+  EXPECT_EQ(lone.fitness[0], 0.0);
 }
 
 }  // namespace

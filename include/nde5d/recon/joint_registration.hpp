@@ -54,7 +54,7 @@ struct JointResult {
 /// times the pair's noise. The result is the same bit for bit on any thread
 /// count. Throws OptionError for an empty or non-positive distance list, a
 /// non-positive iteration count or half_correction_noise_m, and InputError
-/// for a view without one normal per point.
+/// for a view without one normal per point. No views: an empty result.
 JointResult register_jointly(const std::vector<JointView>& views, const JointOptions& options);
 
 }  // namespace nde5d::recon
