@@ -129,13 +129,12 @@ void register_all_at_once(const std::vector<CapturedView>& views,
     report_progress(progress, "register", i, views.size());
     const Eigen::Vector3d camera = views[i].T_world_camera.translation();
     samples[i] = {oriented_sample(views[i].cloud, grid, options.icp.normal_radius_m, camera),
-                  camera, views[i].noise_m};
+                  views[i].noise_m};
   }
-  JointResult found;
   for (bool refused = true; refused && !in.empty();) {
     std::vector<JointView> problem;
     for (size_t i : in) problem.push_back(samples[i]);
-    found = register_jointly(problem, joint);
+    const JointResult found = register_jointly(problem, joint);
     std::vector<size_t> kept;
     refused = false;
     // The view with the most points is kept however it fits, as the first

@@ -23,7 +23,6 @@ JointView dome_view(const Eigen::Vector3d& camera, double noise, unsigned seed) 
   std::mt19937 rng(seed);
   std::normal_distribution<double> gauss(0.0, noise);
   JointView v;
-  v.camera = camera;
   v.noise_m = noise;
   for (double lat = 0.05; lat < 1.5; lat += 0.06)
     for (double lon = 0; lon < 2 * std::numbers::pi; lon += 0.06 / std::cos(lat)) {
@@ -38,15 +37,18 @@ JointView dome_view(const Eigen::Vector3d& camera, double noise, unsigned seed) 
   return v;
 }
 
-// Moves a view as a hand-eye error would: about its camera's centre.
-JointView perturbed(JointView v, const Eigen::Vector3d& axis, double angle,
+// A hand-eye error: a turn about the camera's centre, then a shift.
+Pose hand_eye_error(const Eigen::Vector3d& camera, const Eigen::Vector3d& axis, double angle,
                     const Eigen::Vector3d& shift) {
   Pose E = Pose::Identity();
   E.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-  E.translation() = v.camera - E.linear() * v.camera + shift;
+  E.translation() = camera - E.linear() * camera + shift;
+  return E;
+}
+
+JointView moved(JointView v, const Pose& E) {
   for (auto& p : v.cloud.points) p = E * p;
   for (auto& n : v.cloud.normals) n = E.linear() * n;
-  v.camera = E * v.camera;
   return v;
 }
 
@@ -95,13 +97,8 @@ TEST(JointRegistration, HandEyeErrorsAreCorrectedAndTheModelStaysPut) {
   std::vector<JointView> given;
   std::vector<Pose> error;
   for (size_t i = 0; i < c.size(); ++i) {
-    given.push_back(perturbed(dome_view(c[i], 0.0005, static_cast<unsigned>(i + 1)), axes[i],
-                              angles[i] * std::numbers::pi / 180, shifts[i]));
-    Pose E = Pose::Identity();
-    E.linear() = Eigen::AngleAxisd(angles[i] * std::numbers::pi / 180, axes[i].normalized())
-                     .toRotationMatrix();
-    E.translation() = c[i] - E.linear() * c[i] + shifts[i];
-    error.push_back(E);
+    error.push_back(hand_eye_error(c[i], axes[i], angles[i] * std::numbers::pi / 180, shifts[i]));
+    given.push_back(moved(dome_view(c[i], 0.0005, static_cast<unsigned>(i + 1)), error[i]));
   }
   const JointResult r = register_jointly(given, JointOptions{});
   double before = 0, after = 0, largest_error = 0;

@@ -21,7 +21,6 @@ inline constexpr double kUnknownNoiseM = 0.001;
 
 struct JointView {
   PointCloud cloud;
-  Eigen::Vector3d camera = Eigen::Vector3d::Zero();  ///< the camera's centre
   double noise_m = 0.0;  ///< its depth noise (0: unknown, taken as 1 mm)
 };
 
