@@ -3,7 +3,8 @@
 // would write in ten lines (voxel 2 mm, normals 1 cm, RANSAC plane 4 mm,
 // largest DBSCAN cluster at 6 mm, Poisson depth 9, 5 % density trim) on the
 // same frames and poses, in the same run. Both are scored after one rigid
-// best fit of the mesh to the part (tests/fixtures/scene_score.hpp).
+// best fit of the mesh to the part where the poses were perturbed, and in
+// place from exact poses (tests/fixtures/scene_score.hpp).
 //
 //   build/bench/bench_reconstruct_family [first=0] [count=20] [touching=4]
 //
@@ -160,7 +161,8 @@ int main(int argc, char** argv) {
   std::printf(
       "bars met on %d of %d scenes; nde5d beats Open3D on mean in %d, on p95 in %d; loses by "
       "more than 10 %% in %d; worst p95 %.3f mm (mean %.3f) on %s\n"
-      "(mm; far: mesh area > 10 mm from the part; rigid: the best fit's largest displacement; "
+      "(mm; far: mesh area > 10 mm from the part; rigid: the best fit's largest displacement, 0 "
+      "for exact poses, judged in place; "
       "s: nde5d's wall time)\n",
       t.meets, t.scenes, t.wins_mean, t.wins_p95, t.loses_over_10pct, t.worst_p95 * 1e3,
       t.worst_mean * 1e3, t.worst.c_str());
