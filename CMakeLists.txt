@@ -115,6 +115,13 @@ nde5d_module(recon
 # Every executable linking recon waits for OpenMP passively (see the file).
 target_sources(nde5d_recon INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/recon/openmp_wait_policy.cpp>)
+find_package(ZLIB REQUIRED)  # the C-scan PNG's deflate stream
+nde5d_module(nde
+  SOURCES src/nde/clock_offset.cpp src/nde/cscan_png.cpp src/nde/fuse.cpp src/nde/image.cpp
+          src/nde/logs.cpp src/nde/options_schema.cpp src/nde/ply_out.cpp
+          src/nde/simulate.cpp
+  PUBLIC nde5d::core nde5d::raycast nde5d::kin
+  PRIVATE TBB::tbb ZLIB::ZLIB)
 nde5d_module(post
   SOURCES src/post/abb_rapid.cpp src/post/common.cpp src/post/fanuc_ls.cpp src/post/kuka_krl.cpp
           src/post/from_path.cpp src/post/options_schema.cpp src/post/program.cpp
@@ -123,11 +130,11 @@ nde5d_module(post
   PUBLIC nde5d::core nde5d::kin)
 nde5d_module(pipeline
   SOURCES src/pipeline/certificate_report.cpp src/pipeline/check_stage.cpp src/pipeline/job.cpp
-          src/pipeline/job_schema.cpp src/pipeline/order_stage.cpp
+          src/pipeline/job_schema.cpp src/pipeline/nde_stage.cpp src/pipeline/order_stage.cpp
           src/pipeline/plan_stage.cpp src/pipeline/reconstruct_stage.cpp src/pipeline/report.cpp
           src/pipeline/robot_stage.cpp src/pipeline/run_stage.cpp src/pipeline/solve_report.cpp
   PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan nde5d::depth nde5d::recon
-         nde5d::kin nde5d::motion nde5d::post
+         nde5d::kin nde5d::motion nde5d::post nde5d::nde
   PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
 
@@ -135,6 +142,7 @@ target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSI
 add_executable(nde5d
   apps/nde5d/job_flags.cpp
   apps/nde5d/check_command.cpp
+  apps/nde5d/fuse_command.cpp
   apps/nde5d/main.cpp
   apps/nde5d/options_command.cpp
   apps/nde5d/order_command.cpp

@@ -36,6 +36,12 @@ void add_solve_command(CLI::App& app, Action& action);
 /// `nde5d post`: a robot program (Fanuc, KUKA, ABB, UR, RoboDK, CSV) for a toolpath.
 void add_post_command(CLI::App& app, Action& action);
 
+/// `nde5d fuse`: pose and readings logs into the NDE image on the part.
+void add_fuse_command(CLI::App& app, Action& action);
+
+/// `nde5d simulate`: the logs of a simulated scan over known defects.
+void add_simulate_command(CLI::App& app, Action& action);
+
 /// `nde5d options [SECTION]`: every job-file option from the schemas.
 void add_options_command(CLI::App& app, Action& action);
 

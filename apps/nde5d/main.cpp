@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
     nde5d::cli::add_tsp_command(app, action);
     nde5d::cli::add_post_command(app, action);
     nde5d::cli::add_check_command(app, action);
+    nde5d::cli::add_simulate_command(app, action);
+    nde5d::cli::add_fuse_command(app, action);
     nde5d::cli::add_options_command(app, action);
   } catch (const std::exception& e) {
     print_causes(e);

@@ -61,8 +61,19 @@ double parse_duration(std::string_view text, const std::string& field) {
   const auto [value, unit] = split_number(text, field);
   if (unit.empty() || unit == "s") return value;
   if (unit == "ms") return value * 1e-3;
+  if (unit == "us" || unit == "\u00b5s") return value * 1e-6;
   if (unit == "min") return value * 60.0;
-  throw OptionError(field, "unknown time unit '" + std::string(unit) + "' (expected s, ms or min)");
+  throw OptionError(field,
+                    "unknown time unit '" + std::string(unit) + "' (expected s, ms, us or min)");
+}
+
+double parse_frequency(std::string_view text, const std::string& field) {
+  const auto [value, unit] = split_number(text, field);
+  if (unit.empty() || unit == "Hz") return value;
+  if (unit == "kHz") return value * 1e3;
+  if (unit == "MHz") return value * 1e6;
+  throw OptionError(field,
+                    "unknown frequency unit '" + std::string(unit) + "' (expected Hz, kHz or MHz)");
 }
 
 double parse_speed(std::string_view text, const std::string& field) {

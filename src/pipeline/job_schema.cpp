@@ -5,6 +5,7 @@
 #include "nde5d/kin/options_schema.hpp"
 #include "nde5d/kin/presets.hpp"
 #include "nde5d/motion/options_schema.hpp"
+#include "nde5d/nde/options_schema.hpp"
 #include "nde5d/order/options_schema.hpp"
 #include "nde5d/plan/options_schema.hpp"
 #include "nde5d/post/options_schema.hpp"
@@ -343,6 +344,31 @@ Value encode_plan_job(const PlanJob& job) {
   return out;
 }
 
+const Schema<FuseJob>& fuse_section_schema() {
+  static const Schema<FuseJob> s = [] {
+    Schema<FuseJob> t;
+    t.path("poses", &FuseJob::poses,
+           "Pose log CSV: t,x,y,z,qw,qx,qy,qz (s, m; T_world_tool) or t,j1..j6 (degrees, with "
+           "robot:)")
+        .required();
+    t.path("readings", &FuseJob::readings,
+           "Readings CSV: t (s) or waypoint, one column per channel, optional trigger (0/1)")
+        .required();
+    t.merge(&FuseJob::fuse, nde::fuse_options_schema());
+    t.length("footprint", &FuseJob::footprint_m, Range::above(0),
+             "The probe's footprint radius on the surface: nde_mesh.ply's vertices take the "
+             "readings within it");
+    t.section("normalization", &FuseJob::normalization, nde::normalization_schema(),
+              "The normalization map: values to colours");
+    return t;
+  }();
+  return s;
+}
+
+const Schema<nde::SimulateOptions>& simulate_section_schema() {
+  return nde::simulate_options_schema();
+}
+
 Value encode_job(const Job& job) {
   Value out = job.plan ? encode_plan_job(*job.plan) : Value::map();
   if (job.reconstruct)
@@ -361,9 +387,12 @@ std::vector<std::pair<std::string, std::vector<schema::Doc>>> job_options() {
           {"motion", motion_section_schema().docs("motion")},
           {"robot", robot_section_schema().docs("robot")},
           {"post", post_section_schema().docs("post")},
+          {"fuse", fuse_section_schema().docs("fuse")},
+          {"simulate", simulate_section_schema().docs("simulate")},
           {"toolpath",
            {{"toolpath", "path", "", "",
-             "nde5d check, solve and post: the toolpath.csv to read (nde5d run plans its own)",
+             "nde5d check, solve, post, simulate and fuse: the toolpath.csv to read (nde5d run "
+             "plans its own)",
              Range::any()}}}};
 }
 

@@ -8,6 +8,7 @@
 
 #include "nde5d/core/schema.hpp"
 #include "nde5d/pipeline/job.hpp"
+#include "nde5d/pipeline/nde_stage.hpp"
 #include "nde5d/pipeline/reconstruct_stage.hpp"
 #include "nde5d/pipeline/run_stage.hpp"
 
@@ -28,6 +29,10 @@ const schema::Schema<MotionJob>& motion_section_schema();
 const schema::Schema<RobotJob>& robot_section_schema();
 /// `post:`.
 const schema::Schema<post::PostOptions>& post_section_schema();
+/// `fuse:` (nde5d fuse).
+const schema::Schema<FuseJob>& fuse_section_schema();
+/// `simulate:` (nde5d simulate).
+const schema::Schema<nde::SimulateOptions>& simulate_section_schema();
 /// `reconstruct:`.
 const schema::Schema<ReconstructJob>& reconstruct_section_schema();
 

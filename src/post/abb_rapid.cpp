@@ -19,11 +19,11 @@ using detail::Step;
 // and a robtarget begin with.
 std::string pose_fields(const Pose& T) {
   const Eigen::Quaterniond q = angles::to_quaternion(T.linear());
-  return detail::cat("[", detail::fixed3(detail::position_mm(T), 3, ","), "],[",
+  return nde5d::cat("[", detail::fixed3(detail::position_mm(T), 3, ","), "],[",
                      detail::fixed(q.w(), 8), ",", detail::fixed3(q.vec(), 8, ","), "]");
 }
 
-std::string rapid_pose(const Pose& T) { return detail::cat("[", pose_fields(T), "]"); }
+std::string rapid_pose(const Pose& T) { return nde5d::cat("[", pose_fields(T), "]"); }
 
 std::string zone(double blend_m) {
   if (blend_m <= 0.0) return "fine";
@@ -31,7 +31,7 @@ std::string zone(double blend_m) {
   int chosen = 0;
   for (int z : kZonesMm)
     if (z <= blend_m * 1000.0 + 1e-9) chosen = z;
-  return detail::cat("z", std::to_string(chosen));
+  return nde5d::cat("z", std::to_string(chosen));
 }
 
 int quadrant(double angle_rad) {
@@ -63,8 +63,8 @@ std::string speeddata(const std::string& name, double speed_mps) {
 ProgramFiles write_abb_rapid(const Program& program, const PostOptions& options) {
   const std::vector<Step> steps = detail::plan_steps(program, options, Format::abb_rapid);
   const std::string& name = options.program_name;
-  const std::string tool = detail::cat("tNde", std::to_string(options.tool_frame));
-  const std::string wobj = detail::cat("wNde", std::to_string(options.user_frame));
+  const std::string tool = nde5d::cat("tNde", std::to_string(options.tool_frame));
+  const std::string wobj = nde5d::cat("wNde", std::to_string(options.user_frame));
   const std::string signal = options.abb_signal.empty()
                                  ? "DO" + std::to_string(options.digital_output)
                                  : options.abb_signal;
@@ -86,7 +86,7 @@ ProgramFiles write_abb_rapid(const Program& program, const PostOptions& options)
   std::string body;
   for (const Step& s : steps) {
     const Target& t = *s.target;
-    const std::string point = detail::cat("p", std::to_string(s.number));
+    const std::string point = nde5d::cat("p", std::to_string(s.number));
     std::array<int, 3> cf = {0, 0, 0};
     if (t.joints_rad)
       cf = {quadrant((*t.joints_rad)[0]), quadrant((*t.joints_rad)[3]),

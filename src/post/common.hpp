@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "nde5d/core/text.hpp"
 #include "nde5d/post/program.hpp"
 
 namespace nde5d::post::detail {
@@ -27,15 +28,6 @@ struct Step {
 /// Validates `options` as if for `format` and every target of `program`,
 /// then decides each move. Throws OptionError or InputError (see write_program).
 std::vector<Step> plan_steps(const Program& program, const PostOptions& options, Format format);
-
-/// The concatenation of `parts` (strings, views, literals). GCC 12 warns
-/// falsely (-Wrestrict) on chains of `"literal" + std::string`; this sidesteps it.
-template <typename... Parts>
-std::string cat(const Parts&... parts) {
-  std::string s;
-  (s.append(std::string_view(parts)), ...);
-  return s;
-}
 
 /// `value` with exactly `decimals` digits after the point, never "-0.000",
 /// independent of the locale.

@@ -71,7 +71,7 @@ ProgramFiles write_program_csv(const Program& program, const PostOptions& option
     has_all_joints = has_all_joints && t.joints_rad.has_value();
     if (!t.joints_rad) continue;
     joints += index;
-    for (double q : *t.joints_rad) joints += detail::cat(",", detail::fixed(q * deg, 4));
+    for (double q : *t.joints_rad) joints += nde5d::cat(",", detail::fixed(q * deg, 4));
     joints += "\n";
   }
   ProgramFiles files{{name + ".csv", csv}};

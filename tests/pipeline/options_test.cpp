@@ -13,6 +13,7 @@
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/pipeline/job.hpp"
+#include "nde5d/pipeline/nde_stage.hpp"
 #include "nde5d/pipeline/run_stage.hpp"
 
 namespace {
@@ -40,10 +41,23 @@ std::string concrete(const std::string& key) {
   return out;
 }
 
-// The field an option error names, or "" when the job loads.
-std::string refused_field(const std::vector<Override>& overrides) {
+// The field an option error names, or "" when the job loads: through the
+// loader of the command that reads the section, with what it requires.
+std::string refused_field(std::vector<Override> overrides) {
+  const std::string first = overrides.front().path;
   try {
-    (void)nde5d::pipeline::load_job(kCell, overrides);
+    if (first.starts_with("fuse.")) {
+      overrides.insert(overrides.begin(),
+                       {{"fuse.poses", "poses.csv"}, {"fuse.readings", "r.csv"}});
+      (void)nde5d::pipeline::load_fuse_job(kCell, overrides);
+    } else if (first.starts_with("simulate.")) {
+      overrides.insert(overrides.begin(), {"toolpath", "toolpath.csv"});
+      if (first.starts_with("simulate.defects[0]") && first != "simulate.defects[0].at")
+        overrides.insert(overrides.begin() + 1, {"simulate.defects[0].at", "[0, 0, 0]"});
+      (void)nde5d::pipeline::load_simulate_job(kCell, overrides);
+    } else {
+      (void)nde5d::pipeline::load_job(kCell, overrides);
+    }
   } catch (const OptionError& e) {
     return e.field();
   }

@@ -177,6 +177,11 @@ class Schema {
   Schema& duration(std::string key, Ref ref, Range range, std::string help) {
     return real(std::move(key), "duration (s)", ref, range, std::move(help), units::parse_duration);
   }
+  template <typename Ref>
+  Schema& frequency(std::string key, Ref ref, Range range, std::string help) {
+    return real(std::move(key), "frequency (Hz)", ref, range, std::move(help),
+                units::parse_frequency);
+  }
   /// A plain number: units refused.
   template <typename Ref>
   Schema& number(std::string key, Ref ref, Range range, std::string help) {

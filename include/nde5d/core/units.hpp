@@ -18,8 +18,11 @@ double parse_length(std::string_view text, const std::string& field);
 /// Parses "0.5", "30 deg", "0.5 rad" into radians (a bare number is radians).
 double parse_angle(std::string_view text, const std::string& field);
 
-/// Parses "10", "10 s", "500 ms", "2 min" into seconds (a bare number is seconds).
+/// Parses "10", "10 s", "500 ms", "10 us", "2 min" into seconds (a bare number is seconds).
 double parse_duration(std::string_view text, const std::string& field);
+
+/// Parses "250", "250 Hz", "1 kHz", "100 MHz" into hertz (a bare number is hertz).
+double parse_frequency(std::string_view text, const std::string& field);
 
 /// "50 mm/s", "0.05 m/s" or a plain number of m/s. Throws OptionError(field).
 double parse_speed(std::string_view text, const std::string& field);

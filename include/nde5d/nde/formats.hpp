@@ -1,0 +1,31 @@
+#pragma once
+// The NDE image's files as bytes (docs/nde.md, "Outputs"); the pipeline
+// stages them into the output folder.
+
+#include <string>
+
+#include "nde5d/nde/image.hpp"
+
+namespace nde5d::nde {
+
+/// nde_points.ply, binary little-endian: x y z nx ny nz (float), red green
+/// blue (uchar), t (double), value (float), one float per channel (its name
+/// made a PLY word: characters other than letters, digits and '_' become
+/// '_', and a name that clashes with another property gets a `ch_` prefix),
+/// uncertainty (float, m), segment and row (int).
+std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range);
+
+/// nde_mesh.ply, binary little-endian: the mesh with each vertex's red green
+/// blue and value (float, NaN without data), and its faces.
+std::string nde_mesh_ply(const Mesh& mesh, const std::vector<double>& vertex_values,
+                         const Normalization& n, const ValueRange& range);
+
+/// A C-scan as .npy (version 1.0, little-endian float32, C order, shape
+/// rows x cols, NaN = no data).
+std::string cscan_npy(const CScan& c);
+
+/// A C-scan as a PNG: the cells (v across, u down, one pixel block per
+/// cell), axes in mm and a colour bar with the range's values.
+std::string cscan_png(const CScan& c, const Normalization& n, const ValueRange& range);
+
+}  // namespace nde5d::nde

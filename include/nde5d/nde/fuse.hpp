@@ -1,0 +1,118 @@
+#pragma once
+// Fusion (docs/nde.md, "Processing"): each reading placed where the probe's
+// axis met the part at the time it was taken. The probe's pose is the pose
+// log interpolated at the reading's time on the poses' clock (position
+// linear, rotation SLERP); the reading sits where tool +z from the TCP hits
+// the mesh. Nothing is dropped unseen: a reading that cannot be placed is
+// set aside by reason and counted, and readings in = imaged + set aside.
+
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nde5d/core/mesh.hpp"
+#include "nde5d/core/toolpath.hpp"
+#include "nde5d/kin/frames.hpp"
+#include "nde5d/nde/logs.hpp"
+#include "nde5d/raycast/scene.hpp"
+
+namespace nde5d::nde {
+
+/// Why a reading is not in the image.
+enum class SetAside {
+  non_finite,           ///< the imaged value is NaN or infinite
+  time_not_increasing,  ///< its time is not after the reading before it
+  outside_pose_log,     ///< taken before the first or after the last pose
+  pose_gap,             ///< inside a gap of the pose log longer than max_pose_gap
+  no_waypoint,          ///< point by point: its waypoint index is not in the toolpath
+  transit,              ///< the probe was on no surface row (toolpath given)
+  in_air,               ///< the probe's axis misses the part within reach
+  standoff,             ///< the axis meets the part farther than standoff_tolerance from plan
+};
+inline constexpr std::array<SetAside, 8> kSetAsideReasons = {
+    SetAside::non_finite,       SetAside::time_not_increasing,
+    SetAside::outside_pose_log, SetAside::pose_gap,
+    SetAside::no_waypoint,      SetAside::transit,
+    SetAside::in_air,           SetAside::standoff};
+std::string_view to_string(SetAside reason);
+
+struct FuseOptions {
+  std::string value;  ///< the channel imaged (empty: the readings' first channel)
+  /// The readings' clock runs this far ahead of the poses': a reading
+  /// stamped t was taken at pose time t - clock_offset. Unset: estimated.
+  std::optional<double> clock_offset_s = 0.0;
+  double standoff_m = 0.005;            ///< planned distance from TCP to surface along tool +z
+  double standoff_tolerance_m = 0.002;  ///< a reading farther than this from plan is in the air
+  double max_pose_gap_s = 0.1;          ///< a longer gap between poses sets its readings aside
+  double pose_noise_m = 0.0001;         ///< the pose log's own position noise (1 sigma)
+  double timing_jitter_s = 0.0005;      ///< the clocks' jitter (1 sigma)
+
+  /// Throws OptionError naming the field (`standoff`, ...).
+  void validate() const;
+};
+
+/// One imaged reading.
+struct NdePoint {
+  size_t reading = 0;                                  ///< its index in the readings
+  double t_s = 0.0;                                    ///< on the readings' clock
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< where the axis met the mesh
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();    ///< outward, at that point
+  double value = 0.0;                                  ///< the imaged channel
+  /// 1-sigma position error: speed x timing uncertainty, with the pose noise.
+  double uncertainty_m = 0.0;
+  double measured_standoff_m = 0.0;
+  int segment = -1, row = -1;  ///< of the nearest surface waypoint (-1 without a toolpath)
+  double u = 0.0, v = 0.0;     ///< on that segment's approach plane (m)
+};
+
+struct ClockOffset {
+  double offset_s = 0.0;
+  double uncertainty_s = 0.0;
+  std::string method;              ///< "given", "trigger" or "bidirectional_rows"
+  double residual_jitter_s = 0.0;  ///< the spread the estimate left (0 when given)
+};
+
+struct NdeImage {
+  std::vector<std::string> channels;
+  size_t value_channel = 0;
+  std::vector<NdePoint> points;
+  std::vector<double> channel_values;  ///< points x channels, row-major
+  size_t readings_in = 0;
+  std::map<SetAside, size_t> set_aside;  ///< every reason, 0 included
+  ClockOffset clock;
+  size_t pose_rows = 0;
+  size_t repeated_pose_rows = 0;
+  [[nodiscard]] size_t set_aside_total() const;
+};
+
+/// A joint log turned into tool poses in the part's frame.
+PoseLog poses_from_joints(const JointLog& joints, const kin::RobotModel& robot,
+                          const kin::CellFrames& cell);
+
+/// Fuses `readings` with `poses` on `mesh` (`scene` built from it). With a
+/// toolpath, each reading takes the segment, row and (u, v) of the surface
+/// waypoints nearest to it, and a reading near none is on a transit move;
+/// point by point (readings by waypoint) the toolpath is required. Throws
+/// OptionError for an unknown `value` channel, InputError when the logs do
+/// not overlap in time, when readings by waypoint come without a toolpath,
+/// or when the offset must be estimated and cannot be (no trigger column
+/// and no rows scanned both ways).
+NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& poses,
+              const Readings& readings, const Toolpath* toolpath, const FuseOptions& options);
+
+}  // namespace nde5d::nde
+
+template <>
+struct nde5d::EnumNames<nde5d::nde::SetAside> {
+  static constexpr std::array<std::pair<nde5d::nde::SetAside, std::string_view>, 8> names{
+      {{nde5d::nde::SetAside::non_finite, "non_finite"},
+       {nde5d::nde::SetAside::time_not_increasing, "time_not_increasing"},
+       {nde5d::nde::SetAside::outside_pose_log, "outside_pose_log"},
+       {nde5d::nde::SetAside::pose_gap, "pose_gap"},
+       {nde5d::nde::SetAside::no_waypoint, "no_waypoint"},
+       {nde5d::nde::SetAside::transit, "transit"},
+       {nde5d::nde::SetAside::in_air, "in_air"},
+       {nde5d::nde::SetAside::standoff, "standoff"}}};
+};

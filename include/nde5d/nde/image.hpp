@@ -1,0 +1,80 @@
+#pragma once
+// The NDE image (docs/nde.md, "Outputs"): the normalization map that turns
+// values into colours, the values carried onto the part's mesh through the
+// probe's footprint, and the C-scan unrolled onto each segment's (u, v).
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "nde5d/core/mesh.hpp"
+#include "nde5d/nde/fuse.hpp"
+
+namespace nde5d::nde {
+
+enum class Colormap { viridis, inferno, gray, jet, tof };
+enum class Limits { percentile, minmax, fixed };
+
+using Rgb = std::array<std::uint8_t, 3>;
+
+/// The normalization map: which values the colormap's ends stand for.
+struct Normalization {
+  Limits limits = Limits::percentile;
+  double low_percentile = 1.0, high_percentile = 99.0;  ///< limits: percentile (0..100)
+  double low = 0.0, high = 1.0;                         ///< limits: fixed
+  Colormap colormap = Colormap::viridis;
+  Rgb no_data = {128, 128, 128};
+  /// Throws OptionError naming the field.
+  void validate() const;
+};
+
+struct ValueRange {
+  double low = 0.0, high = 1.0;
+};
+
+/// The range the map uses over `values` (non-finite ones ignored; a single
+/// value or none gives low = high, drawn in the colormap's middle).
+ValueRange value_range(const Normalization& n, std::span<const double> values);
+
+/// The colour of `value`; clamped to the range's ends, no_data for NaN.
+Rgb colour(const Normalization& n, const ValueRange& range, double value);
+
+/// Per vertex of `mesh`: the mean value of the readings whose point lies
+/// within `footprint_m` of it, NaN where none does.
+std::vector<double> values_on_mesh(const Mesh& mesh, const NdeImage& image, double footprint_m);
+
+/// One segment's C-scan: cells of the scan step on its (u, v) plane (u
+/// between rows, v along a row, as the toolpath's waypoints have them), each
+/// the mean of the readings in it, NaN where there are none. Cell (i, j)
+/// is centred on (u0 + i du, v0 + j dv) and stored at i * cols + j.
+struct CScan {
+  int segment = 0;
+  double u0 = 0.0, v0 = 0.0, du = 0.001, dv = 0.001;
+  int rows = 0, cols = 0;  ///< rows along u, cols along v
+  std::vector<float> cells;
+};
+
+/// The C-scans of every segment the image has points on, with the scan
+/// step of each segment's toolpath (the median spacing of its waypoints in
+/// u between rows and in v along a row). Empty without segments.
+std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath);
+
+}  // namespace nde5d::nde
+
+template <>
+struct nde5d::EnumNames<nde5d::nde::Colormap> {
+  static constexpr std::array<std::pair<nde5d::nde::Colormap, std::string_view>, 5> names{
+      {{nde5d::nde::Colormap::viridis, "viridis"},
+       {nde5d::nde::Colormap::inferno, "inferno"},
+       {nde5d::nde::Colormap::gray, "gray"},
+       {nde5d::nde::Colormap::jet, "jet"},
+       {nde5d::nde::Colormap::tof, "tof"}}};
+};
+template <>
+struct nde5d::EnumNames<nde5d::nde::Limits> {
+  static constexpr std::array<std::pair<nde5d::nde::Limits, std::string_view>, 3> names{
+      {{nde5d::nde::Limits::percentile, "percentile"},
+       {nde5d::nde::Limits::minmax, "minmax"},
+       {nde5d::nde::Limits::fixed, "fixed"}}};
+};

@@ -1,0 +1,74 @@
+#pragma once
+// The logs of a scan (docs/nde.md, "Inputs"): where the probe was (a pose
+// log, or a joint log turned into poses by the robot's forward kinematics)
+// and what the instrument read (one column per channel). Parsed from the
+// files' bytes; the pipeline reads the files.
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "nde5d/core/toolpath.hpp"
+
+namespace nde5d::nde {
+
+/// T_world_tool of the probe's TCP over time, strictly increasing in t.
+struct PoseLog {
+  std::vector<double> t_s;
+  std::vector<Pose> T_world_tool;
+  /// Rows that repeated the row before them exactly (time and pose), dropped.
+  size_t repeated_rows = 0;
+};
+
+/// `t,j1..j6`: joint angles in radians (read as degrees), strictly increasing in t.
+struct JointLog {
+  std::vector<double> t_s;
+  std::vector<std::array<double, 6>> joints_rad;
+  size_t repeated_rows = 0;
+};
+
+/// What a pose-log file holds, by its header.
+enum class PoseLogKind { poses, joints };
+
+/// `poses` for a header with t,x,y,z,qw,qx,qy,qz; `joints` for t,j1..j6.
+/// Throws FileError naming `source` (line 1) for any other header.
+PoseLogKind pose_log_kind(std::string_view text, const std::string& source);
+
+/// Reads `t,x,y,z,qw,qx,qy,qz` (s, m, unit quaternion w first; columns in
+/// any order, others ignored). Throws FileError naming `source` and the
+/// line for a missing column, a row with too few fields or a bad number, a
+/// quaternion whose norm is not 1 to 1e-3 (it is normalised otherwise), a
+/// time not after the row before it (both lines named), or no rows.
+PoseLog parse_pose_log(std::string_view text, const std::string& source);
+
+/// Reads `t,j1..j6` (s, degrees) like parse_pose_log.
+JointLog parse_joint_log(std::string_view text, const std::string& source);
+
+/// The instrument's readings: one row per reading, one value per channel.
+struct Readings {
+  std::vector<std::string> channels;  ///< the header's names, in file order
+  /// Per reading: its time (s), or, point by point, its toolpath index.
+  std::vector<double> t_s;
+  std::vector<long long> waypoint;
+  bool is_by_waypoint = false;
+  std::vector<double> values;        ///< readings x channels, row-major (NaN allowed)
+  std::vector<signed char> trigger;  ///< per reading 0/1 when the file has a trigger column
+  std::vector<size_t> line;          ///< per reading: its line in the file
+  [[nodiscard]] size_t size() const { return line.size(); }
+  [[nodiscard]] double value(size_t reading, size_t channel) const {
+    return values[reading * channels.size() + channel];
+  }
+};
+
+/// Reads a readings CSV: a header with `t` or `waypoint`, an optional
+/// `trigger` (0/1) and at least one channel column, any names. Values may be
+/// `nan` (set aside later, and counted). Throws FileError naming `source`
+/// and the line for a header with neither `t` nor `waypoint` or with both,
+/// no channel, a repeated name, a row with the wrong number of fields, a
+/// bad number, a non-finite time or a negative or fractional waypoint, a
+/// trigger other than 0 or 1, or no rows. Times need not be sorted here:
+/// fusion sets aside a reading whose time is not after the one before it.
+Readings parse_readings(std::string_view text, const std::string& source);
+
+}  // namespace nde5d::nde

@@ -1,0 +1,106 @@
+// The NDE image as PLY: binary, so ten million readings stay a few hundred
+// megabytes, with every scalar as a named property CloudCompare and MeshLab
+// show as a scalar field.
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <set>
+
+#include "nde5d/nde/formats.hpp"
+
+namespace nde5d::nde {
+
+namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "PLY output assumes a little-endian host");
+
+template <class T>
+void put(std::string& out, T value) {
+  char b[sizeof(T)];
+  std::memcpy(b, &value, sizeof(T));
+  out.append(b, sizeof(T));
+}
+
+std::string ply_word(const std::string& name) {
+  std::string w = name;
+  for (char& c : w)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) c = '_';
+  return w.empty() ? "_" : w;
+}
+
+}  // namespace
+
+std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range) {
+  std::set<std::string> taken = {"x",     "y",    "z", "nx",    "ny",          "nz",      "red",
+                                 "green", "blue", "t", "value", "uncertainty", "segment", "row"};
+  std::vector<std::string> names;
+  for (const std::string& c : image.channels) {
+    std::string w = ply_word(c);
+    while (taken.count(w)) w = "ch_" + w;
+    taken.insert(w);
+    names.push_back(w);
+  }
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment nde5d NDE points\n";
+  out += "element vertex " + std::to_string(image.points.size()) + "\n";
+  for (const char* p : {"x", "y", "z", "nx", "ny", "nz"})
+    out += std::string("property float ") + p + "\n";
+  out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  out += "property double t\nproperty float value\n";
+  for (const std::string& w : names) out += "property float " + w + "\n";
+  out += "property float uncertainty\nproperty int segment\nproperty int row\nend_header\n";
+  const size_t nc = image.channels.size();
+  out.reserve(out.size() + image.points.size() * (43 + 4 * nc));
+  for (size_t k = 0; k < image.points.size(); ++k) {
+    const NdePoint& p = image.points[k];
+    for (int a = 0; a < 3; ++a) put(out, static_cast<float>(p.position[a]));
+    for (int a = 0; a < 3; ++a) put(out, static_cast<float>(p.normal[a]));
+    for (std::uint8_t c : colour(n, range, p.value)) put(out, c);
+    put(out, p.t_s);
+    put(out, static_cast<float>(p.value));
+    for (size_t c = 0; c < nc; ++c) put(out, static_cast<float>(image.channel_values[k * nc + c]));
+    put(out, static_cast<float>(p.uncertainty_m));
+    put(out, static_cast<std::int32_t>(p.segment));
+    put(out, static_cast<std::int32_t>(p.row));
+  }
+  return out;
+}
+
+std::string nde_mesh_ply(const Mesh& mesh, const std::vector<double>& vertex_values,
+                         const Normalization& n, const ValueRange& range) {
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment nde5d NDE values on the mesh\n";
+  out += "element vertex " + std::to_string(mesh.vertices.size()) + "\n";
+  out += "property float x\nproperty float y\nproperty float z\n";
+  out += "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty float value\n";
+  out += "element face " + std::to_string(mesh.triangles.size()) + "\n";
+  out += "property list uchar int vertex_indices\nend_header\n";
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    for (int a = 0; a < 3; ++a) put(out, static_cast<float>(mesh.vertices[i][a]));
+    for (std::uint8_t c : colour(n, range, vertex_values[i])) put(out, c);
+    put(out, static_cast<float>(vertex_values[i]));
+  }
+  for (const Eigen::Vector3i& f : mesh.triangles) {
+    put(out, std::uint8_t{3});
+    for (int a = 0; a < 3; ++a) put(out, static_cast<std::int32_t>(f[a]));
+  }
+  return out;
+}
+
+std::string cscan_npy(const CScan& c) {
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" +
+                       std::to_string(c.rows) + ", " + std::to_string(c.cols) + "), }";
+  // Magic (6) + version (2) + length (2) + header + '\n', padded to 64 bytes.
+  const size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header += '\n';
+  std::string out = "\x93NUMPY";
+  out += '\x01';
+  out += '\x00';
+  put(out, static_cast<std::uint16_t>(header.size()));
+  out += header;
+  for (float v : c.cells) put(out, v);
+  return out;
+}
+
+}  // namespace nde5d::nde
