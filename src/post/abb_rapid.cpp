@@ -20,7 +20,7 @@ using detail::Step;
 std::string pose_fields(const Pose& T) {
   const Eigen::Quaterniond q = angles::to_quaternion(T.linear());
   return nde5d::cat("[", detail::fixed3(detail::position_mm(T), 3, ","), "],[",
-                     detail::fixed(q.w(), 8), ",", detail::fixed3(q.vec(), 8, ","), "]");
+                    detail::fixed(q.w(), 8), ",", detail::fixed3(q.vec(), 8, ","), "]");
 }
 
 std::string rapid_pose(const Pose& T) { return nde5d::cat("[", pose_fields(T), "]"); }
