@@ -43,7 +43,9 @@ constexpr FieldFlag kSimulateFields[] = {
 void run_fuse(const JobFlags& f) {
   const pipeline::FuseJob job =
       f.naming_flags([&] { return pipeline::load_fuse_job(f.job_file(), f.overrides()); });
-  const pipeline::FuseSummary s = pipeline::run_fuse(job, f.out, terminal_progress().get());
+  // A channel or defect the files contradict is found only once they are read.
+  const pipeline::FuseSummary s =
+      f.naming_flags([&] { return pipeline::run_fuse(job, f.out, terminal_progress().get()); });
   std::string aside;
   for (const auto& [reason, count] : s.set_aside_by_reason)
     aside += (aside.empty() ? "" : ", ") + std::to_string(count) + " " + reason;

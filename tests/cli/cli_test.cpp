@@ -567,3 +567,89 @@ TEST(CliRerun, CheckSolveAndPostFromTheirReportsOptions) {
 }
 
 }  // namespace
+
+namespace {
+
+// A plane, a raster over part of it, and a simulated scan with a clock
+// offset: the files a user has after a scan.
+struct ScanFiles {
+  fs::path dir, job;
+};
+
+ScanFiles simulated_scan(const std::string& name) {
+  ScanFiles s;
+  s.dir = scratch(name);
+  nde5d::io::write_mesh_ply(nde5d::fixtures::plane(0.2, 0.2, 20, 20), s.dir / "plate.ply");
+  s.job = s.dir / "job.yaml";
+  write(s.job,
+        "mesh: {path: plate.ply}\n"
+        "plan:\n"
+        "  approaches: [{origin: [0, 0, 0.3], look_at: [0, 0, 0], up: [0, 1, 0],\n"
+        "                size: [0.04, 0.04], step: [2 mm, 1 mm]}]\n"
+        "  standoff: 5 mm\n"
+        "toolpath: plan/toolpath.csv\n"
+        "simulate:\n"
+        "  clock_offset: 23 ms\n"
+        "  defects: [{type: flat_bottom_hole, at: [0.005, -0.004, 0], diameter: 6 mm}]\n"
+        "fuse: {poses: sim/poses.csv, readings: sim/readings.csv, clock_offset: estimate}\n");
+  const Result plan =
+      run("plan --job " + s.job.string() + " --out " + (s.dir / "plan").string(), s.dir);
+  EXPECT_EQ(plan.exit_code, 0) << plan.err;
+  const Result sim =
+      run("simulate --job " + s.job.string() + " --out " + (s.dir / "sim").string(), s.dir);
+  EXPECT_EQ(sim.exit_code, 0) << sim.err;
+  return s;
+}
+
+TEST(CliNde, SimulatesThenFusesAndEveryReadingIsCounted) {
+  const ScanFiles s = simulated_scan("nde_good");
+  const fs::path out = s.dir / "fused";
+  const Result r = run("fuse --job " + s.job.string() + " --out " + out.string(), s.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = nlohmann::json::parse(read(out / "report.json"));
+  const auto& nde = report["nde"];
+  size_t aside = 0;
+  for (const auto& [reason, count] : nde["set_aside"].items()) aside += count.get<size_t>();
+  EXPECT_EQ(nde["readings_in"].get<size_t>(), nde["imaged"].get<size_t>() + aside);
+  EXPECT_NEAR(nde["clock_offset_s"].get<double>(), 0.023, 0.001);
+  EXPECT_EQ(nde["clock"]["method"], "trigger");
+  for (const char* f : {"nde_points.ply", "nde_mesh.ply", "cscan.png", "cscan.npy"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto truth = nlohmann::json::parse(read(s.dir / "sim" / "truth.json"));
+  EXPECT_EQ(truth["defects"].size(), 1u);
+  expect_reruns_identically("fuse", "--job " + s.job.string(), s.dir, s.dir / "fused_again",
+                            {"nde_points.ply", "nde_mesh.ply", "cscan.png", "cscan.npy"});
+}
+
+TEST(CliNdeBadInput, EachKindOfBadLogExits2NamingFileAndLine) {
+  const ScanFiles s = simulated_scan("nde_bad");
+  const fs::path out = s.dir / "out";
+  const std::string poses = read(s.dir / "sim" / "poses.csv");
+  auto fuse = [&](const std::string& extra) {
+    return run("fuse --job " + s.job.string() + " --out " + out.string() + " " + extra, s.dir);
+  };
+  // A missing column.
+  write(s.dir / "no_qz.csv", "t,x,y,z,qw,qx,qy\n0,0,0,0,1,0,0\n");
+  expect_bad_input(fuse("--poses " + (s.dir / "no_qz.csv").string()), "no_qz.csv: line 1", out);
+  // Unsorted times: the third data row goes back in time.
+  std::string unsorted = poses;
+  size_t at = 0;
+  for (int k = 0; k < 3; ++k) at = unsorted.find('\n', at) + 1;
+  unsorted.insert(at, "0.0001,0,0,0,1,0,0,0\n");
+  write(s.dir / "unsorted.csv", unsorted);
+  expect_bad_input(fuse("--poses " + (s.dir / "unsorted.csv").string()), "unsorted.csv: line 4",
+                   out);
+  // Logs that do not overlap in time.
+  expect_bad_input(fuse("--clock-offset 1000"), "do not overlap", out);
+  // A channel the readings do not have: named as the flag that set it.
+  expect_bad_input(fuse("--value nope"), "--value", out);
+  // A missing file.
+  expect_bad_input(fuse("--readings " + (s.dir / "missing.csv").string()), "missing.csv", out);
+  // A defect far from the part.
+  const Result far = run("simulate --job " + s.job.string() + " --out " + out.string() +
+                             " --set 'simulate.defects[0].at=[0, 0, 1]'",
+                         s.dir);
+  expect_bad_input(far, "simulate.defects[0].at", out);
+}
+
+}  // namespace
