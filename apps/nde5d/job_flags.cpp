@@ -10,16 +10,28 @@
 
 namespace nde5d::cli {
 
+namespace {
+
+// A file named on the command line is where the user's shell is, not beside
+// the job file (whose own relative paths resolve against its folder).
+std::string from_here(const std::string& field, const std::string& value) {
+  const schema::Doc* doc = pipeline::find_option(field);
+  if (!doc || doc->kind != "path" || value.empty()) return value;
+  return std::filesystem::absolute(value).string();
+}
+
+}  // namespace
+
 std::vector<pipeline::Override> JobFlags::overrides() const {
   std::vector<pipeline::Override> out;
   for (const auto& [path, value] : fields)
-    if (!value.empty()) out.push_back({path, value});
+    if (!value.empty()) out.push_back({path, from_here(path, value)});
   out.insert(out.end(), extra.begin(), extra.end());
   for (const std::string& s : sets) {
     const size_t eq = s.find('=');
     if (eq == std::string::npos || eq == 0)
       throw OptionError("--set", "expected path=value, got '" + s + "'");
-    out.push_back({s.substr(0, eq), s.substr(eq + 1)});
+    out.push_back({s.substr(0, eq), from_here(s.substr(0, eq), s.substr(eq + 1))});
   }
   for (const auto& [path, value] : defaults) out.push_back({path, value, true});
   return out;

@@ -653,3 +653,23 @@ TEST(CliNdeBadInput, EachKindOfBadLogExits2NamingFileAndLine) {
 }
 
 }  // namespace
+
+namespace {
+
+// A file named by a flag is found from where the command runs; the job
+// file's own paths are found beside it.
+TEST(CliPaths, FlagPathsAreFromTheWorkingDirectoryJobPathsFromTheJob) {
+  const ScanFiles s = simulated_scan("nde_paths");
+  fs::create_directories(s.dir / "jobs");
+  write(s.dir / "jobs" / "fuse.yaml",
+        "mesh: {path: ../plate.ply}\nfuse: {poses: p, readings: r}\n");
+  const std::string cmd = "cd " + s.dir.string() + " && " + NDE5D_CLI +
+                          " fuse --job jobs/fuse.yaml --toolpath plan/toolpath.csv"
+                          " --poses sim/poses.csv --readings sim/readings.csv --out fused"
+                          " --clock-offset '23 ms' 2>" +
+                          (s.dir / "err.txt").string();
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << read(s.dir / "err.txt");
+  EXPECT_TRUE(fs::exists(s.dir / "fused" / "nde_points.ply"));
+}
+
+}  // namespace

@@ -1,0 +1,35 @@
+# A simulated eddy-current scan of three defects on the panel, fused into
+# the NDE image. Run (from the checkout):
+#   build/nde5d plan --job examples/scan/job.yaml --out out/scan/plan
+#   build/nde5d simulate --job examples/scan/job.yaml --toolpath out/scan/plan/toolpath.csv --out out/scan/sim
+#   build/nde5d fuse --job examples/scan/job.yaml --toolpath out/scan/plan/toolpath.csv \
+#       --poses out/scan/sim/poses.csv --readings out/scan/sim/readings.csv --out out/scan/image
+mesh:
+  path: ../panel/panel.ply
+plan:
+  approaches:
+    - origin: [-0.668, 0.0, 1.0]   # above the panel's crown
+      look_at: [-0.668, 0.0, 0.0]
+      up: [0, 1, 0]
+      size: [0.10, 0.12]           # a 100 mm x 120 mm region
+      step: [3 mm, 1 mm]           # rows 3 mm apart, a reading every 1 mm
+      max_distance: 2.0
+  standoff: 5 mm
+  order: zigzag
+simulate:
+  scan_speed: 50 mm/s
+  reading_rate: 1 kHz
+  pose_rate: 250 Hz
+  clock_offset: 37 ms              # the instrument's clock runs 37 ms ahead
+  defects:
+    - {type: flat_bottom_hole, at: [-0.69, -0.03, 0.22], diameter: 6 mm, depth: 2 mm}
+    - {type: delamination, at: [-0.65, 0.02, 0.22], diameter: 10 mm, width: 5 mm, depth: 1 mm}
+    - {type: crack, at: [-0.64, -0.03, 0.22], length: 15 mm, direction: [1, 1, 0], depth: 0 mm}
+fuse:
+  poses: poses.csv                 # given on the command line with --poses
+  readings: readings.csv           # and --readings
+  value: ec_amp
+  clock_offset: estimate           # from the trigger column's edges
+  standoff: 5 mm
+  standoff_tolerance: 2 mm
+  footprint: 2 mm
