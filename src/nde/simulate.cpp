@@ -237,7 +237,7 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
     const Eigen::Vector3d z = T.linear().col(2);
     const raycast::Hit h =
         scene.intersect({T.translation() - 0.01 * z, z, 0.01 + o.standoff_m + 0.05});
-    double ec_sum = 0, ut_sum = 0, phase_sum = 0, lift = 1.0, ut_back = 0.0;
+    double ec_sum = 0, ut_sum = 0, phase_sum = 0, lift = 0.0, ut_back = 0.0;
     if (h.is_hit()) {
       const Eigen::Vector3d p = T.translation() + (h.t - 0.01) * z;
       const double standoff = h.t - 0.01;
@@ -251,7 +251,7 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
         phase_sum += c * (s.d.defect.depth_m / o.attenuation_m);
       }
     }
-    // ec_amp: lift-off scales the coil's coupling; ec_phase (degrees) grows
+    // ec_amp: lift-off scales the coil's coupling (none in the air); ec_phase (degrees) grows
     // with the depth of what it sees; ut_amp (% of full screen height) is a
     // gate on the defect echo over the material's noise, 0 in the air.
     values[k * kChannels + 0] = lift * (0.1 + ec_sum) + o.noise * gaussian(o.seed, ec, k);
