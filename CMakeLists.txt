@@ -117,7 +117,7 @@ target_sources(nde5d_recon INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/recon/openmp_wait_policy.cpp>)
 find_package(ZLIB REQUIRED)  # the C-scan PNG's deflate stream
 nde5d_module(nde
-  SOURCES src/nde/clock_offset.cpp src/nde/cscan_png.cpp src/nde/fuse.cpp src/nde/image.cpp
+  SOURCES src/nde/ascan.cpp src/nde/clock_offset.cpp src/nde/cscan_png.cpp src/nde/fuse.cpp src/nde/image.cpp
           src/nde/logs.cpp src/nde/options_schema.cpp src/nde/ply_out.cpp
           src/nde/simulate.cpp
   PUBLIC nde5d::core nde5d::raycast nde5d::kin

@@ -242,4 +242,16 @@ Readings parse_readings(std::string_view text, const std::string& source) {
   return r;
 }
 
+std::vector<double> parse_times_csv(std::string_view text, const std::string& source) {
+  Csv csv(text, source);
+  const size_t ct = csv.require("t", "the time stamps (s)");
+  std::vector<double> t;
+  while (csv.row()) {
+    t.push_back(csv.number(ct));
+    if (!std::isfinite(t.back())) csv.fail("time is not finite");
+  }
+  if (t.empty()) csv.fail("no rows");
+  return t;
+}
+
 }  // namespace nde5d::nde

@@ -103,7 +103,66 @@ const Schema<Defect>& defect_schema() {
   return s;
 }
 
+const Schema<Gate>& gate_schema() {
+  static const Schema<Gate> s = [] {
+    Schema<Gate> t;
+    t.text("name", &Gate::name, "The gate's name: its features are <name>_amp, _db, _tof, _energy")
+        .required();
+    t.duration("start", &Gate::start_s, Range::any(),
+               "Where it opens: after the pulse, or after the followed gate's echo");
+    t.duration("width", &Gate::width_s, Range::above(0), "How long it stays open");
+    t.number("threshold", &Gate::threshold, Range::closed(0, 100),
+             "% of full-screen height an echo must reach");
+    t.choice("mode", &Gate::mode, "Which polarity counts: |x|, x, or -x");
+    t.choice("tof", &Gate::tof, "Time of flight at the threshold crossing or at the peak");
+    t.text("follow", &Gate::follow,
+           "An earlier gate (on the front-wall echo) this one starts from; gives <name>_depth");
+    return t;
+  }();
+  return s;
+}
+
+const Schema<AScanSimulation>& ascan_simulation_schema() {
+  static const Schema<AScanSimulation> s = [] {
+    Schema<AScanSimulation> t;
+    t.integer("samples", &AScanSimulation::samples, 8, 65536, "Samples per A-scan");
+    t.frequency("sample_rate", &AScanSimulation::sample_rate_hz, Range::above(0), "Digitiser rate");
+    t.duration("delay", &AScanSimulation::delay_s, Range::any(),
+               "The first sample's time after the pulse");
+    t.frequency("frequency", &AScanSimulation::frequency_hz, Range::above(0),
+                "The probe's centre frequency");
+    t.number("bandwidth", &AScanSimulation::bandwidth, Range::above(0),
+             "-6 dB bandwidth over the centre frequency");
+    t.speed("velocity", &AScanSimulation::velocity_mps, Range::above(0),
+            "Sound velocity in the part");
+    t.speed("water_velocity", &AScanSimulation::water_velocity_mps, Range::above(0),
+            "Sound velocity in the couplant (the standoff's water path)");
+    t.length("thickness", &AScanSimulation::thickness_m, Range::above(0),
+             "The part's wall thickness (the back-wall echo)");
+    return t;
+  }();
+  return s;
+}
+
 }  // namespace
+
+const Schema<AScanSetup>& ascan_setup_schema() {
+  static const Schema<AScanSetup> s = [] {
+    Schema<AScanSetup> t;
+    t.frequency("sample_rate", &AScanSetup::sample_rate_hz, Range::above(0), "Digitiser rate");
+    t.duration("delay", &AScanSetup::delay_s, Range::any(),
+               "The first sample's time after the pulse");
+    t.speed("velocity", &AScanSetup::velocity_mps, Range::above(0),
+            "Sound velocity in the part (depth from time of flight)");
+    t.number("reference", &AScanSetup::reference_percent, Range::above(0),
+             "0 dB: this % of full-screen height");
+    t.list("gates", &AScanSetup::gates, gate_schema(),
+           "The gates, in order (a gate may follow one before it)");
+    t.check([](const AScanSetup& a, const std::string&) { a.validate(); });
+    return t;
+  }();
+  return s;
+}
 
 const Schema<SimulateOptions>& simulate_options_schema() {
   static const Schema<SimulateOptions> s = [] {
@@ -139,6 +198,8 @@ const Schema<SimulateOptions>& simulate_options_schema() {
               "Write the acquisition trigger column (1 along a surface row)");
     t.integer("seed", &SimulateOptions::seed, 0, 9007199254740991LL, "Seeds every random draw");
     t.list("defects", &SimulateOptions::defects, defect_schema(), "Defects under the surface");
+    t.section("ascans", &SimulateOptions::ascans, ascan_simulation_schema(),
+              "Ultrasonic A-scans too (ascans.npy, ascan_t.csv)");
     t.check([](const SimulateOptions& o, const std::string&) { o.validate(); });
     return t;
   }();

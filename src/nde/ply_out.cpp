@@ -7,6 +7,7 @@
 #include <cstring>
 #include <set>
 
+#include "nde5d/nde/ascan.hpp"
 #include "nde5d/nde/formats.hpp"
 
 namespace nde5d::nde {
@@ -88,19 +89,7 @@ std::string nde_mesh_ply(const Mesh& mesh, const std::vector<double>& vertex_val
 }
 
 std::string cscan_npy(const CScan& c) {
-  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" +
-                       std::to_string(c.rows) + ", " + std::to_string(c.cols) + "), }";
-  // Magic (6) + version (2) + length (2) + header + '\n', padded to 64 bytes.
-  const size_t total = 10 + header.size() + 1;
-  header.append((64 - total % 64) % 64, ' ');
-  header += '\n';
-  std::string out = "\x93NUMPY";
-  out += '\x01';
-  out += '\x00';
-  put(out, static_cast<std::uint16_t>(header.size()));
-  out += header;
-  for (float v : c.cells) put(out, v);
-  return out;
+  return npy_bytes(c.cells, static_cast<size_t>(c.rows), static_cast<size_t>(c.cols));
 }
 
 }  // namespace nde5d::nde

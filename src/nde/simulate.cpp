@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -30,6 +31,18 @@ void SimulateOptions::validate() const {
   non_negative(pose_noise_m, "pose_noise");
   if (!std::isfinite(clock_offset_s)) throw OptionError("clock_offset", "must be finite");
   if (!(dropout >= 0 && dropout < 1)) throw OptionError("dropout", "must be in [0, 1)");
+  if (ascans) {
+    const AScanSimulation& a = *ascans;
+    if (a.samples < 8 || a.samples > 65536)
+      throw OptionError("ascans.samples", "must be 8 .. 65536");
+    positive(a.sample_rate_hz, "ascans.sample_rate");
+    positive(a.frequency_hz, "ascans.frequency");
+    positive(a.bandwidth, "ascans.bandwidth");
+    positive(a.velocity_mps, "ascans.velocity");
+    positive(a.water_velocity_mps, "ascans.water_velocity");
+    positive(a.thickness_m, "ascans.thickness");
+    if (!std::isfinite(a.delay_s)) throw OptionError("ascans.delay", "must be a time");
+  }
   for (size_t k = 0; k < defects.size(); ++k) {
     const Defect& d = defects[k];
     const std::string f = "defects[" + std::to_string(k) + "].";
@@ -65,7 +78,29 @@ double gaussian(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
   const double a = uniform(seed, 2 * stream, index), b = uniform(seed, 2 * stream + 1, index);
   return std::sqrt(-2.0 * std::log(a)) * std::cos(2.0 * M_PI * b);
 }
-enum Stream : std::uint64_t { pose_x = 1, pose_y, pose_z, jitter, drop, ec, phase, ut };
+enum Stream : std::uint64_t { pose_x = 1, pose_y, pose_z, jitter, drop, ec, phase, ut, ascan };
+
+// One A-scan: a Gaussian-windowed pulse (sigma from the -6 dB bandwidth)
+// echoed at each of `echoes` (time after the pulse, amplitude as a fraction
+// of full scale), with noise, in int16 units.
+void write_ascan(const AScanSimulation& a, const std::vector<std::pair<double, double>>& echoes,
+                 double noise, std::uint64_t seed, size_t reading, float* out) {
+  const double sigma = std::sqrt(2.0 * std::log(2.0)) / (M_PI * a.bandwidth * a.frequency_hz);
+  constexpr double kFullScale = 32767.0;
+  for (int i = 0; i < a.samples; ++i) {
+    const double t = a.delay_s + i / a.sample_rate_hz;
+    double v = 0;
+    for (const auto& [at, amp] : echoes) {
+      const double d = t - at;
+      if (std::abs(d) < 6 * sigma)
+        v += amp * std::exp(-d * d / (2 * sigma * sigma)) * std::cos(2 * M_PI * a.frequency_hz * d);
+    }
+    v += 0.05 * noise *
+         gaussian(seed, ascan,
+                  reading * static_cast<std::uint64_t>(a.samples) + static_cast<std::uint64_t>(i));
+    out[i] = static_cast<float>(std::clamp(std::round(v * kFullScale), -32768.0, 32767.0));
+  }
+}
 
 // Where the tool is at each time: the toolpath's waypoints at the times the
 // moves between them take (rows at scan speed, all else at transit speed;
@@ -225,6 +260,8 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
   std::vector<double> values(count * kChannels);
   std::vector<double> stamp(count);
   std::vector<signed char> trigger(count), kept(count);
+  const size_t per = o.ascans ? static_cast<size_t>(o.ascans->samples) : 0;
+  std::vector<float> waves(count * per);
   tbb::parallel_for(size_t{0}, count, [&](size_t k) {
     const double t = static_cast<double>(k) / o.reading_rate_hz;
     kept[k] = uniform(o.seed, drop, k) >= o.dropout;
@@ -238,6 +275,7 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
     const raycast::Hit h =
         scene.intersect({T.translation() - 0.01 * z, z, 0.01 + o.standoff_m + 0.05});
     double ec_sum = 0, ut_sum = 0, phase_sum = 0, lift = 0.0, ut_back = 0.0;
+    std::vector<std::pair<double, double>> echoes;
     if (h.is_hit()) {
       const Eigen::Vector3d p = T.translation() + (h.t - 0.01) * z;
       const double standoff = h.t - 0.01;
@@ -250,7 +288,25 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
         ut_sum += c * depth * ut_strength(s.d.defect.kind);
         phase_sum += c * (s.d.defect.depth_m / o.attenuation_m);
       }
+      if (o.ascans) {
+        const AScanSimulation& a = *o.ascans;
+        const double front = 2 * standoff / a.water_velocity_mps;
+        echoes.emplace_back(front, 0.8);
+        double shadow = 0;
+        for (const Snapped& s : defects) {
+          const double c = coverage(s, p, o.footprint_m);
+          if (c < 1e-4) continue;
+          const double depth = std::exp(-s.d.defect.depth_m / o.attenuation_m);
+          echoes.emplace_back(front + 2 * s.d.defect.depth_m / a.velocity_mps,
+                              0.6 * c * depth * ut_strength(s.d.defect.kind));
+          shadow += c;
+        }
+        echoes.emplace_back(
+            front + 2 * a.thickness_m / a.velocity_mps,
+            0.5 * std::max(0.0, 1 - shadow) * std::exp(-a.thickness_m / o.attenuation_m));
+      }
     }
+    if (o.ascans) write_ascan(*o.ascans, echoes, o.noise, o.seed, k, &waves[k * per]);
     // ec_amp: lift-off scales the coil's coupling (none in the air); ec_phase (degrees) grows
     // with the depth of what it sees; ut_amp (% of full screen height) is a
     // gate on the defect echo over the material's noise, 0 in the air.
@@ -269,6 +325,8 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
                     values.begin() + static_cast<long>((k + 1) * kChannels));
     if (o.has_trigger) r.trigger.push_back(trigger[k]);
     r.line.push_back(r.line.size() + 2);
+    out.ascans.insert(out.ascans.end(), waves.begin() + static_cast<long>(k * per),
+                      waves.begin() + static_cast<long>((k + 1) * per));
   }
   return out;
 }

@@ -344,6 +344,23 @@ Value encode_plan_job(const PlanJob& job) {
   return out;
 }
 
+namespace {
+
+const Schema<AScanInput>& ascan_input_schema() {
+  static const Schema<AScanInput> s = [] {
+    Schema<AScanInput> t;
+    t.path("data", &AScanInput::data, "A-scans .npy: readings x samples, int8, int16 or float32")
+        .required();
+    t.path("times", &AScanInput::times, "Their time stamps: a CSV with a t column, or a .npy")
+        .required();
+    t.merge(&AScanInput::setup, nde::ascan_setup_schema());
+    return t;
+  }();
+  return s;
+}
+
+}  // namespace
+
 const Schema<FuseJob>& fuse_section_schema() {
   static const Schema<FuseJob> s = [] {
     Schema<FuseJob> t;
@@ -352,8 +369,10 @@ const Schema<FuseJob>& fuse_section_schema() {
            "robot:)")
         .required();
     t.path("readings", &FuseJob::readings,
-           "Readings CSV: t (s) or waypoint, one column per channel, optional trigger (0/1)")
-        .required();
+           "Readings CSV: t (s) or waypoint, one column per channel, optional trigger (0/1); or "
+           "give ascans");
+    t.section("ascans", &FuseJob::ascans, ascan_input_schema(),
+              "A-scans instead of readings: their gates' features are the channels");
     t.merge(&FuseJob::fuse, nde::fuse_options_schema());
     t.length("footprint", &FuseJob::footprint_m, Range::above(0),
              "The probe's footprint radius on the surface: nde_mesh.ply's vertices take the "

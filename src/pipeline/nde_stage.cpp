@@ -1,10 +1,13 @@
 #include "nde5d/pipeline/nde_stage.hpp"
 
+#include <charconv>
+
 #include "job_schema.hpp"
 #include "job_tree.hpp"
 #include "nde5d/core/units.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/nde/ascan.hpp"
 #include "nde5d/nde/formats.hpp"
 #include "nde5d/nde/logs.hpp"
 #include "nde5d/nde/options_schema.hpp"
@@ -52,6 +55,8 @@ FuseJob load_fuse_job(const std::optional<fs::path>& job_file,
     const Value* f = root.find("fuse");
     if (!f) throw OptionError("fuse.poses", "is required (the pose log)");
     j = fuse_section_schema().decode(*f, "fuse", ctx);
+    if (j.readings.has_value() == j.ascans.has_value())
+      throw OptionError("fuse.readings", "give the readings or fuse.ascans (exactly one)");
     j.mesh = decode_mesh(root, ctx);
     j.toolpath = optional_toolpath(root, ctx);
     if (const Value* r = root.find("robot"))
@@ -85,9 +90,23 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
     poses = nde::parse_pose_log(pose_text, pose_source);
   }
   report["inputs"]["poses"] = describe_input(job.poses);
-  const nde::Readings readings =
-      nde::parse_readings(io::read_text_file(job.readings), job.readings.string());
-  report["inputs"]["readings"] = describe_input(job.readings);
+  nde::Readings readings;
+  if (job.readings) {
+    readings = nde::parse_readings(io::read_text_file(*job.readings), job.readings->string());
+    report["inputs"]["readings"] = describe_input(*job.readings);
+  } else {
+    const nde::AScans scans =
+        nde::parse_npy(io::read_text_file(job.ascans->data), job.ascans->data.string());
+    const std::vector<double> times =
+        nde::parse_ascan_times(io::read_text_file(job.ascans->times), job.ascans->times.string());
+    if (times.size() != scans.count)
+      throw FileError(job.ascans->times.string(),
+                      "holds " + std::to_string(times.size()) + " time stamps for the " +
+                          std::to_string(scans.count) + " A-scans of " + job.ascans->data.string());
+    readings = nde::gate_features(scans, times, job.ascans->setup);
+    report["inputs"]["ascans"] = describe_input(job.ascans->data);
+    report["inputs"]["ascan_times"] = describe_input(job.ascans->times);
+  }
   std::optional<Toolpath> toolpath;
   if (job.toolpath) {
     toolpath = io::toolpath_from_csv(io::read_text_file(*job.toolpath), job.toolpath->string());
@@ -248,8 +267,20 @@ SimulateSummary run_simulate(const SimulateJob& job, const fs::path& out_dir, Pr
     out.stage("poses.csv", nde::pose_log_csv(scan.poses));
     out.stage("readings.csv", nde::readings_csv(scan.readings));
     out.stage("truth.json", truth.dump(2) + "\n");
+    if (job.options.ascans) {
+      const auto samples = static_cast<size_t>(job.options.ascans->samples);
+      out.stage("ascans.npy", nde::npy_bytes(scan.ascans, scan.readings.size(), samples, true));
+      std::string times = "t\n";
+      for (double t : scan.readings.t_s) {
+        char b[32];
+        const auto r = std::to_chars(b, b + sizeof b, t);
+        times.append(b, r.ptr).append("\n");
+      }
+      out.stage("ascan_t.csv", times);
+    }
   });
   s.files = {"poses.csv", "readings.csv", "truth.json", "report.json"};
+  if (job.options.ascans) s.files.insert(s.files.begin() + 2, {"ascans.npy", "ascan_t.csv"});
   return s;
 }
 

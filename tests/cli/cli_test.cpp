@@ -673,3 +673,51 @@ TEST(CliPaths, FlagPathsAreFromTheWorkingDirectoryJobPathsFromTheJob) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliNde, AScansSimulatedAndGatedGiveTheHoleDepth) {
+  const fs::path dir = scratch("nde_ascans");
+  nde5d::io::write_mesh_ply(nde5d::fixtures::plane(0.2, 0.2, 20, 20), dir / "plate.ply");
+  write(dir / "job.yaml",
+        "mesh: {path: plate.ply}\n"
+        "plan:\n"
+        "  approaches: [{origin: [0, 0, 0.3], look_at: [0, 0, 0], up: [0, 1, 0],\n"
+        "                size: [0.03, 0.03], step: [2 mm, 1 mm]}]\n"
+        "  standoff: 5 mm\n"
+        "toolpath: plan/toolpath.csv\n"
+        "simulate:\n"
+        "  reading_rate: 250 Hz\n"
+        "  ascans: {samples: 768}\n"
+        "  defects: [{type: flat_bottom_hole, at: [0.004, 0.002, 0], diameter: 8 mm, depth: 1.5 "
+        "mm}]\n"
+        "fuse:\n"
+        "  poses: sim/poses.csv\n"
+        "  value: defect_amp\n"
+        "  ascans:\n"
+        "    data: sim/ascans.npy\n"
+        "    times: sim/ascan_t.csv\n"
+        "    sample_rate: 100 MHz\n"
+        "    delay: 4 us\n"
+        "    velocity: 2950 m/s\n"
+        "    gates:\n"
+        "      - {name: front, start: 4 us, width: 5 us, threshold: 30}\n"
+        "      - {name: defect, follow: front, start: 0.3 us, width: 2 us, threshold: 10}\n");
+  const std::string job = (dir / "job.yaml").string();
+  ASSERT_EQ(run("plan --job " + job + " --out " + (dir / "plan").string(), dir).exit_code, 0);
+  const Result sim = run("simulate --job " + job + " --out " + (dir / "sim").string(), dir);
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  const Result fused = run("fuse --job " + job + " --out " + (dir / "image").string(), dir);
+  ASSERT_EQ(fused.exit_code, 0) << fused.err;
+  const auto report = nlohmann::json::parse(read(dir / "image" / "report.json"));
+  EXPECT_EQ(report["nde"]["value"], "defect_amp");
+  const auto channels = report["nde"]["channels"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(channels.begin(), channels.end(), "defect_depth"), channels.end());
+  // An A-scan file cut short is refused naming it.
+  const std::string npy = read(dir / "sim" / "ascans.npy");
+  write(dir / "sim" / "ascans.npy", npy.substr(0, npy.size() - 100));
+  expect_bad_input(run("fuse --job " + job + " --out " + (dir / "bad").string(), dir),
+                   "ascans.npy: the header says", dir / "bad");
+}
+
+}  // namespace

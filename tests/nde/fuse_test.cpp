@@ -11,6 +11,7 @@
 #include <tbb/global_control.h>
 
 #include "nde5d/core/error.hpp"
+#include "nde5d/nde/ascan.hpp"
 #include "nde5d/nde/fuse.hpp"
 #include "nde5d/nde/image.hpp"
 #include "scan_case.hpp"
@@ -318,6 +319,64 @@ TEST(NdeSimulate, IsTheSameOnAnyThreadCountAndSeedsDiffer) {
   other.seed += 1;
   const nde::SimulatedScan d = nde::simulate(c.mesh, *c.scene, c.path, other);
   EXPECT_NE(a.readings.values, d.readings.values);
+}
+
+}  // namespace
+
+namespace {
+
+// Immersion UT: A-scans gated on the front wall and, following it, on the
+// defect echo. The image of the defect gate's amplitude finds each hole,
+// and its depth from the time of flight is within one sample's path.
+TEST(NdeFuse, AScansGatedOnTheFrontWallGiveEachHoleAndItsDepth) {
+  for (unsigned seed : {1u, 2u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const ScanCase c = make_scan_case(seed);
+    nde::SimulateOptions sim = c.sim;
+    sim.reading_rate_hz = 250;
+    sim.ascans = nde::AScanSimulation{};
+    sim.ascans->samples = 768;
+    const nde::SimulatedScan scan = nde::simulate(c.mesh, *c.scene, c.path, sim);
+    ASSERT_EQ(scan.ascans.size(), scan.readings.size() * 768);
+    const std::string npy = nde::npy_bytes(scan.ascans, scan.readings.size(), 768, true);
+    const nde::AScans scans = nde::parse_npy(npy, "ascans.npy");
+    nde::AScanSetup setup;
+    setup.sample_rate_hz = sim.ascans->sample_rate_hz;
+    setup.delay_s = sim.ascans->delay_s;
+    setup.velocity_mps = sim.ascans->velocity_mps;
+    nde::Gate front{"front", 4e-6, 5e-6, 30.0, nde::GateMode::absolute, nde::TimeOfFlight::peak,
+                    ""};
+    nde::Gate defect{
+        "defect", 0.3e-6, 2.0e-6, 10.0, nde::GateMode::absolute, nde::TimeOfFlight::peak, "front"};
+    setup.gates = {front, defect};
+    const nde::Readings features = nde::gate_features(scans, scan.readings.t_s, setup);
+    nde::FuseOptions o;
+    o.value = "defect_amp";
+    o.clock_offset_s = sim.clock_offset_s;
+    const nde::NdeImage img = nde::fuse(c.mesh, *c.scene, scan.poses, features, &c.path, o);
+    const size_t depth_channel = static_cast<size_t>(
+        std::find(img.channels.begin(), img.channels.end(), "defect_depth") - img.channels.begin());
+    ASSERT_LT(depth_channel, img.channels.size());
+    const double sample_path = setup.velocity_mps / (2 * setup.sample_rate_hz);
+    for (const nde::SimulatedDefect& d : scan.defects) {
+      const Eigen::Vector3d found = peak_centroid(img, d.surface_point, 0.012);
+      EXPECT_LT((found - d.surface_point).norm(), c.row_step_m);
+      // Readings well inside the hole see its bottom.
+      std::vector<double> depths;
+      for (size_t k = 0; k < img.points.size(); ++k) {
+        const double depth = img.channel_values[k * img.channels.size() + depth_channel];
+        if ((img.points[k].position - d.surface_point).norm() <
+                d.defect.diameter_m / 2 - sim.footprint_m / 2 &&
+            std::isfinite(depth))
+          depths.push_back(depth);
+      }
+      ASSERT_GT(depths.size(), 5u);
+      std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 2),
+                       depths.end());
+      EXPECT_NEAR(depths[depths.size() / 2], d.defect.depth_m, sample_path)
+          << "hole " << d.defect.depth_m * 1e3 << " mm deep";
+    }
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "nde5d/core/error.hpp"
+#include "nde5d/nde/ascan.hpp"
 #include "nde5d/nde/logs.hpp"
 #include "nde5d/nde/simulate.hpp"
 
@@ -144,6 +145,71 @@ TEST(NdeLogs, TheSimulatorsFilesReadBackExactly) {
   EXPECT_TRUE(std::isnan(rb.value(1, 0)));
   EXPECT_EQ(rb.value(1, 1), 4e-300);
   EXPECT_EQ(rb.trigger, r.trigger);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(NdeAScans, NpyReadsBackAndRefusesWhatItCannotRead) {
+  const std::vector<float> v = {1, -2, 3, 32767, -32768, 0};
+  const std::string npy = nde::npy_bytes(v, 2, 3, true);
+  const nde::AScans a = nde::parse_npy(npy, "a.npy");
+  EXPECT_EQ(a.count, 2u);
+  EXPECT_EQ(a.samples, 3u);
+  EXPECT_EQ(a.data, v);
+  EXPECT_EQ(a.full_scale, 32767);
+  const std::string f = nde::npy_bytes(v, 3, 2);
+  EXPECT_EQ(nde::parse_npy(f, "f.npy").full_scale, 1.0);
+  // A size that does not match its header names both.
+  std::string m = refusal([&] { (void)nde::parse_npy(npy.substr(0, npy.size() - 2), "a.npy"); });
+  EXPECT_TRUE(has(m, "a.npy") && has(m, "bytes")) << m;
+  m = refusal([&] { (void)nde::parse_npy(npy + "xx", "a.npy"); });
+  EXPECT_TRUE(has(m, "bytes")) << m;
+  m = refusal([] { (void)nde::parse_npy("not a numpy file", "a.npy"); });
+  EXPECT_TRUE(has(m, "magic")) << m;
+  std::string f8 = npy;
+  f8.replace(f8.find("<i2"), 3, "<f8");
+  m = refusal([&] { (void)nde::parse_npy(f8, "a.npy"); });
+  EXPECT_TRUE(has(m, "float32")) << m;
+  std::string fortran = npy;
+  fortran.replace(fortran.find("False"), 5, "True ");
+  m = refusal([&] { (void)nde::parse_npy(fortran, "a.npy"); });
+  EXPECT_TRUE(has(m, "Fortran")) << m;
+  EXPECT_EQ(nde::parse_ascan_times("t,other\n0.5,1\n0.75,2\n", "t.csv"),
+            (std::vector<double>{0.5, 0.75}));
+}
+
+TEST(NdeAScans, GatesMeasureAmplitudeTimeOfFlightAndDepth) {
+  // Two echoes as single-sample spikes at 1 us and 1.5 us, 100 MHz from 0.
+  nde::AScans a;
+  a.count = 1;
+  a.samples = 300;
+  a.full_scale = 100;
+  a.data.assign(300, 0.0f);
+  a.data[100] = 80;
+  a.data[150] = -40;
+  nde::AScanSetup s;
+  s.velocity_mps = 3000;
+  s.gates = {
+      {"front", 0.5e-6, 1e-6, 50, nde::GateMode::absolute, nde::TimeOfFlight::peak, ""},
+      {"echo", 0.2e-6, 1e-6, 20, nde::GateMode::negative, nde::TimeOfFlight::crossing, "front"}};
+  const nde::Readings r = nde::gate_features(a, {0.0}, s);
+  ASSERT_EQ(r.channels, (std::vector<std::string>{"front_amp", "front_db", "front_tof",
+                                                  "front_energy", "echo_amp", "echo_db", "echo_tof",
+                                                  "echo_energy", "echo_depth"}));
+  EXPECT_DOUBLE_EQ(r.value(0, 0), 80);
+  EXPECT_NEAR(r.value(0, 1), 0.0, 1e-12);  // 80 % is the 0 dB reference
+  EXPECT_NEAR(r.value(0, 2), 1e-6, 1e-15);
+  EXPECT_DOUBLE_EQ(r.value(0, 4), 40);
+  // The crossing of 20 % between samples 149 (0) and 150 (40): halfway.
+  EXPECT_NEAR(r.value(0, 6), 1.495e-6, 1e-15);
+  EXPECT_NEAR(r.value(0, 8), 3000 * 0.495e-6 / 2, 1e-12);
+  // A positive-mode gate does not see the negative echo: no time of flight.
+  s.gates[1].mode = nde::GateMode::positive;
+  EXPECT_TRUE(std::isnan(nde::gate_features(a, {0.0}, s).value(0, 6)));
+  s.gates[1].follow = "later";
+  EXPECT_THROW((void)nde::gate_features(a, {0.0}, s), OptionError);
 }
 
 }  // namespace

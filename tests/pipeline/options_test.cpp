@@ -46,7 +46,14 @@ std::string concrete(const std::string& key) {
 std::string refused_field(std::vector<Override> overrides) {
   const std::string first = overrides.front().path;
   try {
-    if (first.starts_with("fuse.")) {
+    if (first.starts_with("fuse.ascans")) {
+      std::vector<Override> needed = {
+          {"fuse.poses", "p.csv"}, {"fuse.ascans.data", "a.npy"}, {"fuse.ascans.times", "t.csv"}};
+      if (first != "fuse.ascans.gates[0].name")
+        needed.push_back({"fuse.ascans.gates[0].name", "g"});
+      overrides.insert(overrides.begin(), needed.begin(), needed.end());
+      (void)nde5d::pipeline::load_fuse_job(kCell, overrides);
+    } else if (first.starts_with("fuse.")) {
       overrides.insert(overrides.begin(),
                        {{"fuse.poses", "poses.csv"}, {"fuse.readings", "r.csv"}});
       (void)nde5d::pipeline::load_fuse_job(kCell, overrides);

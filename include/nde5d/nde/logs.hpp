@@ -71,4 +71,9 @@ struct Readings {
 /// fusion sets aside a reading whose time is not after the one before it.
 Readings parse_readings(std::string_view text, const std::string& source);
 
+/// The `t` column (s) of a CSV with a header (other columns ignored), in
+/// file order. Throws FileError naming `source` and the line for no `t`
+/// column, a bad or non-finite time, or no rows.
+std::vector<double> parse_times_csv(std::string_view text, const std::string& source);
+
 }  // namespace nde5d::nde

@@ -4,6 +4,7 @@
 // defects of the job under the surface. It writes the logs a real scan
 // writes, so fusion is tested on logs whose truth is known.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,21 @@ struct Defect {
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
 };
 
+/// Ultrasonic A-scans in immersion (docs/nde.md, "Signal model"): a
+/// Gaussian-windowed pulse echoed by the front wall (after the water path,
+/// the measured standoff), by each defect under the probe (at its depth) and
+/// by the back wall (shadowed by the defects).
+struct AScanSimulation {
+  int samples = 512;
+  double sample_rate_hz = 100e6;
+  double delay_s = 4e-6;  ///< the first sample's time after the pulse
+  double frequency_hz = 5e6;
+  double bandwidth = 0.6;  ///< -6 dB width over the centre frequency
+  double velocity_mps = 2950.0;
+  double water_velocity_mps = 1480.0;
+  double thickness_m = 0.004;
+};
+
 /// The signal model (docs/nde.md, "Signal model"): a defect's response is 1
 /// while the probe's spot lies over it and falls off as a Gaussian of the
 /// footprint radius beyond its edge, attenuated with depth.
@@ -47,6 +63,7 @@ struct SimulateOptions {
   bool has_trigger = true;          ///< write the acquisition trigger column
   unsigned long long seed = 1;
   std::vector<Defect> defects;
+  std::optional<AScanSimulation> ascans;  ///< set: A-scans are written too
   /// Throws OptionError naming the field.
   void validate() const;
 };
@@ -63,6 +80,9 @@ struct SimulatedScan {
   Readings readings;  ///< channels ec_amp, ec_phase, ut_amp; trigger when asked
   std::vector<SimulatedDefect> defects;
   double duration_s = 0.0;
+  /// With SimulateOptions::ascans: one int16-scaled waveform per reading,
+  /// in the readings' order (stamped with readings.t_s).
+  std::vector<float> ascans;
 };
 
 /// Simulates the scan of `toolpath` on `mesh`. Seeded and the same on any

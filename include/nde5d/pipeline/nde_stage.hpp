@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "nde5d/core/progress.hpp"
+#include "nde5d/nde/ascan.hpp"
 #include "nde5d/nde/fuse.hpp"
 #include "nde5d/nde/image.hpp"
 #include "nde5d/nde/simulate.hpp"
@@ -20,10 +21,19 @@ namespace nde5d::pipeline {
 /// The sections `nde5d fuse` reads: `mesh:`, `fuse:`, and optionally
 /// `toolpath:` (segments, rows, C-scans, transit moves, the estimated
 /// clock offset) and `robot:` (for a joint log).
+/// `fuse.ascans`: waveforms, their time stamps, and the gates that turn
+/// them into readings.
+struct AScanInput {
+  std::filesystem::path data;   ///< .npy, readings x samples
+  std::filesystem::path times;  ///< CSV with a t column, or .npy
+  nde::AScanSetup setup;
+};
+
 struct FuseJob {
   MeshSource mesh;
-  std::filesystem::path poses;     ///< fuse.poses
-  std::filesystem::path readings;  ///< fuse.readings
+  std::filesystem::path poses;                    ///< fuse.poses
+  std::optional<std::filesystem::path> readings;  ///< fuse.readings, or:
+  std::optional<AScanInput> ascans;               ///< fuse.ascans
   std::optional<std::filesystem::path> toolpath;
   nde::FuseOptions fuse;
   double footprint_m = 0.002;  ///< fuse.footprint: the probe's footprint radius on the surface
@@ -33,7 +43,7 @@ struct FuseJob {
 
 /// Reads the sections (others are ignored) and checks every option before a
 /// file is opened. Throws like load_plan_job; `mesh.path`, `fuse.poses` and
-/// `fuse.readings` are required.
+/// one of `fuse.readings` and `fuse.ascans` are required.
 FuseJob load_fuse_job(const std::optional<std::filesystem::path>& job_file,
                       const std::vector<Override>& overrides);
 
