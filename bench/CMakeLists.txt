@@ -30,3 +30,7 @@ target_link_libraries(bench_ik PRIVATE nde5d::kin benchmark::benchmark TBB::tbb 
 add_executable(bench_reconstruct_family reconstruct_family_bench.cpp)
 target_link_libraries(bench_reconstruct_family PRIVATE nde5d::pipeline nde5d::depth
                       nde5d_scene_score Open3D::Open3D TBB::tbb nde5d_warnings)
+
+add_executable(bench_fuse fuse_bench.cpp)
+target_link_libraries(bench_fuse PRIVATE nde5d::nde nde5d::plan nde5d::order nde5d::io
+                      nde5d_fixtures TBB::tbb nde5d_warnings)
