@@ -323,7 +323,8 @@ ClockOffset estimate_clock_offset(const PoseLog& poses, const Readings& readings
                                   const Toolpath* toolpath, size_t value_channel) {
   if (!toolpath)
     throw InputError(
-        "fuse: clock_offset estimate needs the toolpath (fuse.toolpath) to know the rows");
+        "fuse: clock_offset estimate needs the toolpath (the job's toolpath:, --toolpath) to know "
+        "the rows");
   const std::vector<Row> rows = rows_in_pose_log(poses, *toolpath);
   if (rows.empty()) throw InputError("fuse: clock_offset estimate: the toolpath has no rows");
   const double period = reading_period(readings);

@@ -133,7 +133,7 @@ class SurfaceIndex {
   [[nodiscard]] Eigen::Vector2d uv(int segment, const Eigen::Vector3d& p) const {
     const auto it = maps_.find(segment);
     if (it == maps_.end()) return Eigen::Vector2d::Zero();
-    return it->second.first * (p - it->second.second);
+    return it->second.A * (p - it->second.mean) + it->second.uv_mean;
   }
 
  private:
@@ -158,18 +158,18 @@ class SurfaceIndex {
         UV.row(static_cast<Eigen::Index>(r)) = Eigen::RowVector2d(w.u, w.v) - uv_mean.transpose();
       }
       const Eigen::Matrix<double, 3, 2> X = P.completeOrthogonalDecomposition().solve(UV);
-      // (u, v) = A (p - m) + uv_mean, stored as A and the point whose (u, v) is 0.
-      const Eigen::Matrix<double, 2, 3> A = X.transpose();
-      Eigen::Vector3d origin = mean;
-      const Eigen::Matrix2d AAt = A * A.transpose();
-      if (std::abs(AAt.determinant()) > 1e-12) origin -= A.transpose() * AAt.inverse() * uv_mean;
-      maps_[segment] = {A, origin};
+      maps_[segment] = {X.transpose(), mean, uv_mean};  // (u, v) = A (p - mean) + uv_mean
     }
   }
   std::vector<Eigen::Vector3d> points_;
   std::vector<size_t> waypoint_;
   std::optional<HashGrid> grid_;
-  std::map<int, std::pair<Eigen::Matrix<double, 2, 3>, Eigen::Vector3d>> maps_;
+  struct Affine {
+    Eigen::Matrix<double, 2, 3> A;
+    Eigen::Vector3d mean;
+    Eigen::Vector2d uv_mean;
+  };
+  std::map<int, Affine> maps_;
   double radius_ = 0.0;
 };
 
@@ -195,7 +195,8 @@ NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& pose
     img.value_channel = static_cast<size_t>(it - img.channels.begin());
   }
   if (readings.is_by_waypoint && !toolpath)
-    throw InputError("fuse: readings by waypoint need the toolpath (fuse.toolpath)");
+    throw InputError(
+        "fuse: readings by waypoint need the toolpath (the job's toolpath:, --toolpath)");
   img.readings_in = readings.size();
   img.pose_rows = poses.t_s.size();
   img.repeated_pose_rows = poses.repeated_rows;
@@ -205,10 +206,8 @@ NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& pose
   if (readings.is_by_waypoint) {
     img.clock = {0.0, 0.0, "none (point by point)", 0.0};
   } else {
-    const double first = readings.t_s.front();
-    const double last = *std::max_element(readings.t_s.begin(), readings.t_s.end());
-    (void)first;
-    const double lo = *std::min_element(readings.t_s.begin(), readings.t_s.end());
+    const auto [lo_it, hi_it] = std::minmax_element(readings.t_s.begin(), readings.t_s.end());
+    const double lo = *lo_it, last = *hi_it;
     img.clock = o.clock_offset_s
                     ? ClockOffset{*o.clock_offset_s, 0.0, "given", 0.0}
                     : estimate_clock_offset(poses, readings, toolpath, img.value_channel);

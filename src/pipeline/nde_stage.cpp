@@ -181,6 +181,9 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
                             {"du_m", c.du},
                             {"dv_m", c.dv}});
   nde_report["cscans"] = cscan_report;
+  if (!cscans.empty())
+    nde_report["nde_file"] = {
+        {"file", "scan.nde"}, {"format_version", "4.4.0"}, {"groups", cscans.size()}};
   if (!toolpath) nde_report["cscans_skipped"] = "no toolpath: the C-scan needs its segments";
   report["nde"] = nde_report;
 
@@ -194,6 +197,13 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
       out.stage(cscan_name(c, "npy"), nde::cscan_npy(c));
       s.files.push_back(cscan_name(c, "png"));
       s.files.push_back(cscan_name(c, "npy"));
+    }
+    if (!cscans.empty()) {
+      // A gate's amplitude is in % of full-screen height, as .nde's C-scans are.
+      const bool is_percent =
+          job.ascans.has_value() && image.channels[image.value_channel].ends_with("_amp");
+      out.stage("scan.nde", nde::nde_file(cscans, range, is_percent));
+      s.files.push_back("scan.nde");
     }
   });
   s.files.push_back("report.json");

@@ -28,4 +28,11 @@ std::string cscan_npy(const CScan& c);
 /// cell), axes in mm and a colour bar with the range's values.
 std::string cscan_png(const CScan& c, const Normalization& n, const ValueRange& range);
 
+/// scan.nde: Evident's open NDE format 4.4 (HDF5 + JSON; docs/nde.md,
+/// "scan.nde"), one group per C-scan with its CScanPeak (float32, U x V) and
+/// CScanStatus (uint8, 1 = data). CScanPeak is in percent: with
+/// `is_percent` (a % FSH feature) the values are stored as they are, else
+/// mapped from `range` onto 0..100 %. Throws InternalError if HDF5 fails.
+std::string nde_file(const std::vector<CScan>& cscans, const ValueRange& range, bool is_percent);
+
 }  // namespace nde5d::nde
