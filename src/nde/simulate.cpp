@@ -236,6 +236,8 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
     out.defects.push_back(s.d);
   }
   const Timeline tl = timeline(toolpath, o);
+  if (tl.on_row.empty())
+    throw InputError("simulate: the toolpath's waypoints are all one pose: nothing moves");
   const PoseInterpolator at(tl.at);
   out.duration_s = tl.at.t_s.back();
 

@@ -380,3 +380,24 @@ TEST(NdeFuse, AScansGatedOnTheFrontWallGiveEachHoleAndItsDepth) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(NdeSimulate, RefusesAToolpathThatDoesNotMove) {
+  const ScanCase c = make_scan_case(6);
+  Toolpath still;
+  still.waypoints = {c.path.waypoints.front(), c.path.waypoints.front()};
+  EXPECT_THROW((void)nde::simulate(c.mesh, *c.scene, still, c.sim), InputError);
+  still.waypoints.pop_back();
+  EXPECT_THROW((void)nde::simulate(c.mesh, *c.scene, still, c.sim), InputError);
+  nde::SimulateOptions far = c.sim;
+  far.defects[0].at = Eigen::Vector3d(0, 0, 1);
+  try {
+    (void)nde::simulate(c.mesh, *c.scene, c.path, far);
+    FAIL() << "a defect 1 m away was accepted";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "defects[0].at");
+  }
+}
+
+}  // namespace
