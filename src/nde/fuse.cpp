@@ -301,6 +301,7 @@ NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& pose
     p.t_s = readings.is_by_waypoint ? static_cast<double>(readings.waypoint[k]) : readings.t_s[k];
     p.position = a.point;
     p.normal = a.normal;
+    p.beam = T.linear().col(2);
     p.value = value;
     p.measured_standoff_m = a.standoff_m;
     p.uncertainty_m = std::hypot(speed * timing_sigma, o.pose_noise_m);

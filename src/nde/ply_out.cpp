@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <set>
 
@@ -66,6 +67,33 @@ std::string nde_points_ply(const NdeImage& image, const Normalization& n, const 
     put(out, static_cast<std::int32_t>(p.row));
   }
   return out;
+}
+
+std::string nde_volume_ply(const NdeImage& image, size_t depth_channel, const Normalization& n,
+                           const ValueRange& range) {
+  const size_t nc = image.channels.size();
+  std::string body;
+  size_t count = 0;
+  for (size_t k = 0; k < image.points.size(); ++k) {
+    const NdePoint& p = image.points[k];
+    const double depth = image.channel_values[k * nc + depth_channel];
+    if (!std::isfinite(depth)) continue;
+    const Eigen::Vector3d below = p.position + depth * p.beam.normalized();
+    for (int a = 0; a < 3; ++a) put(body, static_cast<float>(below[a]));
+    for (std::uint8_t c : colour(n, range, p.value)) put(body, c);
+    put(body, static_cast<float>(p.value));
+    put(body, static_cast<float>(depth));
+    put(body, p.t_s);
+    ++count;
+  }
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\ncomment nde5d NDE points below the surface (";
+  out += image.channels[depth_channel] + ")\n";
+  out += "element vertex " + std::to_string(count) + "\n";
+  out += "property float x\nproperty float y\nproperty float z\n";
+  out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  out += "property float value\nproperty float depth\nproperty double t\nend_header\n";
+  return out + body;
 }
 
 std::string nde_mesh_ply(const Mesh& mesh, const std::vector<double>& vertex_values,

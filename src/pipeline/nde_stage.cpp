@@ -181,6 +181,19 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
                             {"du_m", c.du},
                             {"dv_m", c.dv}});
   nde_report["cscans"] = cscan_report;
+  // Readings below the surface: the imaged depth channel, or the first one.
+  std::optional<size_t> depth_channel;
+  for (size_t c = 0; c < image.channels.size(); ++c)
+    if (image.channels[c].ends_with("_depth") && (!depth_channel || c == image.value_channel))
+      depth_channel = c;
+  if (depth_channel) {
+    size_t below = 0;
+    for (size_t k = 0; k < image.points.size(); ++k)
+      below += std::isfinite(image.channel_values[k * image.channels.size() + *depth_channel]);
+    nde_report["volume"] = {{"file", "nde_volume.ply"},
+                            {"depth_channel", image.channels[*depth_channel]},
+                            {"points", below}};
+  }
   if (!cscans.empty())
     nde_report["nde_file"] = {
         {"file", "scan.nde"}, {"format_version", "4.4.0"}, {"groups", cscans.size()}};
@@ -197,6 +210,11 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
       out.stage(cscan_name(c, "npy"), nde::cscan_npy(c));
       s.files.push_back(cscan_name(c, "png"));
       s.files.push_back(cscan_name(c, "npy"));
+    }
+    if (depth_channel) {
+      out.stage("nde_volume.ply",
+                nde::nde_volume_ply(image, *depth_channel, job.normalization, range));
+      s.files.push_back("nde_volume.ply");
     }
     if (!cscans.empty()) {
       // A gate's amplitude is in % of full-screen height, as .nde's C-scans are.

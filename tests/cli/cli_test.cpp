@@ -711,6 +711,9 @@ TEST(CliNde, AScansSimulatedAndGatedGiveTheHoleDepth) {
   ASSERT_EQ(fused.exit_code, 0) << fused.err;
   const auto report = nlohmann::json::parse(read(dir / "image" / "report.json"));
   EXPECT_EQ(report["nde"]["value"], "defect_amp");
+  EXPECT_EQ(report["nde"]["volume"]["depth_channel"], "defect_depth");
+  EXPECT_GT(report["nde"]["volume"]["points"].get<int>(), 10);
+  EXPECT_TRUE(fs::exists(dir / "image" / "nde_volume.ply"));
   const auto channels = report["nde"]["channels"].get<std::vector<std::string>>();
   EXPECT_NE(std::find(channels.begin(), channels.end(), "defect_depth"), channels.end());
   // An A-scan file cut short is refused naming it.

@@ -107,3 +107,21 @@ TEST(NdeImage, FilesHaveTheirHeadersAndSizes) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(NdeImage, TheVolumeCloudPlacesReadingsBelowTheSurfaceAlongTheBeam) {
+  nde::NdeImage img = two_readings();
+  img.channels = {"amp", "echo_depth"};
+  img.channel_values = {1, 0.002, 2, std::nan("")};
+  for (nde::NdePoint& p : img.points) p.beam = Eigen::Vector3d(0, 0, -2);  // not unit on purpose
+  const std::string ply = nde::nde_volume_ply(img, 1, nde::Normalization{}, {1, 2});
+  EXPECT_NE(ply.find("element vertex 1\n"), std::string::npos) << "the NaN depth is left out";
+  const size_t body = ply.find("end_header\n") + 11;
+  ASSERT_EQ(ply.size() - body, 3 * 4 + 3 + 4 + 4 + 8u);
+  float z = 0;
+  std::memcpy(&z, ply.data() + body + 8, 4);
+  EXPECT_NEAR(z, -0.002f, 1e-7f);
+}
+
+}  // namespace

@@ -15,6 +15,14 @@ namespace nde5d::nde {
 /// uncertainty (float, m), segment and row (int).
 std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range);
 
+/// nde_volume.ply, binary little-endian: each reading with a finite depth in
+/// channel `depth_channel`, placed that far below its surface point along
+/// the beam (the probe's axis; at the normal incidence the planner keeps,
+/// refraction does not turn it): x y z (float), red green blue (by the
+/// imaged value), value, depth (float), t (double).
+std::string nde_volume_ply(const NdeImage& image, size_t depth_channel, const Normalization& n,
+                           const ValueRange& range);
+
 /// nde_mesh.ply, binary little-endian: the mesh with each vertex's red green
 /// blue and value (float, NaN without data), and its faces.
 std::string nde_mesh_ply(const Mesh& mesh, const std::vector<double>& vertex_values,

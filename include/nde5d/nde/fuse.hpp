@@ -59,7 +59,8 @@ struct NdePoint {
   double t_s = 0.0;                                    ///< on the readings' clock
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< where the axis met the mesh
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();    ///< outward, at that point
-  double value = 0.0;                                  ///< the imaged channel
+  Eigen::Vector3d beam = Eigen::Vector3d::Zero();  ///< the probe's axis (tool +z), into the part
+  double value = 0.0;                              ///< the imaged channel
   /// 1-sigma position error: speed x timing uncertainty, with the pose noise.
   double uncertainty_m = 0.0;
   double measured_standoff_m = 0.0;
