@@ -118,7 +118,7 @@ target_sources(nde5d_recon INTERFACE
 find_package(ZLIB REQUIRED)  # the C-scan PNG's deflate stream
 pkg_check_modules(hdf5 REQUIRED IMPORTED_TARGET hdf5)  # libhdf5-dev: scan.nde
 nde5d_module(nde
-  SOURCES src/nde/ascan.cpp src/nde/clock_offset.cpp src/nde/cscan_png.cpp src/nde/fuse.cpp src/nde/image.cpp
+  SOURCES src/nde/ascan.cpp src/nde/clock_offset.cpp src/nde/detrend.cpp src/nde/cscan_png.cpp src/nde/fuse.cpp src/nde/image.cpp
           src/nde/logs.cpp src/nde/nde_file.cpp src/nde/options_schema.cpp src/nde/ply_out.cpp
           src/nde/simulate.cpp
   PUBLIC nde5d::core nde5d::raycast nde5d::kin

@@ -316,6 +316,7 @@ NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& pose
     for (size_t c = 0; c < nc; ++c) img.channel_values.push_back(readings.value(k, c));
   }
   NDE5D_ASSERT(img.points.size() + img.set_aside_total() == img.readings_in);
+  detrend(img, o.detrend);
   return img;
 }
 

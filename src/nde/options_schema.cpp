@@ -40,6 +40,9 @@ const Schema<FuseOptions>& fuse_options_schema() {
              "The pose log's own position noise (1 sigma), in each reading's uncertainty");
     t.duration("timing_jitter", &FuseOptions::timing_jitter_s, Range::at_least(0),
                "The clocks' jitter (1 sigma), times the probe's speed in each uncertainty");
+    t.choice("detrend", &FuseOptions::detrend,
+             "Drift out of the imaged value: per row its median or a robust line, or a robust "
+             "plane per segment (needs the toolpath)");
     t.check([](const FuseOptions& o, const std::string&) { o.validate(); });
     return t;
   }();

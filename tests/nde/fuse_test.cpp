@@ -401,3 +401,49 @@ TEST(NdeSimulate, RefusesAToolpathThatDoesNotMove) {
 }
 
 }  // namespace
+
+namespace {
+
+double background_spread(const nde::NdeImage& img, const std::vector<nde::SimulatedDefect>& holes) {
+  std::vector<double> v;
+  for (const nde::NdePoint& p : img.points) {
+    bool near = false;
+    for (const nde::SimulatedDefect& d : holes)
+      near = near || (p.position - d.surface_point).norm() < 0.012;
+    if (!near) v.push_back(p.value);
+  }
+  double mean = 0;
+  for (double x : v) mean += x;
+  mean /= static_cast<double>(v.size());
+  double var = 0;
+  for (double x : v) var += (x - mean) * (x - mean);
+  return std::sqrt(var / static_cast<double>(v.size()));
+}
+
+// A slow lift-off drift over the scan: detrending along the rows takes it
+// out and leaves the holes.
+TEST(NdeFuse, DetrendingAlongRowsTakesOutDriftAndKeepsTheHoles) {
+  for (unsigned seed : {1u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const ScanCase c = make_scan_case(seed);
+    nde::SimulatedScan scan = nde::simulate(c.mesh, *c.scene, c.path, c.sim);
+    nde::Readings& r = scan.readings;
+    for (size_t k = 0; k < r.size(); ++k)
+      r.values[k * r.channels.size()] += 0.6 * std::sin(r.t_s[k] / 15.0) + 0.1;
+    nde::FuseOptions o;
+    o.clock_offset_s = c.sim.clock_offset_s;
+    const nde::NdeImage drifting = nde::fuse(c.mesh, *c.scene, scan.poses, r, &c.path, o);
+    for (nde::Detrend mode : {nde::Detrend::row_median, nde::Detrend::row_linear}) {
+      o.detrend = mode;
+      const nde::NdeImage flat = nde::fuse(c.mesh, *c.scene, scan.poses, r, &c.path, o);
+      EXPECT_GT(background_spread(drifting, scan.defects), 0.1);
+      EXPECT_LT(background_spread(flat, scan.defects), 3 * c.sim.noise) << enum_name(mode);
+      for (const nde::SimulatedDefect& d : scan.defects)
+        EXPECT_LT((peak_centroid(flat, d.surface_point, 0.012) - d.surface_point).norm(),
+                  c.row_step_m)
+            << enum_name(mode);
+    }
+  }
+}
+
+}  // namespace

@@ -38,6 +38,11 @@ inline constexpr std::array<SetAside, 8> kSetAsideReasons = {
     SetAside::in_air,           SetAside::standoff};
 std::string_view to_string(SetAside reason);
 
+/// Slow drift taken out of the imaged value (eddy-current lift-off, coupling):
+/// per row the median, or a robust line along the row, or over each segment
+/// a robust plane in (u, v). Needs the toolpath's rows.
+enum class Detrend { none, row_median, row_linear, plane };
+
 struct FuseOptions {
   std::string value;  ///< the channel imaged (empty: the readings' first channel)
   /// The readings' clock runs this far ahead of the poses': a reading
@@ -48,6 +53,7 @@ struct FuseOptions {
   double max_pose_gap_s = 0.1;          ///< a longer gap between poses sets its readings aside
   double pose_noise_m = 0.0001;         ///< the pose log's own position noise (1 sigma)
   double timing_jitter_s = 0.0005;      ///< the clocks' jitter (1 sigma)
+  Detrend detrend = Detrend::none;
 
   /// Throws OptionError naming the field (`standoff`, ...).
   void validate() const;
@@ -88,6 +94,13 @@ struct NdeImage {
   [[nodiscard]] size_t set_aside_total() const;
 };
 
+/// Takes the drift out of each point's value (the channels keep the raw
+/// readings). The fits are robust: a line or plane is fitted, points
+/// farther than 3 MAD from it are left out, and it is fitted again, so a
+/// defect does not bend it. Throws InputError for a mode other than none on
+/// an image without rows (no toolpath).
+void detrend(NdeImage& image, Detrend mode);
+
 /// A joint log turned into tool poses in the part's frame.
 PoseLog poses_from_joints(const JointLog& joints, const kin::RobotModel& robot,
                           const kin::CellFrames& cell);
@@ -105,6 +118,14 @@ NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& pose
 
 }  // namespace nde5d::nde
 
+template <>
+struct nde5d::EnumNames<nde5d::nde::Detrend> {
+  static constexpr std::array<std::pair<nde5d::nde::Detrend, std::string_view>, 4> names{
+      {{nde5d::nde::Detrend::none, "none"},
+       {nde5d::nde::Detrend::row_median, "row_median"},
+       {nde5d::nde::Detrend::row_linear, "row_linear"},
+       {nde5d::nde::Detrend::plane, "plane"}}};
+};
 template <>
 struct nde5d::EnumNames<nde5d::nde::SetAside> {
   static constexpr std::array<std::pair<nde5d::nde::SetAside, std::string_view>, 8> names{
