@@ -39,7 +39,8 @@ struct Waypoint {
   /// Unit outward surface normal at the surface point (zero when not on a surface).
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
 
-  /// The point on the surface the probe looks at: origin + standoff along +z.
+  /// The tool origin (the TCP), `standoff` back from the surface point along -z;
+  /// the surface point is T_world_tool * (0, 0, standoff).
   [[nodiscard]] Eigen::Vector3d position() const { return T_world_tool.translation(); }
 };
 
