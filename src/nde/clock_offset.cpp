@@ -50,6 +50,30 @@ std::optional<double> time_of_pass(const PoseLog& log, const Eigen::Vector3d& p,
   return t;
 }
 
+// The time the pose log is at `end` of a row it runs along between t0 and
+// t1: a line through (distance from `end`, time) of the samples within
+// kEndReach of it, at distance 0. Nothing with fewer than 3 samples.
+std::optional<double> extrapolated_time(const PoseLog& poses, const Eigen::Vector3d& end, double t0,
+                                        double t1) {
+  constexpr double kEndReach = 0.002;
+  double n = 0, sd = 0, st = 0, sdd = 0, sdt = 0;
+  const auto begin = static_cast<size_t>(std::upper_bound(poses.t_s.begin(), poses.t_s.end(), t0) -
+                                         poses.t_s.begin());
+  for (size_t i = begin; i < poses.t_s.size() && poses.t_s[i] < t1; ++i) {
+    const double d = (poses.T_world_tool[i].translation() - end).norm();
+    if (d > kEndReach) continue;
+    n += 1;
+    sd += d;
+    st += poses.t_s[i];
+    sdd += d * d;
+    sdt += d * poses.t_s[i];
+  }
+  const double den = n * sdd - sd * sd;
+  if (n < 3 || !(den > 0)) return std::nullopt;
+  const double b = (n * sdt - sd * st) / den;
+  return (st - b * sd) / n;
+}
+
 std::vector<Row> rows_in_pose_log(const PoseLog& poses, const Toolpath& path) {
   std::vector<Row> rows;
   const auto& w = path.waypoints;
@@ -75,30 +99,13 @@ std::vector<Row> rows_in_pose_log(const PoseLog& poses, const Toolpath& path) {
     rows[r].t_first = *t0;
     rows[r].t_last = *t1;
     // The nearest point of a sampled corner is off by up to half a sample;
-    // along the row the TCP moves steadily, so its times against the
-    // distance along the row, fitted by a line, place both ends better.
-    const Eigen::Vector3d dir = rows[r].last - rows[r].first;
-    const double length = dir.norm();
-    double n = 0, ss = 0, st = 0, sss = 0, sst = 0;
-    const auto begin = static_cast<size_t>(
-        std::upper_bound(poses.t_s.begin(), poses.t_s.end(), *t0) - poses.t_s.begin());
-    for (size_t i = begin; i < poses.t_s.size() && poses.t_s[i] < *t1; ++i) {
-      const double s = (poses.T_world_tool[i].translation() - rows[r].first).dot(dir) / length;
-      n += 1;
-      ss += s;
-      st += poses.t_s[i];
-      sss += s * s;
-      sst += s * poses.t_s[i];
-    }
-    const double den = n * sss - ss * ss;
-    if (n >= 3 && den > 0) {
-      const double b = (n * sst - ss * st) / den;
-      const double a = (st - b * ss) / n;
-      if (b > 0) {
-        rows[r].t_first = a;
-        rows[r].t_last = a + b * length;
-      }
-    }
+    // near each end the TCP moves steadily and nearly straight, so the
+    // row's samples within kEndReach of it, their times against their
+    // distance from it fitted by a line, place the end better (a fit over
+    // the whole row would assume the row straight: on a wavy part its
+    // chord is not its length).
+    rows[r].t_first = extrapolated_time(poses, rows[r].first, *t0, *t1).value_or(*t0);
+    rows[r].t_last = extrapolated_time(poses, rows[r].last, *t0, *t1).value_or(*t1);
   }
   return rows;
 }

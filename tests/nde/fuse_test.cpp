@@ -447,3 +447,20 @@ TEST(NdeFuse, DetrendingAlongRowsTakesOutDriftAndKeepsTheHoles) {
 }
 
 }  // namespace
+
+namespace {
+
+// On a rippled part a row is far from its chord: the ends' times must come
+// from the samples near each end, not from a line over the whole row.
+TEST(NdeFuse, TheTriggerEstimateHoldsOnARippledPart) {
+  for (unsigned seed : {1u, 2u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const ScanCase c = make_scan_case(seed, true);
+    nde::FuseOptions o;
+    o.clock_offset_s.reset();
+    const Fused f = simulate_and_fuse(c, o, true);
+    EXPECT_NEAR(f.image.clock.offset_s, c.sim.clock_offset_s, 1.0 / c.sim.reading_rate_hz);
+  }
+}
+
+}  // namespace

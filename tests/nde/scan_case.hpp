@@ -3,6 +3,7 @@
 // curvature and tilt, a zigzag raster over part of it, and three flat-bottom
 // holes at random places, simulated with a random clock offset.
 
+#include <cmath>
 #include <random>
 
 #include "fixtures/shapes.hpp"
@@ -25,13 +26,17 @@ struct ScanCase {
   }
 };
 
-inline ScanCase make_scan_case(unsigned seed) {
+/// `wavy`: ripples of 4 mm and 30 mm wavelength on the sheet, so a row is
+/// far from its chord.
+inline ScanCase make_scan_case(unsigned seed, bool wavy = false) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(-1, 1);
   ScanCase c;
   const double a = 1.5 * U(rng), b = 1.5 * U(rng), tx = 0.15 * U(rng), ty = 0.15 * U(rng);
   c.mesh = fixtures::skirted_sheet(0.07, 0.06, 71, 61, [=](double x, double y) {
-    return 0.03 + a * x * x + b * y * y + tx * x + ty * y;
+    const double ripple =
+        wavy ? 0.004 * std::sin(2 * M_PI * x / 0.03) * std::cos(2 * M_PI * y / 0.03) : 0.0;
+    return 0.03 + a * x * x + b * y * y + tx * x + ty * y + ripple;
   });
   c.scene = std::make_unique<raycast::Scene>(c.mesh);
   plan::Approach ap;
