@@ -1,5 +1,6 @@
 #include "nde5d/nde/ascan.hpp"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -274,26 +275,29 @@ Readings gate_features(const AScans& scans, const std::vector<double>& times,
   const size_t nc = r.channels.size();
   r.values.assign(scans.count * nc, 0.0);
   r.line.resize(scans.count);
-  tbb::parallel_for(size_t{0}, scans.count, [&](size_t k) {
-    r.line[k] = k;
-    std::vector<GateResult> found;
-    double* out = &r.values[k * nc];
-    for (const Gate& g : setup.gates) {
-      double from = 0.0, followed = 0.0;
-      if (!g.follow.empty()) {
-        for (size_t j = 0; j < found.size(); ++j)
-          if (setup.gates[j].name == g.follow) followed = found[j].tof;
-        from = followed;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, scans.count), [&](const auto& range) {
+    std::vector<GateResult> found;  // per A-scan, each gate's, for the gates that follow it
+    for (size_t k = range.begin(); k != range.end(); ++k) {
+      r.line[k] = k;
+      found.clear();
+      double* out = &r.values[k * nc];
+      for (const Gate& g : setup.gates) {
+        double from = 0.0, followed = 0.0;
+        if (!g.follow.empty()) {
+          for (size_t j = 0; j < found.size(); ++j)
+            if (setup.gates[j].name == g.follow) followed = found[j].tof;
+          from = followed;
+        }
+        const GateResult m = std::isfinite(from) ? measure(scans.row(k), scans.samples, setup, g,
+                                                           from, scans.full_scale)
+                                                 : GateResult{};
+        found.push_back(m);
+        *out++ = m.amp;
+        *out++ = 20.0 * std::log10(std::max(m.amp, 1e-6) / setup.reference_percent);
+        *out++ = m.tof;
+        *out++ = m.energy;
+        if (!g.follow.empty()) *out++ = setup.velocity_mps * (m.tof - followed) / 2;
       }
-      const GateResult m = std::isfinite(from) ? measure(scans.row(k), scans.samples, setup, g,
-                                                         from, scans.full_scale)
-                                               : GateResult{};
-      found.push_back(m);
-      *out++ = m.amp;
-      *out++ = 20.0 * std::log10(std::max(m.amp, 1e-6) / setup.reference_percent);
-      *out++ = m.tof;
-      *out++ = m.energy;
-      if (!g.follow.empty()) *out++ = setup.velocity_mps * (m.tof - followed) / 2;
     }
   });
   return r;

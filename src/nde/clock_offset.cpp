@@ -4,18 +4,13 @@
 #include <cmath>
 #include <map>
 
+#include "median.hpp"
 #include "nde5d/core/error.hpp"
 #include "pose_interpolation.hpp"
 
 namespace nde5d::nde {
 
 namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // One surface row of the toolpath, with the pose-log times at which the
 // TCP reached its first and its last waypoint.

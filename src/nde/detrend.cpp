@@ -8,19 +8,13 @@
 #include <functional>
 #include <map>
 
+#include "median.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/nde/fuse.hpp"
 
 namespace nde5d::nde {
 
 namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
 
 // value ~ basis(point) . c, fitted twice: all points, then those within 3
 // MAD of the first fit. Returns c.

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "hash_grid.hpp"
+#include "median.hpp"
 #include "nde5d/core/error.hpp"
 
 namespace nde5d::nde {
@@ -132,16 +133,6 @@ std::vector<double> values_on_mesh(const Mesh& mesh, const NdeImage& image, doub
   return out;
 }
 
-namespace {
-
-double median_of(std::vector<double> v, double fallback) {
-  if (v.empty()) return fallback;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
-
 std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath) {
   // The scan step of each segment: the median u step between rows and v
   // step along a row of its surface waypoints.
@@ -169,8 +160,8 @@ std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath) {
   for (const auto& [segment, ks] : by_segment) {
     CScan c;
     c.segment = segment;
-    c.dv = median_of(dv[segment], 0.001);
-    c.du = median_of(du[segment], c.dv);
+    c.dv = dv[segment].empty() ? 0.001 : median(dv[segment]);
+    c.du = du[segment].empty() ? c.dv : median(du[segment]);
     double u_lo = std::numeric_limits<double>::infinity(), u_hi = -u_lo, v_lo = u_lo, v_hi = -u_lo;
     for (size_t k : ks) {
       u_lo = std::min(u_lo, image.points[k].u);
