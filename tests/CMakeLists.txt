@@ -49,6 +49,7 @@ nde5d_test(plan_tests
   LIBS nde5d::plan nde5d::order nde5d::io)
 nde5d_test(nde_tests
   SOURCES nde/fuse_test.cpp nde/logs_test.cpp nde/image_test.cpp nde/nde_file_test.cpp
+          nde/stream_test.cpp
   LIBS nde5d::nde nde5d::plan nde5d::order TBB::tbb PkgConfig::hdf5)
 nde5d_test(pipeline_tests
   SOURCES pipeline/certificate_report_test.cpp pipeline/chain_job_test.cpp pipeline/job_test.cpp

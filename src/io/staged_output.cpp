@@ -21,10 +21,25 @@ StagedOutput::~StagedOutput() {
   if (!committed_) fs::remove_all(staging_, ec);
 }
 
-void StagedOutput::stage(const std::string& name, const std::string& content) {
+void StagedOutput::create_staging() {
   std::error_code ec;
   fs::create_directories(staging_, ec);
   if (ec) throw FileError(staging_.string(), "cannot create directory: " + ec.message());
+}
+
+fs::path StagedOutput::stage_path(const std::string& name) {
+  create_staging();
+  names_.push_back(name);
+  return staging_ / name;
+}
+
+fs::path StagedOutput::scratch_path(const std::string& name) {
+  create_staging();
+  return staging_ / (".scratch-" + name);
+}
+
+void StagedOutput::stage(const std::string& name, const std::string& content) {
+  create_staging();
   try {
     write_file_atomically(staging_ / name, content);
   } catch (const FileError&) {

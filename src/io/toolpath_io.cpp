@@ -175,12 +175,24 @@ std::string toolpath_to_json(const Toolpath& path) {
 }
 
 std::string read_text_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
+  // One read into a buffer of the file's size: a stream buffer copied
+  // through an ostringstream read at a fifth of the disk's speed.
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw FileError(path.string(), "cannot open for reading");
-  std::ostringstream s;
-  s << in.rdbuf();
+  const std::streamoff size = in.tellg();
+  std::string text;
+  if (size > 0) {
+    text.resize(static_cast<size_t>(size));
+    in.seekg(0);
+    in.read(text.data(), size);
+    if (in.gcount() != size) throw FileError(path.string(), "read failed");
+  } else {
+    std::ostringstream s;  // not a regular file: read to its end
+    s << in.rdbuf();
+    text = s.str();
+  }
   if (in.bad()) throw FileError(path.string(), "read failed");
-  return s.str();
+  return text;
 }
 
 }  // namespace nde5d::io

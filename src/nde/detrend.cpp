@@ -5,29 +5,22 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <functional>
+#include <cstdint>
 #include <map>
 
 #include "median.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/nde/fuse.hpp"
+#include "nde5d/nde/image.hpp"
 
 namespace nde5d::nde {
 
 namespace {
 
-// value ~ basis(point) . c, fitted twice: all points, then those within 3
+// value ~ basis(sample) . c, fitted twice: all samples, then those within 3
 // MAD of the first fit. Returns c.
-Eigen::VectorXd robust_fit(const std::vector<const NdePoint*>& pts,
-                           const std::function<Eigen::VectorXd(const NdePoint&)>& basis) {
-  const auto n = static_cast<Eigen::Index>(pts.size());
-  const Eigen::Index m = basis(*pts.front()).size();
-  Eigen::MatrixXd A(n, m);
-  Eigen::VectorXd b(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    A.row(i) = basis(*pts[static_cast<size_t>(i)]).transpose();
-    b(i) = pts[static_cast<size_t>(i)]->value;
-  }
+Eigen::VectorXd robust_fit(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+  const Eigen::Index n = A.rows(), m = A.cols();
   Eigen::VectorXd c = A.colPivHouseholderQr().solve(b);
   std::vector<double> r(static_cast<size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) r[static_cast<size_t>(i)] = std::abs(b(i) - A.row(i).dot(c));
@@ -47,32 +40,62 @@ Eigen::VectorXd robust_fit(const std::vector<const NdePoint*>& pts,
 
 }  // namespace
 
-void detrend(NdeImage& image, Detrend mode) {
-  if (mode == Detrend::none || image.points.empty()) return;
-  std::map<std::pair<int, int>, std::vector<NdePoint*>> groups;  // (segment, row) or (segment, 0)
-  for (NdePoint& p : image.points) {
-    if (p.segment < 0)
-      throw InputError("fuse: detrend needs the toolpath's rows (the job's toolpath:, --toolpath)");
-    groups[{p.segment, mode == Detrend::plane ? 0 : p.row}].push_back(&p);
-  }
-  for (auto& [key, pts] : groups) {
-    if (mode == Detrend::row_median) {
+DetrendFit::DetrendFit(Detrend mode, size_t samples_per_group)
+    : mode_(mode), cap_(std::max<size_t>(samples_per_group, 8)) {}
+
+void DetrendFit::add(const NdePoint& p) {
+  if (mode_ == Detrend::none) return;
+  if (p.segment < 0)
+    throw InputError("fuse: detrend needs the toolpath's rows (the job's toolpath:, --toolpath)");
+  Group& g = groups_[{p.segment, mode_ == Detrend::plane ? 0 : p.row}];
+  const Sample s{p.u, p.v, p.value};
+  const size_t slot = reservoir_slot(g.seen++, cap_);
+  if (slot == g.samples.size())
+    g.samples.push_back(s);
+  else if (slot < cap_)
+    g.samples[slot] = s;
+}
+
+void DetrendFit::fit() {
+  for (auto& [key, g] : groups_) {
+    if (mode_ == Detrend::row_median) {
       std::vector<double> v;
-      for (const NdePoint* p : pts) v.push_back(p->value);
-      const double m = median(v);
-      for (NdePoint* p : pts) p->value -= m;
+      for (const Sample& s : g.samples) v.push_back(s.value);
+      g.c = Eigen::VectorXd::Constant(1, median(v));
       continue;
     }
-    const std::vector<const NdePoint*> view(pts.begin(), pts.end());
-    std::function<Eigen::VectorXd(const NdePoint&)> basis;
-    if (mode == Detrend::row_linear)
-      basis = [](const NdePoint& p) { return Eigen::Vector2d(1.0, p.v); };
-    else
-      basis = [](const NdePoint& p) { return Eigen::Vector3d(1.0, p.u, p.v); };
-    if (view.size() <= static_cast<size_t>(basis(*view.front()).size())) continue;
-    const Eigen::VectorXd c = robust_fit(view, basis);
-    for (NdePoint* p : pts) p->value -= basis(*p).dot(c);
+    const Eigen::Index m = mode_ == Detrend::row_linear ? 2 : 3;
+    const auto n = static_cast<Eigen::Index>(g.samples.size());
+    if (n <= m) continue;  // too few to fit: left as it is
+    Eigen::MatrixXd A(n, m);
+    Eigen::VectorXd b(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      A.row(i) = basis(g.samples[static_cast<size_t>(i)].u, g.samples[static_cast<size_t>(i)].v);
+      b(i) = g.samples[static_cast<size_t>(i)].value;
+    }
+    g.c = robust_fit(A, b);
   }
+}
+
+Eigen::RowVectorXd DetrendFit::basis(double u, double v) const {
+  if (mode_ == Detrend::row_median) return Eigen::RowVectorXd::Ones(1);
+  if (mode_ == Detrend::row_linear) return Eigen::RowVector2d(1.0, v);
+  return Eigen::RowVector3d(1.0, u, v);
+}
+
+double DetrendFit::drift(const NdePoint& p) const {
+  if (mode_ == Detrend::none) return 0.0;
+  const auto it = groups_.find({p.segment, mode_ == Detrend::plane ? 0 : p.row});
+  if (it == groups_.end() || it->second.c.size() == 0) return 0.0;
+  return basis(p.u, p.v).dot(it->second.c);
+}
+
+void detrend(NdeImage& image, Detrend mode) {
+  if (mode == Detrend::none || image.points.empty()) return;
+  DetrendFit fit(mode, std::numeric_limits<size_t>::max());
+  for (const NdePoint& p : image.points) fit.add(p);
+  fit.fit();
+  for (NdePoint& p : image.points) p.value -= fit.drift(p);
 }
 
 }  // namespace nde5d::nde

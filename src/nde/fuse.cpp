@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "clock_offset.hpp"
 #include "hash_grid.hpp"
@@ -173,6 +174,71 @@ class SurfaceIndex {
   double radius_ = 0.0;
 };
 
+// The pose log around the readings being placed: rows are pulled from the
+// source as far as the readings need them and dropped once no later
+// reading can need them, so memory is bounded by the window, not the log.
+class PoseWindow {
+ public:
+  PoseWindow(const PoseChunks& source, size_t max_rows) : source_(source), max_rows_(max_rows) {}
+  /// Pulls rows until the last one is at or after `t`, the log is over, or
+  /// the window holds max_rows rows.
+  void reach(double t) {
+    while (!ended_ && (log_.t_s.empty() || log_.t_s.back() < t) && log_.t_s.size() < max_rows_) {
+      const PoseLog* chunk = source_();
+      if (!chunk) {
+        ended_ = true;
+        break;
+      }
+      if (chunk->t_s.empty()) continue;
+      if (rows_ == 0) first_t_ = chunk->t_s.front();
+      rows_ += chunk->t_s.size();
+      repeated_ += chunk->repeated_rows;
+      log_.t_s.insert(log_.t_s.end(), chunk->t_s.begin(), chunk->t_s.end());
+      log_.T_world_tool.insert(log_.T_world_tool.end(), chunk->T_world_tool.begin(),
+                               chunk->T_world_tool.end());
+    }
+  }
+  /// Drops the rows before the last one at or before `t`.
+  void drop_before(double t) {
+    const auto at = std::upper_bound(log_.t_s.begin(), log_.t_s.end(), t) - log_.t_s.begin();
+    if (at <= 1) return;
+    log_.t_s.erase(log_.t_s.begin(), log_.t_s.begin() + (at - 1));
+    log_.T_world_tool.erase(log_.T_world_tool.begin(), log_.T_world_tool.begin() + (at - 1));
+  }
+  /// Every row pulled, to the end of the log.
+  void drain() {
+    while (!ended_) {
+      drop_before(std::numeric_limits<double>::infinity());
+      reach(std::numeric_limits<double>::infinity());
+    }
+  }
+  [[nodiscard]] const PoseLog& log() const { return log_; }
+  [[nodiscard]] bool ended() const { return ended_; }
+  [[nodiscard]] size_t rows() const { return rows_; }
+  [[nodiscard]] size_t repeated() const { return repeated_; }
+  [[nodiscard]] double first_t() const { return first_t_; }
+  [[nodiscard]] double last_t() const { return log_.t_s.empty() ? first_t_ : log_.t_s.back(); }
+
+ private:
+  const PoseChunks& source_;
+  size_t max_rows_;
+  PoseLog log_;
+  bool ended_ = false;
+  size_t rows_ = 0, repeated_ = 0;
+  double first_t_ = 0.0;
+};
+
+size_t value_channel(const std::vector<std::string>& channels, const FuseOptions& o) {
+  if (o.value.empty()) return 0;
+  const auto it = std::find(channels.begin(), channels.end(), o.value);
+  if (it == channels.end()) {
+    std::string names;
+    for (const std::string& c : channels) names += (names.empty() ? "" : ", ") + c;
+    throw OptionError("value", "no channel '" + o.value + "' in the readings (" + names + ")");
+  }
+  return static_cast<size_t>(it - channels.begin());
+}
+
 struct Placed {
   std::optional<SetAside> reason;
   NdePoint point;
@@ -180,141 +246,204 @@ struct Placed {
 
 }  // namespace
 
+ClockOffset clock_offset(const PoseLog& poses, const Readings& readings, const Toolpath* toolpath,
+                         const FuseOptions& o) {
+  if (readings.is_by_waypoint) return {0.0, 0.0, "none (point by point)", 0.0};
+  if (o.clock_offset_s) return {*o.clock_offset_s, 0.0, "given", 0.0};
+  return estimate_clock_offset(poses, readings, toolpath, value_channel(readings.channels, o));
+}
+
+NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseChunks& poses,
+                     const ReadingChunks& readings, const Toolpath* toolpath, const FuseOptions& o,
+                     const ClockOffset& clock, const ImageChunks& sink, size_t max_pose_window) {
+  o.validate();
+  NdeImage img;
+  img.clock = clock;
+  for (SetAside r : kSetAsideReasons) img.set_aside[r] = 0;
+  std::optional<SurfaceIndex> index;
+  if (toolpath) index.emplace(mesh, scene, *toolpath, o);
+  PoseWindow window(poses, std::max<size_t>(max_pose_window, 2));
+  const double timing_sigma = std::hypot(clock.uncertainty_s, o.timing_jitter_s);
+  double previous = -std::numeric_limits<double>::infinity();  // the last reading kept
+  double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
+  bool by_waypoint = false;
+  std::vector<char> out_of_order;
+  std::vector<Placed> placed;
+  while (const Readings* chunk = readings()) {
+    const Readings& r = *chunk;
+    if (img.readings_in == 0) {
+      img.channels = r.channels;
+      img.value_channel = value_channel(r.channels, o);
+      by_waypoint = r.is_by_waypoint;
+      if (by_waypoint && !toolpath)
+        throw InputError(
+            "fuse: readings by waypoint need the toolpath (the job's toolpath:, --toolpath)");
+    }
+    const size_t n = r.size(), base = img.readings_in;
+    // Times must increase: a reading not after the one before it is set
+    // aside (judged against the last reading kept, across chunks).
+    out_of_order.assign(n, 0);
+    if (!by_waypoint)
+      for (size_t k = 0; k < n; ++k) {
+        t_lo = std::min(t_lo, r.t_s[k]);
+        t_hi = std::max(t_hi, r.t_s[k]);
+        if (r.t_s[k] <= previous)
+          out_of_order[k] = 1;
+        else
+          previous = r.t_s[k];
+      }
+    placed.assign(n, {});
+    auto place = [&](size_t k, const PoseInterpolator* at) {
+      Placed& out = placed[k];
+      const double value = r.value(k, img.value_channel);
+      if (!std::isfinite(value)) {
+        out.reason = SetAside::non_finite;
+        return;
+      }
+      Pose T;
+      double speed = 0.0;
+      if (by_waypoint) {
+        const auto w = static_cast<size_t>(r.waypoint[k]);
+        if (w >= toolpath->waypoints.size()) {
+          out.reason = SetAside::no_waypoint;
+          return;
+        }
+        if (toolpath->waypoints[w].kind != WaypointKind::surface) {
+          out.reason = SetAside::transit;
+          return;
+        }
+        T = toolpath->waypoints[w].T_world_tool;
+      } else {
+        if (out_of_order[k]) {
+          out.reason = SetAside::time_not_increasing;
+          return;
+        }
+        const PoseInterpolator::Sample s = (*at)(r.t_s[k] - clock.offset_s);
+        if (!s.inside) {
+          out.reason = SetAside::outside_pose_log;
+          return;
+        }
+        if (s.gap_s > o.max_pose_gap_s) {
+          out.reason = SetAside::pose_gap;
+          return;
+        }
+        T = s.T_world_tool;
+        speed = s.speed_mps;
+      }
+      const AxisHit a = cast_axis(mesh, scene, T, o);
+      if (!a.hit) {
+        out.reason = SetAside::in_air;
+        return;
+      }
+      if (std::abs(a.standoff_m - o.standoff_m) > o.standoff_tolerance_m) {
+        out.reason = SetAside::standoff;
+        return;
+      }
+      NdePoint& p = out.point;
+      if (index) {
+        const long w = by_waypoint ? static_cast<long>(r.waypoint[k]) : index->nearest(a.point);
+        if (w < 0) {
+          out.reason = SetAside::transit;
+          return;
+        }
+        const Waypoint& wp = toolpath->waypoints[static_cast<size_t>(w)];
+        p.segment = wp.segment;
+        p.row = wp.row;
+        const Eigen::Vector2d uv = index->uv(wp.segment, a.point);
+        p.u = uv.x();
+        p.v = uv.y();
+      }
+      p.reading = base + k;
+      p.t_s = by_waypoint ? static_cast<double>(r.waypoint[k]) : r.t_s[k];
+      p.position = a.point;
+      p.normal = a.normal;
+      p.beam = T.linear().col(2);
+      p.value = value;
+      p.measured_standoff_m = a.standoff_m;
+      p.uncertainty_m = std::hypot(speed * timing_sigma, o.pose_noise_m);
+    };
+    if (by_waypoint) {
+      tbb::parallel_for(size_t{0}, n, [&](size_t k) { place(k, nullptr); });
+    } else {
+      // In runs whose poses the window holds: the readings up to the
+      // window's last pose (all, once the log is over).
+      double last_kept = -std::numeric_limits<double>::infinity();
+      for (size_t k = n; k-- > 0;)
+        if (!out_of_order[k]) {
+          last_kept = r.t_s[k];
+          break;
+        }
+      for (size_t a = 0; a < n;) {
+        window.reach(last_kept - clock.offset_s);
+        size_t b = a;
+        while (b < n && (window.ended() || out_of_order[b] ||
+                         r.t_s[b] - clock.offset_s <= window.log().t_s.back()))
+          ++b;
+        if (b == a) {  // the window is full short of reading a: move it on
+          window.drop_before(r.t_s[a] - clock.offset_s);
+          continue;
+        }
+        const PoseInterpolator at(window.log());
+        tbb::parallel_for(size_t{a}, b, [&](size_t k) { place(k, &at); });
+        for (size_t k = b; k-- > a;)
+          if (!out_of_order[k]) {
+            window.drop_before(r.t_s[k] - clock.offset_s);
+            break;
+          }
+        a = b;
+      }
+    }
+    NdeImage out;
+    out.channels = img.channels;
+    out.value_channel = img.value_channel;
+    const size_t nc = img.channels.size();
+    for (size_t k = 0; k < n; ++k) {
+      if (placed[k].reason) {
+        ++img.set_aside[*placed[k].reason];
+        continue;
+      }
+      out.points.push_back(placed[k].point);
+      for (size_t c = 0; c < nc; ++c) out.channel_values.push_back(r.value(k, c));
+    }
+    img.readings_in += n;
+    out.readings_in = n;
+    if (!out.points.empty()) sink(std::move(out));
+  }
+  window.drain();
+  img.pose_rows = window.rows();
+  img.repeated_pose_rows = window.repeated();
+  if (!by_waypoint && img.readings_in > 0 &&
+      (window.rows() == 0 || t_lo - clock.offset_s > window.last_t() ||
+       t_hi - clock.offset_s < window.first_t()))
+    throw InputError("fuse: the readings (t " + std::to_string(t_lo) + " to " +
+                     std::to_string(t_hi) + " s, clock offset " + std::to_string(clock.offset_s) +
+                     " s) and the pose log (t " + std::to_string(window.first_t()) + " to " +
+                     std::to_string(window.last_t()) + " s) do not overlap in time");
+  return img;
+}
+
 NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& poses,
               const Readings& readings, const Toolpath* toolpath, const FuseOptions& o) {
   o.validate();
-  NdeImage img;
-  img.channels = readings.channels;
-  if (!o.value.empty()) {
-    const auto it = std::find(img.channels.begin(), img.channels.end(), o.value);
-    if (it == img.channels.end()) {
-      std::string names;
-      for (const std::string& c : img.channels) names += (names.empty() ? "" : ", ") + c;
-      throw OptionError("value", "no channel '" + o.value + "' in the readings (" + names + ")");
-    }
-    img.value_channel = static_cast<size_t>(it - img.channels.begin());
-  }
+  (void)value_channel(readings.channels, o);
   if (readings.is_by_waypoint && !toolpath)
     throw InputError(
         "fuse: readings by waypoint need the toolpath (the job's toolpath:, --toolpath)");
-  img.readings_in = readings.size();
-  img.pose_rows = poses.t_s.size();
-  img.repeated_pose_rows = poses.repeated_rows;
-  for (SetAside r : kSetAsideReasons) img.set_aside[r] = 0;
-
-  const PoseInterpolator at(poses);
-  if (readings.is_by_waypoint) {
-    img.clock = {0.0, 0.0, "none (point by point)", 0.0};
-  } else {
-    const auto [lo_it, hi_it] = std::minmax_element(readings.t_s.begin(), readings.t_s.end());
-    const double lo = *lo_it, last = *hi_it;
-    img.clock = o.clock_offset_s
-                    ? ClockOffset{*o.clock_offset_s, 0.0, "given", 0.0}
-                    : estimate_clock_offset(poses, readings, toolpath, img.value_channel);
-    if (lo - img.clock.offset_s > poses.t_s.back() || last - img.clock.offset_s < poses.t_s.front())
-      throw InputError("fuse: the readings (t " + std::to_string(lo) + " to " +
-                       std::to_string(last) + " s, clock offset " +
-                       std::to_string(img.clock.offset_s) + " s) and the pose log (t " +
-                       std::to_string(poses.t_s.front()) + " to " +
-                       std::to_string(poses.t_s.back()) + " s) do not overlap in time");
-  }
-  std::optional<SurfaceIndex> index;
-  if (toolpath) index.emplace(mesh, scene, *toolpath, o);
-
-  // Times must increase: a reading not after the one before it is set aside
-  // (sequential, so it is judged against the last reading kept).
-  std::vector<char> out_of_order(readings.size(), 0);
-  if (!readings.is_by_waypoint) {
-    double previous = -std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < readings.size(); ++k) {
-      if (readings.t_s[k] <= previous) {
-        out_of_order[k] = 1;
-      } else {
-        previous = readings.t_s[k];
-      }
-    }
-  }
-  const double timing_sigma = std::hypot(img.clock.uncertainty_s, o.timing_jitter_s);
-  std::vector<Placed> placed(readings.size());
-  tbb::parallel_for(size_t{0}, readings.size(), [&](size_t k) {
-    Placed& r = placed[k];
-    const double value = readings.value(k, img.value_channel);
-    if (!std::isfinite(value)) {
-      r.reason = SetAside::non_finite;
-      return;
-    }
-    Pose T;
-    double speed = 0.0;
-    if (readings.is_by_waypoint) {
-      const auto w = static_cast<size_t>(readings.waypoint[k]);
-      if (w >= toolpath->waypoints.size()) {
-        r.reason = SetAside::no_waypoint;
-        return;
-      }
-      if (toolpath->waypoints[w].kind != WaypointKind::surface) {
-        r.reason = SetAside::transit;
-        return;
-      }
-      T = toolpath->waypoints[w].T_world_tool;
-    } else {
-      if (out_of_order[k]) {
-        r.reason = SetAside::time_not_increasing;
-        return;
-      }
-      const PoseInterpolator::Sample s = at(readings.t_s[k] - img.clock.offset_s);
-      if (!s.inside) {
-        r.reason = SetAside::outside_pose_log;
-        return;
-      }
-      if (s.gap_s > o.max_pose_gap_s) {
-        r.reason = SetAside::pose_gap;
-        return;
-      }
-      T = s.T_world_tool;
-      speed = s.speed_mps;
-    }
-    const AxisHit a = cast_axis(mesh, scene, T, o);
-    if (!a.hit) {
-      r.reason = SetAside::in_air;
-      return;
-    }
-    if (std::abs(a.standoff_m - o.standoff_m) > o.standoff_tolerance_m) {
-      r.reason = SetAside::standoff;
-      return;
-    }
-    NdePoint& p = r.point;
-    if (index) {
-      const long w = readings.is_by_waypoint ? static_cast<long>(readings.waypoint[k])
-                                             : index->nearest(a.point);
-      if (w < 0) {
-        r.reason = SetAside::transit;
-        return;
-      }
-      const Waypoint& wp = toolpath->waypoints[static_cast<size_t>(w)];
-      p.segment = wp.segment;
-      p.row = wp.row;
-      const Eigen::Vector2d uv = index->uv(wp.segment, a.point);
-      p.u = uv.x();
-      p.v = uv.y();
-    }
-    p.reading = k;
-    p.t_s = readings.is_by_waypoint ? static_cast<double>(readings.waypoint[k]) : readings.t_s[k];
-    p.position = a.point;
-    p.normal = a.normal;
-    p.beam = T.linear().col(2);
-    p.value = value;
-    p.measured_standoff_m = a.standoff_m;
-    p.uncertainty_m = std::hypot(speed * timing_sigma, o.pose_noise_m);
-  });
-  const size_t nc = img.channels.size();
-  for (size_t k = 0; k < placed.size(); ++k) {
-    if (placed[k].reason) {
-      ++img.set_aside[*placed[k].reason];
-      continue;
-    }
-    img.points.push_back(placed[k].point);
-    for (size_t c = 0; c < nc; ++c) img.channel_values.push_back(readings.value(k, c));
-  }
+  const ClockOffset clock = clock_offset(poses, readings, toolpath, o);
+  bool poses_given = false, readings_given = false;
+  std::vector<NdePoint> points;
+  std::vector<double> channel_values;
+  NdeImage img = fuse_stream(
+      mesh, scene, [&]() { return std::exchange(poses_given, true) ? nullptr : &poses; },
+      [&]() { return std::exchange(readings_given, true) ? nullptr : &readings; }, toolpath, o,
+      clock,
+      [&](NdeImage&& chunk) {
+        points.insert(points.end(), chunk.points.begin(), chunk.points.end());
+        channel_values.insert(channel_values.end(), chunk.channel_values.begin(),
+                              chunk.channel_values.end());
+      });
+  img.points = std::move(points);
+  img.channel_values = std::move(channel_values);
   NDE5D_ASSERT(img.points.size() + img.set_aside_total() == img.readings_in);
   detrend(img, o.detrend);
   return img;

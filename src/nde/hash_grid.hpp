@@ -1,8 +1,10 @@
 #pragma once
-// Private to nde: points in a hash grid of cubic cells, for "every point
-// within r of q" with r no larger than the cell.
+// Private to nde: points in a hash grid, for "every point within r of q".
+// Cells are 2r wide, so the box around q spans at most two per axis: a
+// query looks in 1 to 8 cells, not 27.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <unordered_map>
 #include <vector>
 
@@ -10,17 +12,18 @@ namespace nde5d::nde {
 
 class HashGrid {
  public:
-  explicit HashGrid(double cell) : cell_(cell) {}
+  explicit HashGrid(double radius) : radius_(radius), cell_(2 * radius) {}
   void add(const Eigen::Vector3d& p, size_t index) { cells_[key(cell_of(p))].push_back(index); }
-  /// Calls f(index) for every point added in the 27 cells around `q`: a
-  /// superset of those within one cell of it.
+  /// Calls f(index) for every point added in the cells the box of half
+  /// width r around `q` touches: a superset of those within r of it.
   template <class F>
   void near(const Eigen::Vector3d& q, F&& f) const {
-    const Eigen::Vector3i c = cell_of(q);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+    const Eigen::Vector3i lo = cell_of(q.array() - radius_);
+    const Eigen::Vector3i hi = cell_of(q.array() + radius_);
+    for (int x = lo.x(); x <= hi.x(); ++x)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int z = lo.z(); z <= hi.z(); ++z) {
+          const auto it = cells_.find(key({x, y, z}));
           if (it == cells_.end()) continue;
           for (size_t k : it->second) f(k);
         }
@@ -35,7 +38,7 @@ class HashGrid {
            (static_cast<long long>(c.y()) * 19349663LL) ^
            (static_cast<long long>(c.z()) * 83492791LL);
   }
-  double cell_;
+  double radius_, cell_;
   std::unordered_map<long long, std::vector<size_t>> cells_;
 };
 

@@ -20,6 +20,16 @@ void Normalization::validate() const {
     throw OptionError("normalization.range", "must be two finite values, low < high");
 }
 
+size_t reservoir_slot(size_t seen, size_t cap) {
+  if (seen < cap) return seen;
+  std::uint64_t x = static_cast<std::uint64_t>(seen) + 0x9e3779b97f4a7c15ull;  // splitmix64
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  x ^= x >> 31;
+  const auto j = static_cast<size_t>(x % (static_cast<std::uint64_t>(seen) + 1));
+  return j < cap ? j : cap;
+}
+
 ValueRange value_range(const Normalization& n, std::span<const double> values) {
   if (n.limits == Limits::fixed) return {n.low, n.high};
   std::vector<double> v;
@@ -112,36 +122,69 @@ Rgb colour(const Normalization& n, const ValueRange& range, double value) {
   return n.no_data;
 }
 
-std::vector<double> values_on_mesh(const Mesh& mesh, const NdeImage& image, double footprint_m) {
+MeshValues::MeshValues(const Mesh& mesh, double footprint_m)
+    : mesh_(mesh), footprint_m_(footprint_m) {
   if (!(footprint_m > 0) || !std::isfinite(footprint_m))
     throw OptionError("footprint", "must be a positive length");
-  HashGrid grid(footprint_m);
-  for (size_t k = 0; k < image.points.size(); ++k) grid.add(image.points[k].position, k);
-  std::vector<double> out(mesh.vertices.size(), std::numeric_limits<double>::quiet_NaN());
-  const double r2 = footprint_m * footprint_m;
-  tbb::parallel_for(size_t{0}, mesh.vertices.size(), [&](size_t i) {
-    const Eigen::Vector3d& p = mesh.vertices[i];
-    double sum = 0;
-    size_t n = 0;
-    grid.near(p, [&](size_t k) {
-      if ((image.points[k].position - p).squaredNorm() > r2) return;
-      sum += image.points[k].value;
-      ++n;
-    });
-    if (n) out[i] = sum / static_cast<double>(n);
+  grid_ = std::make_shared<HashGrid>(footprint_m);
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) grid_->add(mesh.vertices[i], i);
+  sum_.assign(mesh.vertices.size(), 0.0);
+  count_.assign(mesh.vertices.size(), 0);
+}
+
+void MeshValues::add(const NdeImage& chunk) {
+  // The vertices under each point's footprint, found in parallel blocks,
+  // then summed in reading order (the same sums on any thread count).
+  constexpr size_t kBlock = 4096;
+  const size_t blocks = (chunk.points.size() + kBlock - 1) / kBlock;
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> hits(blocks);
+  const double r2 = footprint_m_ * footprint_m_;
+  tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
+    for (size_t k = b * kBlock; k < std::min(chunk.points.size(), (b + 1) * kBlock); ++k) {
+      const NdePoint& p = chunk.points[k];
+      grid_->near(p.position, [&](size_t i) {
+        if ((mesh_.vertices[i] - p.position).squaredNorm() <= r2)
+          hits[b].emplace_back(static_cast<std::uint32_t>(i), p.value);
+      });
+    }
   });
+  for (const auto& block : hits)
+    for (const auto& [i, value] : block) {
+      sum_[i] += value;
+      ++count_[i];
+    }
+}
+
+std::vector<double> MeshValues::values() const {
+  std::vector<double> out(sum_.size(), std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < out.size(); ++i)
+    if (count_[i]) out[i] = sum_[i] / static_cast<double>(count_[i]);
   return out;
 }
 
-std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath) {
+std::vector<double> values_on_mesh(const Mesh& mesh, const NdeImage& image, double footprint_m) {
+  MeshValues m(mesh, footprint_m);
+  m.add(image);
+  return m.values();
+}
+
+CScanGrids::CScanGrids(const Toolpath& toolpath) {
   // The scan step of each segment: the median u step between rows and v
-  // step along a row of its surface waypoints.
+  // step along a row of its surface waypoints; the grid covers them with
+  // a margin, its cells centred on the scan grid's lines.
   std::map<int, std::vector<double>> du, dv;
   std::map<int, std::map<int, double>> row_u;
+  std::map<int, std::array<double, 4>> box;  // u_lo, u_hi, v_lo, v_hi
   const auto& w = toolpath.waypoints;
   for (size_t k = 0; k < w.size(); ++k) {
     if (w[k].kind != WaypointKind::surface) continue;
     row_u[w[k].segment][w[k].row] = w[k].u;
+    auto [it, is_new] =
+        box.try_emplace(w[k].segment, std::array<double, 4>{w[k].u, w[k].u, w[k].v, w[k].v});
+    auto& b = it->second;
+    b = {std::min(b[0], w[k].u), std::max(b[1], w[k].u), std::min(b[2], w[k].v),
+         std::max(b[3], w[k].v)};
+    if (is_new) v_ref_[w[k].segment] = w[k].v;
     if (k > 0 && w[k - 1].kind == WaypointKind::surface && w[k - 1].segment == w[k].segment &&
         w[k - 1].row == w[k].row && w[k - 1].v != w[k].v)
       dv[w[k].segment].push_back(std::abs(w[k].v - w[k - 1].v));
@@ -152,53 +195,84 @@ std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath) {
       if (std::isfinite(previous) && u != previous) du[segment].push_back(std::abs(u - previous));
       previous = u;
     }
+    Grid g;
+    g.dv = dv[segment].empty() ? 0.001 : median(dv[segment]);
+    g.du = du[segment].empty() ? g.dv : median(du[segment]);
+    const double u_ref = rows.begin()->second, v_ref = v_ref_[segment];
+    const auto& b = box[segment];
+    // A point lies within reach of a waypoint (1.5 steps and the standoff
+    // tolerance): a margin of 20 mm, and at least 8 cells, holds it.
+    const int mu = std::max(8, static_cast<int>(std::ceil(0.02 / g.du)));
+    const int mv = std::max(8, static_cast<int>(std::ceil(0.02 / g.dv)));
+    const int i0 = static_cast<int>(std::floor((b[0] - u_ref) / g.du + 0.5)) - mu;
+    const int i1 = static_cast<int>(std::floor((b[1] - u_ref) / g.du + 0.5)) + mu;
+    const int j0 = static_cast<int>(std::floor((b[2] - v_ref) / g.dv + 0.5)) - mv;
+    const int j1 = static_cast<int>(std::floor((b[3] - v_ref) / g.dv + 0.5)) + mv;
+    g.u0 = u_ref + i0 * g.du;
+    g.v0 = v_ref + j0 * g.dv;
+    g.rows = i1 - i0 + 1;
+    g.cols = j1 - j0 + 1;
+    constexpr long long kMaxCells = 64LL << 20;
+    if (static_cast<long long>(g.rows) * g.cols > kMaxCells)
+      throw InputError("fuse: segment " + std::to_string(segment) + "'s C-scan would have " +
+                       std::to_string(static_cast<long long>(g.rows) * g.cols) +
+                       " cells; its scan step is too fine for its extent");
+    g.sum.assign(static_cast<size_t>(g.rows) * static_cast<size_t>(g.cols), 0.0);
+    g.count.assign(g.sum.size(), 0);
+    grids_.emplace(segment, std::move(g));
   }
-  std::map<int, std::vector<size_t>> by_segment;
-  for (size_t k = 0; k < image.points.size(); ++k)
-    if (image.points[k].segment >= 0) by_segment[image.points[k].segment].push_back(k);
+}
+
+void CScanGrids::add(const NdeImage& chunk) {
+  for (const NdePoint& p : chunk.points) {
+    const auto it = grids_.find(p.segment);
+    if (it == grids_.end()) continue;
+    Grid& g = it->second;
+    const int i =
+        std::clamp(static_cast<int>(std::floor((p.u - g.u0) / g.du + 0.5)), 0, g.rows - 1);
+    const int j =
+        std::clamp(static_cast<int>(std::floor((p.v - g.v0) / g.dv + 0.5)), 0, g.cols - 1);
+    const size_t at = static_cast<size_t>(i) * static_cast<size_t>(g.cols) + static_cast<size_t>(j);
+    g.sum[at] += p.value;
+    ++g.count[at];
+    g.i_lo = std::min(g.i_lo, i);
+    g.i_hi = std::max(g.i_hi, i);
+    g.j_lo = std::min(g.j_lo, j);
+    g.j_hi = std::max(g.j_hi, j);
+  }
+}
+
+std::vector<CScan> CScanGrids::cscans() const {
+  // Each grid cropped to the cells the readings reached.
   std::vector<CScan> out;
-  for (const auto& [segment, ks] : by_segment) {
+  for (const auto& [segment, g] : grids_) {
+    if (g.i_lo > g.i_hi) continue;
     CScan c;
     c.segment = segment;
-    c.dv = dv[segment].empty() ? 0.001 : median(dv[segment]);
-    c.du = du[segment].empty() ? c.dv : median(du[segment]);
-    double u_lo = std::numeric_limits<double>::infinity(), u_hi = -u_lo, v_lo = u_lo, v_hi = -u_lo;
-    for (size_t k : ks) {
-      u_lo = std::min(u_lo, image.points[k].u);
-      u_hi = std::max(u_hi, image.points[k].u);
-      v_lo = std::min(v_lo, image.points[k].v);
-      v_hi = std::max(v_hi, image.points[k].v);
-    }
-    // Cells centred on the scan grid's lines: u0 a row's u, v0 a column's v.
-    const double u_ref = row_u[segment].begin()->second;
-    c.u0 = u_ref + std::floor((u_lo - u_ref) / c.du + 0.5) * c.du;
-    c.v0 = v_lo;
-    c.rows = static_cast<int>(std::floor((u_hi - c.u0) / c.du + 0.5)) + 1;
-    c.cols = static_cast<int>(std::floor((v_hi - c.v0) / c.dv + 0.5)) + 1;
-    constexpr long long kMaxCells = 64LL << 20;
-    if (static_cast<long long>(c.rows) * c.cols > kMaxCells)
-      throw InputError("fuse: segment " + std::to_string(segment) + "'s C-scan would have " +
-                       std::to_string(static_cast<long long>(c.rows) * c.cols) +
-                       " cells; its scan step is too fine for its extent");
-    std::vector<double> sum(static_cast<size_t>(c.rows) * static_cast<size_t>(c.cols), 0.0);
-    std::vector<int> count(sum.size(), 0);
-    for (size_t k : ks) {
-      const int i = std::clamp(
-          static_cast<int>(std::floor((image.points[k].u - c.u0) / c.du + 0.5)), 0, c.rows - 1);
-      const int j = std::clamp(
-          static_cast<int>(std::floor((image.points[k].v - c.v0) / c.dv + 0.5)), 0, c.cols - 1);
-      const size_t at =
-          static_cast<size_t>(i) * static_cast<size_t>(c.cols) + static_cast<size_t>(j);
-      sum[at] += image.points[k].value;
-      ++count[at];
-    }
-    c.cells.resize(sum.size());
-    for (size_t k = 0; k < sum.size(); ++k)
-      c.cells[k] = count[k] ? static_cast<float>(sum[k] / count[k])
-                            : std::numeric_limits<float>::quiet_NaN();
+    c.du = g.du;
+    c.dv = g.dv;
+    c.u0 = g.u0 + g.i_lo * g.du;
+    c.v0 = g.v0 + g.j_lo * g.dv;
+    c.rows = g.i_hi - g.i_lo + 1;
+    c.cols = g.j_hi - g.j_lo + 1;
+    c.cells.resize(static_cast<size_t>(c.rows) * static_cast<size_t>(c.cols));
+    for (int i = 0; i < c.rows; ++i)
+      for (int j = 0; j < c.cols; ++j) {
+        const size_t from = static_cast<size_t>(i + g.i_lo) * static_cast<size_t>(g.cols) +
+                            static_cast<size_t>(j + g.j_lo);
+        c.cells[static_cast<size_t>(i) * static_cast<size_t>(c.cols) + static_cast<size_t>(j)] =
+            g.count[from] ? static_cast<float>(g.sum[from] / g.count[from])
+                          : std::numeric_limits<float>::quiet_NaN();
+      }
     out.push_back(std::move(c));
   }
   return out;
+}
+
+std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath) {
+  CScanGrids grids(toolpath);
+  grids.add(image);
+  return grids.cscans();
 }
 
 }  // namespace nde5d::nde

@@ -34,66 +34,90 @@ std::string ply_word(const std::string& name) {
 
 }  // namespace
 
-std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range) {
+std::string nde_points_ply_header(const std::vector<std::string>& channels, size_t count) {
   std::set<std::string> taken = {"x",     "y",    "z", "nx",    "ny",          "nz",      "red",
                                  "green", "blue", "t", "value", "uncertainty", "segment", "row"};
-  std::vector<std::string> names;
-  for (const std::string& c : image.channels) {
-    std::string w = ply_word(c);
-    while (taken.count(w)) w = "ch_" + w;
-    taken.insert(w);
-    names.push_back(w);
-  }
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment nde5d NDE points\n";
-  out += "element vertex " + std::to_string(image.points.size()) + "\n";
+  out += "element vertex " + std::to_string(count) + "\n";
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"})
     out += std::string("property float ") + p + "\n";
   out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out += "property double t\nproperty float value\n";
-  for (const std::string& w : names) out += "property float " + w + "\n";
+  for (const std::string& c : channels) {
+    std::string w = ply_word(c);
+    while (taken.count(w)) w = "ch_" + w;
+    taken.insert(w);
+    out += "property float " + w + "\n";
+  }
   out += "property float uncertainty\nproperty int segment\nproperty int row\nend_header\n";
-  const size_t nc = image.channels.size();
-  out.reserve(out.size() + image.points.size() * (43 + 4 * nc));
-  for (size_t k = 0; k < image.points.size(); ++k) {
-    const NdePoint& p = image.points[k];
+  return out;
+}
+
+void append_nde_points(std::string& out, const NdeImage& chunk, const Normalization& n,
+                       const ValueRange& range) {
+  const size_t nc = chunk.channels.size();
+  out.reserve(out.size() + chunk.points.size() * (43 + 4 * nc));
+  for (size_t k = 0; k < chunk.points.size(); ++k) {
+    const NdePoint& p = chunk.points[k];
     for (int a = 0; a < 3; ++a) put(out, static_cast<float>(p.position[a]));
     for (int a = 0; a < 3; ++a) put(out, static_cast<float>(p.normal[a]));
     for (std::uint8_t c : colour(n, range, p.value)) put(out, c);
     put(out, p.t_s);
     put(out, static_cast<float>(p.value));
-    for (size_t c = 0; c < nc; ++c) put(out, static_cast<float>(image.channel_values[k * nc + c]));
+    for (size_t c = 0; c < nc; ++c) put(out, static_cast<float>(chunk.channel_values[k * nc + c]));
     put(out, static_cast<float>(p.uncertainty_m));
     put(out, static_cast<std::int32_t>(p.segment));
     put(out, static_cast<std::int32_t>(p.row));
   }
+}
+
+std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range) {
+  std::string out = nde_points_ply_header(image.channels, image.points.size());
+  append_nde_points(out, image, n, range);
   return out;
 }
 
-std::string nde_volume_ply(const NdeImage& image, size_t depth_channel, const Normalization& n,
-                           const ValueRange& range) {
-  const size_t nc = image.channels.size();
-  std::string body;
+size_t nde_volume_count(const NdeImage& chunk, size_t depth_channel) {
   size_t count = 0;
-  for (size_t k = 0; k < image.points.size(); ++k) {
-    const NdePoint& p = image.points[k];
-    const double depth = image.channel_values[k * nc + depth_channel];
-    if (!std::isfinite(depth)) continue;
-    const Eigen::Vector3d below = p.position + depth * p.beam.normalized();
-    for (int a = 0; a < 3; ++a) put(body, static_cast<float>(below[a]));
-    for (std::uint8_t c : colour(n, range, p.value)) put(body, c);
-    put(body, static_cast<float>(p.value));
-    put(body, static_cast<float>(depth));
-    put(body, p.t_s);
-    ++count;
-  }
+  const size_t nc = chunk.channels.size();
+  for (size_t k = 0; k < chunk.points.size(); ++k)
+    count += std::isfinite(chunk.channel_values[k * nc + depth_channel]) ? 1 : 0;
+  return count;
+}
+
+std::string nde_volume_ply_header(const std::string& depth_channel, size_t count) {
   std::string out =
       "ply\nformat binary_little_endian 1.0\ncomment nde5d NDE points below the surface (";
-  out += image.channels[depth_channel] + ")\n";
+  out += depth_channel + ")\n";
   out += "element vertex " + std::to_string(count) + "\n";
   out += "property float x\nproperty float y\nproperty float z\n";
   out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out += "property float value\nproperty float depth\nproperty double t\nend_header\n";
-  return out + body;
+  return out;
+}
+
+void append_nde_volume(std::string& out, const NdeImage& chunk, size_t depth_channel,
+                       const Normalization& n, const ValueRange& range) {
+  const size_t nc = chunk.channels.size();
+  for (size_t k = 0; k < chunk.points.size(); ++k) {
+    const NdePoint& p = chunk.points[k];
+    const double depth = chunk.channel_values[k * nc + depth_channel];
+    if (!std::isfinite(depth)) continue;
+    const Eigen::Vector3d below = p.position + depth * p.beam.normalized();
+    for (int a = 0; a < 3; ++a) put(out, static_cast<float>(below[a]));
+    for (std::uint8_t c : colour(n, range, p.value)) put(out, c);
+    put(out, static_cast<float>(p.value));
+    put(out, static_cast<float>(depth));
+    put(out, p.t_s);
+  }
+}
+
+std::string nde_volume_ply(const NdeImage& image, size_t depth_channel, const Normalization& n,
+                           const ValueRange& range) {
+  std::string out =
+      nde_volume_ply_header(image.channels[depth_channel], nde_volume_count(image, depth_channel));
+  append_nde_volume(out, image, depth_channel, n, range);
+  return out;
 }
 
 std::string nde_mesh_ply(const Mesh& mesh, const std::vector<double>& vertex_values,

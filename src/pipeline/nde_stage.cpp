@@ -1,6 +1,8 @@
 #include "nde5d/pipeline/nde_stage.hpp"
 
 #include <charconv>
+#include <cstdio>
+#include <utility>
 
 #include "job_schema.hpp"
 #include "job_tree.hpp"
@@ -36,6 +38,38 @@ Mesh read_part(const MeshSource& source, nlohmann::json& report) {
   report["inputs"]["mesh"] = describe_input(source.path);
   return mesh;
 }
+
+// A binary file written or read in pieces; every failure names `name`.
+class BinaryFile {
+ public:
+  BinaryFile(const fs::path& path, std::string name, const char* mode)
+      : file_(std::fopen(path.c_str(), mode)), name_(std::move(name)) {
+    if (!file_) throw FileError(name_, "cannot open");
+  }
+  BinaryFile(const BinaryFile&) = delete;
+  BinaryFile& operator=(const BinaryFile&) = delete;
+  ~BinaryFile() {
+    if (file_) std::fclose(file_);
+  }
+  void write(const void* data, size_t bytes) {
+    if (bytes && std::fwrite(data, 1, bytes, file_) != bytes)
+      throw FileError(name_, "write failed");
+  }
+  void write(std::string_view bytes) { write(bytes.data(), bytes.size()); }
+  /// False at the end of the file.
+  bool read(void* data, size_t bytes) { return std::fread(data, 1, bytes, file_) == bytes; }
+  void read_exactly(void* data, size_t bytes) {
+    if (bytes && !read(data, bytes)) throw FileError(name_, "read failed");
+  }
+  void close() {
+    const bool ok = std::fclose(std::exchange(file_, nullptr)) == 0;
+    if (!ok) throw FileError(name_, "write failed");
+  }
+
+ private:
+  std::FILE* file_;
+  std::string name_;
+};
 
 nlohmann::json clock_json(const nde::ClockOffset& c) {
   return {{"offset_s", c.offset_s},
@@ -78,23 +112,17 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
       {"command", "fuse"}, {"software", software()}, {"options", to_json(options)}};
 
   timings.start("load");
-  const std::string pose_text = io::read_text_file(job.poses);
-  const std::string pose_source = job.poses.string();
-  nde::PoseLog poses;
-  if (nde::pose_log_kind(pose_text, pose_source) == nde::PoseLogKind::joints) {
-    if (!job.robot)
-      throw FileError(pose_source, "is a joint log (t,j1..j6): the job needs a robot: section");
-    poses = nde::poses_from_joints(nde::parse_joint_log(pose_text, pose_source), job.robot->robot,
-                                   job.robot->cell);
-  } else {
-    poses = nde::parse_pose_log(pose_text, pose_source);
+  std::optional<Toolpath> toolpath;
+  if (job.toolpath) {
+    toolpath = io::toolpath_from_csv(io::read_text_file(*job.toolpath), job.toolpath->string());
+    report["inputs"]["toolpath"] = describe_input(*job.toolpath);
   }
-  report["inputs"]["poses"] = describe_input(job.poses);
-  nde::Readings readings;
-  if (job.readings) {
-    readings = nde::parse_readings(io::read_text_file(*job.readings), job.readings->string());
-    report["inputs"]["readings"] = describe_input(*job.readings);
-  } else {
+  Mesh mesh = read_part(job.mesh, report);
+  compute_vertex_normals(mesh);
+  // A-scans are gated whole (their file is read whole); scalar readings and
+  // the pose log are streamed a block at a time.
+  std::optional<nde::Readings> gated;
+  if (job.ascans) {
     const nde::AScans scans =
         nde::parse_npy(io::read_text_file(job.ascans->data), job.ascans->data.string());
     const std::vector<double> times =
@@ -103,107 +131,221 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
       throw FileError(job.ascans->times.string(),
                       "holds " + std::to_string(times.size()) + " time stamps for the " +
                           std::to_string(scans.count) + " A-scans of " + job.ascans->data.string());
-    readings = nde::gate_features(scans, times, job.ascans->setup);
+    gated = nde::gate_features(scans, times, job.ascans->setup);
     report["inputs"]["ascans"] = describe_input(job.ascans->data);
     report["inputs"]["ascan_times"] = describe_input(job.ascans->times);
   }
-  std::optional<Toolpath> toolpath;
-  if (job.toolpath) {
-    toolpath = io::toolpath_from_csv(io::read_text_file(*job.toolpath), job.toolpath->string());
-    report["inputs"]["toolpath"] = describe_input(*job.toolpath);
-  }
-  Mesh mesh = read_part(job.mesh, report);
-  compute_vertex_normals(mesh);
+  const std::string pose_source = job.poses.string();
+  const bool is_joint_log = nde::PoseLogReader(job.poses).kind() == nde::PoseLogKind::joints;
+  if (is_joint_log && !job.robot)
+    throw FileError(pose_source, "is a joint log (t,j1..j6): the job needs a robot: section");
+  report["inputs"]["poses"] = describe_input(job.poses);
+  if (job.readings) report["inputs"]["readings"] = describe_input(*job.readings);
   timings.start("scene");
   const raycast::Scene scene(mesh);
 
-  timings.start("fuse");
-  const nde::NdeImage image = [&] {
+  auto with_field = [](auto&& f) {
     try {
-      return nde::fuse(mesh, scene, poses, readings, toolpath ? &*toolpath : nullptr, job.fuse);
+      return f();
     } catch (const OptionError& e) {
       throw e.within("fuse");
     }
-  }();
-  std::vector<double> values;
-  values.reserve(image.points.size());
-  for (const nde::NdePoint& p : image.points) values.push_back(p.value);
-  const nde::ValueRange range = nde::value_range(job.normalization, values);
-
-  timings.start("image");
-  const std::vector<double> on_mesh = nde::values_on_mesh(mesh, image, job.footprint_m);
-  const std::vector<nde::CScan> cscans =
-      toolpath ? nde::cscans(image, *toolpath) : std::vector<nde::CScan>{};
+  };
+  timings.start("clock");
+  const nde::ClockOffset clock = with_field([&] {
+    // Estimating the offset needs both logs whole; a given one streams.
+    nde::Readings whole;
+    const bool by_waypoint =
+        gated ? gated->is_by_waypoint : nde::ReadingsReader(*job.readings).is_by_waypoint();
+    if (job.fuse.clock_offset_s || by_waypoint) {
+      whole.is_by_waypoint = by_waypoint;
+      return nde::clock_offset({}, whole, nullptr, job.fuse);
+    }
+    const std::string text = io::read_text_file(job.poses);
+    const nde::PoseLog poses = is_joint_log
+                                   ? nde::poses_from_joints(nde::parse_joint_log(text, pose_source),
+                                                            job.robot->robot, job.robot->cell)
+                                   : nde::parse_pose_log(text, pose_source);
+    if (!gated)
+      whole = nde::parse_readings(io::read_text_file(*job.readings), job.readings->string());
+    return nde::clock_offset(poses, gated ? *gated : whole, toolpath ? &*toolpath : nullptr,
+                             job.fuse);
+  });
 
   FuseSummary s;
-  s.readings_in = image.readings_in;
-  s.imaged = image.points.size();
-  s.set_aside = image.set_aside_total();
-  s.clock = image.clock;
-  s.range = range;
-  s.cscans = cscans.size();
-  nlohmann::json set_aside = nlohmann::json::object();
-  for (const auto& [reason, count] : image.set_aside) {
-    set_aside[std::string(nde::to_string(reason))] = count;
-    if (count) s.set_aside_by_reason[std::string(nde::to_string(reason))] = count;
-  }
-  size_t with_data = 0;
-  for (double v : on_mesh) with_data += std::isfinite(v) ? 1 : 0;
-  nlohmann::json nde_report = {
-      {"readings_in", image.readings_in},
-      {"imaged", image.points.size()},
-      {"set_aside", set_aside},
-      {"clock_offset_s", image.clock.offset_s},
-      {"clock_offset_uncertainty_s", image.clock.uncertainty_s},
-      {"clock", clock_json(image.clock)},
-      {"value", image.channels[image.value_channel]},
-      {"channels", image.channels},
-      {"value_range", {{"low", range.low}, {"high", range.high}}},
-      {"normalization", to_json(nde::normalization_schema().encode(job.normalization))},
-      {"pose_rows", image.pose_rows},
-      {"repeated_pose_rows_dropped", image.repeated_pose_rows},
-      {"mesh_vertices", mesh.vertices.size()},
-      {"mesh_vertices_with_data", with_data},
-      {"footprint_m", job.footprint_m}};
-  nlohmann::json cscan_report = nlohmann::json::array();
-  auto cscan_name = [&](const nde::CScan& c, const char* ext) {
-    return cscans.size() == 1 ? std::string("cscan.") + ext
-                              : "cscan_" + std::to_string(c.segment) + "." + ext;
-  };
-  for (const nde::CScan& c : cscans)
-    cscan_report.push_back({{"segment", c.segment},
-                            {"png", cscan_name(c, "png")},
-                            {"npy", cscan_name(c, "npy")},
-                            {"rows", c.rows},
-                            {"cols", c.cols},
-                            {"u0_m", c.u0},
-                            {"v0_m", c.v0},
-                            {"du_m", c.du},
-                            {"dv_m", c.dv}});
-  nde_report["cscans"] = cscan_report;
-  // Readings below the surface: the imaged depth channel, or the first one.
-  std::optional<size_t> depth_channel;
-  for (size_t c = 0; c < image.channels.size(); ++c)
-    if (image.channels[c].ends_with("_depth") && (!depth_channel || c == image.value_channel))
-      depth_channel = c;
-  if (depth_channel) {
-    size_t below = 0;
-    for (size_t k = 0; k < image.points.size(); ++k)
-      below += std::isfinite(image.channel_values[k * image.channels.size() + *depth_channel]);
-    nde_report["volume"] = {{"file", "nde_volume.ply"},
-                            {"depth_channel", image.channels[*depth_channel]},
-                            {"points", below}};
-  }
-  if (!cscans.empty())
-    nde_report["nde_file"] = {
-        {"file", "scan.nde"}, {"format_version", "4.4.0"}, {"groups", cscans.size()}};
-  if (!toolpath) nde_report["cscans_skipped"] = "no toolpath: the C-scan needs its segments";
-  report["nde"] = nde_report;
-
   write_outputs(out_dir, report, timings, [&](io::StagedOutput& out) {
-    out.stage("nde_points.ply", nde::nde_points_ply(image, job.normalization, range));
+    // Pass 1: fuse, a chunk at a time, into a scratch file of points; the
+    // drift fit and the value range see a fixed sample of them.
+    timings.start("fuse");
+    nde::PoseLogReader pose_reader(job.poses);
+    nde::PoseLog pose_chunk;
+    nde::JointLog joint_chunk;
+    const nde::PoseChunks poses = [&]() -> const nde::PoseLog* {
+      if (!is_joint_log) return pose_reader.next(pose_chunk) ? &pose_chunk : nullptr;
+      if (!pose_reader.next(joint_chunk)) return nullptr;
+      pose_chunk = nde::poses_from_joints(joint_chunk, job.robot->robot, job.robot->cell);
+      return &pose_chunk;
+    };
+    std::optional<nde::ReadingsReader> reading_reader;
+    if (job.readings) reading_reader.emplace(*job.readings);
+    nde::Readings reading_chunk;
+    bool gated_given = false;
+    const nde::ReadingChunks readings = [&]() -> const nde::Readings* {
+      if (gated) return std::exchange(gated_given, true) ? nullptr : &*gated;
+      return reading_reader->next(reading_chunk) ? &reading_chunk : nullptr;
+    };
+    const fs::path spill_path = out.scratch_path("nde_points.bin");
+    BinaryFile spill(spill_path, spill_path.string(), "wb");
+    nde::DetrendFit drift(job.fuse.detrend);
+    constexpr size_t kRangeSample = size_t{1} << 18;
+    std::vector<nde::NdePoint> sample;
+    size_t sampled = 0, imaged = 0;
+    std::vector<std::string> channels;
+    const nde::NdeImage counts = with_field([&] {
+      return nde::fuse_stream(mesh, scene, poses, readings, toolpath ? &*toolpath : nullptr,
+                              job.fuse, clock, [&](nde::NdeImage&& chunk) {
+                                channels = chunk.channels;
+                                const std::uint64_t n = chunk.points.size();
+                                spill.write(&n, sizeof n);
+                                spill.write(chunk.points.data(), n * sizeof(nde::NdePoint));
+                                spill.write(chunk.channel_values.data(),
+                                            chunk.channel_values.size() * sizeof(double));
+                                for (const nde::NdePoint& p : chunk.points) {
+                                  drift.add(p);
+                                  const size_t slot = nde::reservoir_slot(sampled++, kRangeSample);
+                                  if (slot == sample.size())
+                                    sample.push_back(p);
+                                  else if (slot < kRangeSample)
+                                    sample[slot] = p;
+                                }
+                                imaged += n;
+                              });
+    });
+    spill.close();
+    drift.fit();
+    std::vector<double> values;
+    for (const nde::NdePoint& p : sample) values.push_back(p.value - drift.drift(p));
+    const nde::ValueRange range = nde::value_range(job.normalization, values);
+    if (channels.empty()) channels = counts.channels;
+
+    // Readings below the surface: the imaged depth channel, or the first one.
+    std::optional<size_t> depth_channel;
+    for (size_t c = 0; c < channels.size(); ++c)
+      if (channels[c].ends_with("_depth") && (!depth_channel || c == counts.value_channel))
+        depth_channel = c;
+
+    // Pass 2: the drift out, then each chunk drawn into the point files,
+    // onto the mesh and into the C-scans.
+    timings.start("image");
+    nde::MeshValues on_mesh(mesh, job.footprint_m);
+    std::optional<nde::CScanGrids> grids;
+    if (toolpath) grids.emplace(*toolpath);
+    size_t below = 0;
+    auto for_each_chunk = [&](const std::function<void(nde::NdeImage&)>& f) {
+      BinaryFile in(spill_path, spill_path.string(), "rb");
+      nde::NdeImage chunk;
+      chunk.channels = channels;
+      chunk.value_channel = counts.value_channel;
+      for (std::uint64_t n = 0; in.read(&n, sizeof n);) {
+        chunk.points.resize(n);
+        chunk.channel_values.resize(n * channels.size());
+        in.read_exactly(chunk.points.data(), n * sizeof(nde::NdePoint));
+        in.read_exactly(chunk.channel_values.data(), chunk.channel_values.size() * sizeof(double));
+        for (nde::NdePoint& p : chunk.points) p.value -= drift.drift(p);
+        f(chunk);
+      }
+    };
+    if (depth_channel)
+      for_each_chunk(
+          [&](nde::NdeImage& chunk) { below += nde::nde_volume_count(chunk, *depth_channel); });
+    BinaryFile points(out.stage_path("nde_points.ply"), (out_dir / "nde_points.ply").string(),
+                      "wb");
+    points.write(nde::nde_points_ply_header(channels, imaged));
+    std::optional<BinaryFile> volume;
+    if (depth_channel) {
+      volume.emplace(out.stage_path("nde_volume.ply"), (out_dir / "nde_volume.ply").string(), "wb");
+      volume->write(nde::nde_volume_ply_header(channels[*depth_channel], below));
+    }
+    std::string body;
+    for_each_chunk([&](nde::NdeImage& chunk) {
+      body.clear();
+      nde::append_nde_points(body, chunk, job.normalization, range);
+      points.write(body);
+      if (volume) {
+        body.clear();
+        nde::append_nde_volume(body, chunk, *depth_channel, job.normalization, range);
+        volume->write(body);
+      }
+      on_mesh.add(chunk);
+      if (grids) grids->add(chunk);
+    });
+    points.close();
     s.files.push_back("nde_points.ply");
-    out.stage("nde_mesh.ply", nde::nde_mesh_ply(mesh, on_mesh, job.normalization, range));
+    if (volume) volume->close();
+    const std::vector<double> mesh_values = on_mesh.values();
+    const std::vector<nde::CScan> cscans = grids ? grids->cscans() : std::vector<nde::CScan>{};
+
+    s.readings_in = counts.readings_in;
+    s.imaged = imaged;
+    s.set_aside = counts.set_aside_total();
+    NDE5D_ASSERT(s.imaged + s.set_aside == s.readings_in);
+    s.clock = counts.clock;
+    s.range = range;
+    s.cscans = cscans.size();
+    nlohmann::json set_aside = nlohmann::json::object();
+    for (const auto& [reason, count] : counts.set_aside) {
+      set_aside[std::string(nde::to_string(reason))] = count;
+      if (count) s.set_aside_by_reason[std::string(nde::to_string(reason))] = count;
+    }
+    size_t with_data = 0;
+    for (double v : mesh_values) with_data += std::isfinite(v) ? 1 : 0;
+    nlohmann::json nde_report = {
+        {"readings_in", counts.readings_in},
+        {"imaged", imaged},
+        {"set_aside", set_aside},
+        {"clock_offset_s", counts.clock.offset_s},
+        {"clock_offset_uncertainty_s", counts.clock.uncertainty_s},
+        {"clock", clock_json(counts.clock)},
+        {"value", channels[counts.value_channel]},
+        {"channels", channels},
+        {"value_range", {{"low", range.low}, {"high", range.high}}},
+        {"value_range_from",
+         sampled <= kRangeSample
+             ? "every imaged reading"
+             : "a fixed sample of " + std::to_string(kRangeSample) + " imaged readings"},
+        {"normalization", to_json(nde::normalization_schema().encode(job.normalization))},
+        {"pose_rows", counts.pose_rows},
+        {"repeated_pose_rows_dropped", counts.repeated_pose_rows},
+        {"mesh_vertices", mesh.vertices.size()},
+        {"mesh_vertices_with_data", with_data},
+        {"footprint_m", job.footprint_m}};
+    nlohmann::json cscan_report = nlohmann::json::array();
+    auto cscan_name = [&](const nde::CScan& c, const char* ext) {
+      return cscans.size() == 1 ? std::string("cscan.") + ext
+                                : "cscan_" + std::to_string(c.segment) + "." + ext;
+    };
+    for (const nde::CScan& c : cscans)
+      cscan_report.push_back({{"segment", c.segment},
+                              {"png", cscan_name(c, "png")},
+                              {"npy", cscan_name(c, "npy")},
+                              {"rows", c.rows},
+                              {"cols", c.cols},
+                              {"u0_m", c.u0},
+                              {"v0_m", c.v0},
+                              {"du_m", c.du},
+                              {"dv_m", c.dv}});
+    nde_report["cscans"] = cscan_report;
+    if (depth_channel)
+      nde_report["volume"] = {{"file", "nde_volume.ply"},
+                              {"depth_channel", channels[*depth_channel]},
+                              {"points", below}};
+    if (!cscans.empty())
+      nde_report["nde_file"] = {
+          {"file", "scan.nde"}, {"format_version", "4.4.0"}, {"groups", cscans.size()}};
+    if (!toolpath) nde_report["cscans_skipped"] = "no toolpath: the C-scan needs its segments";
+    report["nde"] = nde_report;
+
+    out.stage("nde_mesh.ply", nde::nde_mesh_ply(mesh, mesh_values, job.normalization, range));
     s.files.push_back("nde_mesh.ply");
     for (const nde::CScan& c : cscans) {
       out.stage(cscan_name(c, "png"), nde::cscan_png(c, job.normalization, range));
@@ -211,15 +353,11 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
       s.files.push_back(cscan_name(c, "png"));
       s.files.push_back(cscan_name(c, "npy"));
     }
-    if (depth_channel) {
-      out.stage("nde_volume.ply",
-                nde::nde_volume_ply(image, *depth_channel, job.normalization, range));
-      s.files.push_back("nde_volume.ply");
-    }
+    if (depth_channel) s.files.push_back("nde_volume.ply");
     if (!cscans.empty()) {
       // A gate's amplitude is in % of full-screen height, as .nde's C-scans are.
       const bool is_percent =
-          job.ascans.has_value() && image.channels[image.value_channel].ends_with("_amp");
+          job.ascans.has_value() && channels[counts.value_channel].ends_with("_amp");
       out.stage("scan.nde", nde::nde_file(cscans, range, is_percent));
       s.files.push_back("scan.nde");
     }

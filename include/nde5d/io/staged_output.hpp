@@ -21,6 +21,14 @@ class StagedOutput {
   /// Throws FileError if it cannot be written.
   void stage(const std::string& name, const std::string& content);
 
+  /// The path of a file that will become `dir/name`, for the caller to
+  /// write itself (an output too large to hold in memory).
+  std::filesystem::path stage_path(const std::string& name);
+
+  /// The path of a scratch file in the staging folder: never committed,
+  /// removed with it.
+  std::filesystem::path scratch_path(const std::string& name);
+
   /// Renames every staged file into place. Throws FileError on failure.
   void commit();
 
@@ -29,6 +37,7 @@ class StagedOutput {
  private:
   std::filesystem::path dir_;
   std::filesystem::path staging_;
+  void create_staging();
   std::vector<std::string> names_;
   bool committed_ = false;
 };

@@ -14,6 +14,11 @@ namespace nde5d::nde {
 /// '_', and a name that clashes with another property gets a `ch_` prefix),
 /// uncertainty (float, m), segment and row (int).
 std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range);
+/// nde_points.ply written a chunk at a time: the header for `count` points,
+/// then each chunk's records appended to `out`.
+std::string nde_points_ply_header(const std::vector<std::string>& channels, size_t count);
+void append_nde_points(std::string& out, const NdeImage& chunk, const Normalization& n,
+                       const ValueRange& range);
 
 /// nde_volume.ply, binary little-endian: each reading with a finite depth in
 /// channel `depth_channel`, placed that far below its surface point along
@@ -22,6 +27,12 @@ std::string nde_points_ply(const NdeImage& image, const Normalization& n, const 
 /// imaged value), value, depth (float), t (double).
 std::string nde_volume_ply(const NdeImage& image, size_t depth_channel, const Normalization& n,
                            const ValueRange& range);
+/// nde_volume.ply a chunk at a time: how many of a chunk's points it holds
+/// (those with a finite depth), the header, and the records.
+size_t nde_volume_count(const NdeImage& chunk, size_t depth_channel);
+std::string nde_volume_ply_header(const std::string& depth_channel, size_t count);
+void append_nde_volume(std::string& out, const NdeImage& chunk, size_t depth_channel,
+                       const Normalization& n, const ValueRange& range);
 
 /// nde_mesh.ply, binary little-endian: the mesh with each vertex's red green
 /// blue and value (float, NaN without data), and its faces.

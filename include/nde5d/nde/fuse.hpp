@@ -7,6 +7,7 @@
 // set aside by reason and counted, and readings in = imaged + set aside.
 
 #include <array>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -101,9 +102,66 @@ struct NdeImage {
 /// an image without rows (no toolpath).
 void detrend(NdeImage& image, Detrend mode);
 
+/// The drift of an image's value (see detrend), fitted on up to
+/// `samples_per_group` points of each row (or segment, for plane) drawn
+/// uniformly from a stream of any length by a fixed reservoir draw (all of
+/// them below that): add every point, fit, then subtract drift(point).
+class DetrendFit {
+ public:
+  static constexpr size_t kSamplesPerGroup = 65536;
+  explicit DetrendFit(Detrend mode, size_t samples_per_group = kSamplesPerGroup);
+  /// Throws InputError for a point without a row (mode other than none).
+  void add(const NdePoint& p);
+  void fit();
+  /// The fitted drift at `p` (0 where there is none).
+  [[nodiscard]] double drift(const NdePoint& p) const;
+
+ private:
+  struct Sample {
+    double u, v, value;
+  };
+  struct Group {
+    std::vector<Sample> samples;
+    size_t seen = 0;
+    Eigen::VectorXd c;
+  };
+  [[nodiscard]] Eigen::RowVectorXd basis(double u, double v) const;
+  Detrend mode_;
+  size_t cap_;
+  std::map<std::pair<int, int>, Group> groups_;  // (segment, row) or (segment, 0)
+};
+
 /// A joint log turned into tool poses in the part's frame.
 PoseLog poses_from_joints(const JointLog& joints, const kin::RobotModel& robot,
                           const kin::CellFrames& cell);
+
+/// The clock offset fusion uses: none point by point, the given one, or
+/// estimated from the logs (see fuse). Throws as fuse does.
+ClockOffset clock_offset(const PoseLog& poses, const Readings& readings, const Toolpath* toolpath,
+                         const FuseOptions& options);
+
+/// The next chunk of a log, in time order (the pointer stays valid until the
+/// next call); nullptr at its end.
+using PoseChunks = std::function<const PoseLog*()>;
+using ReadingChunks = std::function<const Readings*()>;
+/// Receives the image a chunk of readings at a time, in reading order: the
+/// points imaged and their channel values.
+using ImageChunks = std::function<void(NdeImage&& chunk)>;
+
+/// The most pose rows fusion holds at a time (about 136 MB).
+inline constexpr size_t kMaxPoseWindow = size_t{1} << 20;
+
+/// fuse() over logs of any length: pose and reading chunks are pulled in
+/// time order and the points are pushed to `sink` as each chunk of
+/// readings is placed, so memory is bounded by the chunks and at most
+/// `max_pose_window` poses, not by the logs. The clock offset is given (see
+/// clock_offset); no drift is taken out (see DetrendFit). Returns the
+/// counts, without points. Throws as fuse does; the sink may have been
+/// called before a throw.
+NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseChunks& poses,
+                     const ReadingChunks& readings, const Toolpath* toolpath,
+                     const FuseOptions& options, const ClockOffset& clock, const ImageChunks& sink,
+                     size_t max_pose_window = kMaxPoseWindow);
 
 /// Fuses `readings` with `poses` on `mesh` (`scene` built from it). With a
 /// toolpath, each reading takes the segment, row and (u, v) of the surface

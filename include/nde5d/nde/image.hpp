@@ -5,6 +5,8 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -37,12 +39,36 @@ struct ValueRange {
 /// value or none gives low = high, drawn in the colormap's middle).
 ValueRange value_range(const Normalization& n, std::span<const double> values);
 
+/// Reservoir sampling with a fixed draw (the same sample on every run):
+/// the slot in a sample of `cap` that the item after `seen` others takes
+/// (`seen` itself while the sample fills), or `cap` to leave it out.
+size_t reservoir_slot(size_t seen, size_t cap);
+
 /// The colour of `value`; clamped to the range's ends, no_data for NaN.
 Rgb colour(const Normalization& n, const ValueRange& range, double value);
 
 /// Per vertex of `mesh`: the mean value of the readings whose point lies
 /// within `footprint_m` of it, NaN where none does.
 std::vector<double> values_on_mesh(const Mesh& mesh, const NdeImage& image, double footprint_m);
+
+class HashGrid;
+
+/// values_on_mesh a chunk of the image at a time: add each, then values().
+/// Memory: the mesh's vertices, not the image.
+class MeshValues {
+ public:
+  /// Throws OptionError (`footprint`) for a footprint that is not positive.
+  MeshValues(const Mesh& mesh, double footprint_m);
+  void add(const NdeImage& chunk);
+  [[nodiscard]] std::vector<double> values() const;
+
+ private:
+  const Mesh& mesh_;
+  double footprint_m_;
+  std::shared_ptr<HashGrid> grid_;  // the vertices
+  std::vector<double> sum_;
+  std::vector<std::uint32_t> count_;
+};
 
 /// One segment's C-scan: cells of the scan step on its (u, v) plane (u
 /// between rows, v along a row, as the toolpath's waypoints have them), each
@@ -59,6 +85,30 @@ struct CScan {
 /// step of each segment's toolpath (the median spacing of its waypoints in
 /// u between rows and in v along a row). Empty without segments.
 std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath);
+
+/// cscans a chunk of the image at a time: each segment's grid covers its
+/// surface waypoints with a margin of 20 mm (a reading beyond it goes to
+/// the edge cell), and is cropped to the cells the readings reached.
+/// Memory: the grids, not the image.
+class CScanGrids {
+ public:
+  /// Throws InputError for a grid of more than 2^26 cells.
+  explicit CScanGrids(const Toolpath& toolpath);
+  void add(const NdeImage& chunk);
+  [[nodiscard]] std::vector<CScan> cscans() const;
+
+ private:
+  struct Grid {
+    double u0 = 0, v0 = 0, du = 0.001, dv = 0.001;
+    int rows = 0, cols = 0;
+    std::vector<double> sum;
+    std::vector<std::uint32_t> count;
+    int i_lo = std::numeric_limits<int>::max(), i_hi = -1;
+    int j_lo = std::numeric_limits<int>::max(), j_hi = -1;
+  };
+  std::map<int, Grid> grids_;
+  std::map<int, double> v_ref_;
+};
 
 }  // namespace nde5d::nde
 

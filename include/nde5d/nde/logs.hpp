@@ -1,10 +1,13 @@
 #pragma once
 // The logs of a scan (docs/nde.md, "Inputs"): where the probe was (a pose
 // log, or a joint log turned into poses by the robot's forward kinematics)
-// and what the instrument read (one column per channel). Parsed from the
-// files' bytes; the pipeline reads the files.
+// and what the instrument read (one column per channel). Read whole from
+// bytes in memory, or a block at a time from a file by the readers at the
+// end, which fusion streams (memory bounded by the block, not the log).
 
 #include <array>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -75,5 +78,46 @@ Readings parse_readings(std::string_view text, const std::string& source);
 /// file order. Throws FileError naming `source` and the line for no `t`
 /// column, a bad or non-finite time, or no rows.
 std::vector<double> parse_times_csv(std::string_view text, const std::string& source);
+
+/// How much of a log a reader holds at a time (whole lines).
+inline constexpr size_t kLogBlockBytes = size_t{8} << 20;
+
+class LineBlocks;
+class CsvBlocks;
+
+/// A pose or joint log read a block at a time, from a file or from bytes,
+/// its rows parsed on every core and checked as parse_pose_log checks them
+/// (time order across blocks too). Throws FileError as it does.
+class PoseLogReader {
+ public:
+  explicit PoseLogReader(const std::filesystem::path& file, size_t block_bytes = kLogBlockBytes);
+  PoseLogReader(std::string_view text, std::string source, size_t block_bytes = kLogBlockBytes);
+  ~PoseLogReader();
+  /// By the header; throws FileError for a header that is neither.
+  [[nodiscard]] PoseLogKind kind() const;
+  /// Replaces `chunk` with the next rows; false when the log is over.
+  bool next(PoseLog& chunk);
+  bool next(JointLog& chunk);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A readings CSV read a block at a time, as parse_readings reads it whole.
+class ReadingsReader {
+ public:
+  explicit ReadingsReader(const std::filesystem::path& file, size_t block_bytes = kLogBlockBytes);
+  ReadingsReader(std::string_view text, std::string source, size_t block_bytes = kLogBlockBytes);
+  ~ReadingsReader();
+  [[nodiscard]] const std::vector<std::string>& channels() const;
+  [[nodiscard]] bool is_by_waypoint() const;
+  /// Replaces `chunk` with the next readings; false when the file is over.
+  bool next(Readings& chunk);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace nde5d::nde
