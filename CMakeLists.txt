@@ -117,12 +117,15 @@ target_sources(nde5d_recon INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/recon/openmp_wait_policy.cpp>)
 find_package(ZLIB REQUIRED)  # the C-scan PNG's deflate stream
 pkg_check_modules(hdf5 REQUIRED IMPORTED_TARGET hdf5)  # libhdf5-dev: scan.nde
+# libnanoflann-dev (header only): the k-d tree fusion finds each reading's waypoint in.
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 nde5d_module(nde
   SOURCES src/nde/ascan.cpp src/nde/clock_offset.cpp src/nde/detrend.cpp src/nde/cscan_png.cpp src/nde/fuse.cpp src/nde/image.cpp
           src/nde/logs.cpp src/nde/nde_file.cpp src/nde/options_schema.cpp src/nde/ply_out.cpp
           src/nde/simulate.cpp
   PUBLIC nde5d::core nde5d::raycast nde5d::kin
   PRIVATE TBB::tbb ZLIB::ZLIB PkgConfig::hdf5 nlohmann_json::nlohmann_json)
+target_include_directories(nde5d_nde SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 nde5d_module(post
   SOURCES src/post/abb_rapid.cpp src/post/common.cpp src/post/fanuc_ls.cpp src/post/kuka_krl.cpp
           src/post/from_path.cpp src/post/options_schema.cpp src/post/program.cpp

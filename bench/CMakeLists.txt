@@ -33,4 +33,5 @@ target_link_libraries(bench_reconstruct_family PRIVATE nde5d::pipeline nde5d::de
 
 add_executable(bench_fuse fuse_bench.cpp)
 target_link_libraries(bench_fuse PRIVATE nde5d::nde nde5d::plan nde5d::order nde5d::io
+                      nde5d::pipeline
                       nde5d_fixtures TBB::tbb nde5d_warnings)

@@ -1,10 +1,11 @@
 // `nde5d fuse`'s work on a long scan: N scalar readings against N poses
 // (1 kHz each, a 1 m x 1 m plate scanned in rows 2 mm apart at 50 mm/s),
-// read from their CSV files, parsed and fused, beside the bare cost of
-// reading the same files' bytes and of parsing every number in them with
-// std::from_chars, in the same run. Then N / 100 A-scans of 2,048 samples
-// gated (front wall and a defect gate following it) beside a bare pass
-// over the same samples.
+// run as the command runs it (pipeline::run_fuse: files streamed, fused,
+// every output written), beside the bare cost of reading the same files a
+// block at a time and parsing every number in them with std::from_chars,
+// in the same run; peak memory of each. Then N / 100 A-scans of 2,048
+// samples gated (front wall and a defect gate following it) beside a bare
+// pass over the same samples.
 //
 //   build/bench/bench_fuse [readings=10000000]
 
@@ -18,12 +19,16 @@
 #include <fstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "fixtures/shapes.hpp"
+#include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
 #include "nde5d/nde/ascan.hpp"
 #include "nde5d/nde/fuse.hpp"
 #include "nde5d/nde/simulate.hpp"
 #include "nde5d/order/raster_order.hpp"
+#include "nde5d/pipeline/nde_stage.hpp"
 #include "nde5d/plan/planner.hpp"
 #include "peak_memory.hpp"
 
@@ -41,22 +46,40 @@ void write_file(const fs::path& p, const std::string& s) {
   out << s;
 }
 
-// Every number of a CSV parsed and summed: the least a reader must do.
-double bare_parse(const std::string& text) {
+// Every number of a CSV parsed and summed, the file read 8 MB at a time:
+// the least a streaming reader must do.
+double bare_parse(const fs::path& file) {
   double sum = 0;
-  const char* p = text.data();
-  const char* end = p + text.size();
-  while (p < end && *p != '\n') ++p;  // header
-  while (p < end) {
-    ++p;
-    double v = 0;
-    const auto r = std::from_chars(p, end, v);
-    if (r.ec == std::errc()) {
-      sum += v;
-      p = r.ptr;
+  std::FILE* f = std::fopen(file.c_str(), "rb");
+  std::string buf;
+  size_t carry = 0;
+  bool header = true;
+  for (;;) {
+    buf.resize(carry + (size_t{8} << 20));
+    const size_t got = std::fread(buf.data() + carry, 1, size_t{8} << 20, f);
+    buf.resize(carry + got);
+    const size_t end = got ? buf.rfind('\n') + 1 : buf.size();
+    const char* p = buf.data();
+    const char* e = buf.data() + end;
+    if (header) {
+      while (p < e && *p != '\n') ++p;
+      header = false;
     }
-    while (p < end && *p != ',' && *p != '\n') ++p;
+    while (p < e) {
+      ++p;
+      double v = 0;
+      const auto r = std::from_chars(p, e, v);
+      if (r.ec == std::errc()) {
+        sum += v;
+        p = r.ptr;
+      }
+      while (p < e && *p != ',' && *p != '\n') ++p;
+    }
+    carry = buf.size() - end;
+    buf.erase(0, end);
+    if (!got) break;
   }
+  std::fclose(f);
   return sum;
 }
 
@@ -103,39 +126,43 @@ int main(int argc, char** argv) {
     std::printf("simulated %.0f s of scanning: %zu poses, %zu readings\n", scan.duration_s,
                 scan.poses.t_s.size(), scan.readings.size());
   }
+  io::write_mesh_ply(plate, dir / "plate.ply");
+  write_file(dir / "toolpath.csv", io::toolpath_to_csv(path));
+
+  // nde5d fuse, as the command runs it.
+  pipeline::FuseJob job;
+  job.mesh.path = dir / "plate.ply";
+  job.poses = dir / "poses.csv";
+  job.readings = dir / "readings.csv";
+  job.toolpath = dir / "toolpath.csv";
+  job.fuse.clock_offset_s = sim.clock_offset_s;
   bench::reset_peak_rss();
   const double base_gib = bench::peak_rss_gib();
-
-  // The bare cost: the bytes, then every number in them.
   auto t0 = std::chrono::steady_clock::now();
-  const std::string pose_text = io::read_text_file(dir / "poses.csv");
-  const std::string reading_text = io::read_text_file(dir / "readings.csv");
-  const double bare_read = seconds_since(t0);
-  t0 = std::chrono::steady_clock::now();
-  const double checksum = bare_parse(pose_text) + bare_parse(reading_text);
-  const double bare_numbers = seconds_since(t0);
-
-  // nde5d: parse, then fuse (the pipeline's load and fuse stages).
-  t0 = std::chrono::steady_clock::now();
-  const nde::PoseLog poses = nde::parse_pose_log(pose_text, "poses.csv");
-  const nde::Readings readings = nde::parse_readings(reading_text, "readings.csv");
-  const double parse = seconds_since(t0);
-  t0 = std::chrono::steady_clock::now();
-  nde::FuseOptions o;
-  o.clock_offset_s = sim.clock_offset_s;
-  const nde::NdeImage img = nde::fuse(plate, scene, poses, readings, &path, o);
+  const pipeline::FuseSummary fused = pipeline::run_fuse(job, dir / "out", nullptr);
   const double fuse = seconds_since(t0);
+  const double fuse_gib = bench::peak_rss_gib() - base_gib;
+
+  // The bare cost: the bytes, a block at a time, and every number in them.
+  bench::reset_peak_rss();
+  const double bare_base = bench::peak_rss_gib();
+  t0 = std::chrono::steady_clock::now();
+  const double checksum = bare_parse(dir / "poses.csv") + bare_parse(dir / "readings.csv");
+  const double bare = seconds_since(t0);
+  const double bare_gib = bench::peak_rss_gib() - bare_base;
   std::printf(
       "files: %.0f MB of poses, %.0f MB of readings\n"
-      "  bare: read %.2f s, every number parsed %.2f s (checksum %.3g)\n"
-      "  nde5d: parse %.2f s (%.2fx the bare parse), fuse %.2f s; parse + fuse %.2f s "
-      "(target <= 10 s) = %.2fx bare read + parse\n"
-      "  imaged %zu of %zu; peak RSS %.2f GiB above the %.2f GiB before reading (grows with the "
-      "log: not streamed yet)\n",
-      static_cast<double>(pose_text.size()) / 1e6, static_cast<double>(reading_text.size()) / 1e6,
-      bare_read, bare_numbers, checksum, parse, parse / bare_numbers, fuse, parse + fuse,
-      (parse + fuse) / (bare_read + bare_numbers), img.points.size(), img.readings_in,
-      bench::peak_rss_gib() - base_gib, base_gib);
+      "  bare: read + every number parsed %.2f s (checksum %.3g), peak %.3f GiB\n"
+      "  nde5d fuse (read, fuse, write every output): %.2f s (target <= 10 s for 10M) = %.2fx "
+      "bare; peak RSS %.3f GiB above the %.2f GiB before\n"
+      "  imaged %zu of %zu\n",
+      static_cast<double>(fs::file_size(dir / "poses.csv")) / 1e6,
+      static_cast<double>(fs::file_size(dir / "readings.csv")) / 1e6, bare, checksum, bare_gib,
+      fuse, fuse / bare, fuse_gib, base_gib, fused.imaged, fused.readings_in);
+  std::printf("  its stages (report.json timings): %s\n",
+              nlohmann::json::parse(io::read_text_file(dir / "out" / "report.json"))["timings"]
+                  .dump()
+                  .c_str());
 
   // A-scans: n / 100 of 2,048 samples, gated, beside a bare pass over them.
   const size_t count = static_cast<size_t>(std::max(1L, n / 100));
@@ -168,6 +195,6 @@ int main(int argc, char** argv) {
       "%.3f s (checksum %.3g): %.1fx\n",
       count, gating, bare_pass, bare_sum, gating / bare_pass);
   (void)gated;
-  fs::remove_all(dir);
+  if (!std::getenv("NDE5D_BENCH_KEEP")) fs::remove_all(dir);  // kept: to profile `nde5d fuse`
   return 0;
 }

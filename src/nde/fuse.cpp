@@ -7,8 +7,8 @@
 #include <cmath>
 #include <utility>
 
+#include <nanoflann.hpp>
 #include "clock_offset.hpp"
-#include "hash_grid.hpp"
 #include "nde5d/core/error.hpp"
 #include "pose_interpolation.hpp"
 
@@ -90,7 +90,7 @@ AxisHit cast_axis(const Mesh& mesh, const raycast::Scene& scene, const Pose& T_w
 }
 
 // The toolpath's surface waypoints where their axes meet the part, in a
-// hash grid, and each segment's map from a surface point to its (u, v):
+// k-d tree (nanoflann), and each segment's map from a surface point to its (u, v):
 // the approach plane's projection is affine in the point, fitted by least
 // squares (minimum norm, so a flat segment needs no depth).
 class SurfaceIndex {
@@ -114,22 +114,15 @@ class SurfaceIndex {
     std::sort(steps.begin(), steps.end());
     const double step = steps.empty() ? 0.005 : steps[steps.size() / 2];
     radius_ = 1.5 * step + o.standoff_tolerance_m;
-    grid_.emplace(radius_);
-    for (size_t k = 0; k < points_.size(); ++k) grid_->add(points_[k], k);
+    tree_ = std::make_unique<Tree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(8));
     fit_segments(path);
   }
   /// The nearest surface waypoint within reach of `p`, or -1.
   [[nodiscard]] long nearest(const Eigen::Vector3d& p) const {
-    long best = -1;
-    double best_d2 = radius_ * radius_;
-    grid_->near(p, [&](size_t k) {
-      const double d2 = (points_[k] - p).squaredNorm();
-      if (d2 < best_d2 || (d2 == best_d2 && static_cast<long>(k) < best)) {
-        best_d2 = d2;
-        best = static_cast<long>(k);
-      }
-    });
-    return best < 0 ? -1 : static_cast<long>(waypoint_[static_cast<size_t>(best)]);
+    std::uint32_t k = 0;
+    double d2 = 0;
+    if (tree_->knnSearch(p.data(), 1, &k, &d2) == 0 || d2 > radius_ * radius_) return -1;
+    return static_cast<long>(waypoint_[k]);
   }
   [[nodiscard]] Eigen::Vector2d uv(int segment, const Eigen::Vector3d& p) const {
     const auto it = maps_.find(segment);
@@ -162,9 +155,24 @@ class SurfaceIndex {
       maps_[segment] = {X.transpose(), mean, uv_mean};  // (u, v) = A (p - mean) + uv_mean
     }
   }
+  // The points as nanoflann's dataset.
+  struct Cloud {
+    const std::vector<Eigen::Vector3d>& p;
+    [[nodiscard]] size_t kdtree_get_point_count() const { return p.size(); }
+    [[nodiscard]] double kdtree_get_pt(size_t i, size_t d) const {
+      return p[i][static_cast<int>(d)];
+    }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const {
+      return false;
+    }
+  };
+  using Tree =
+      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
   std::vector<Eigen::Vector3d> points_;
   std::vector<size_t> waypoint_;
-  std::optional<HashGrid> grid_;
+  Cloud cloud_{points_};
+  std::unique_ptr<Tree> tree_;
   struct Affine {
     Eigen::Matrix<double, 2, 3> A;
     Eigen::Vector3d mean;

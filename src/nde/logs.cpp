@@ -315,9 +315,11 @@ auto timed_row(size_t ct, const std::array<size_t, N>& c,
 }
 
 // The next block's rows, in order and time-checked, into (times, rows);
-// an exact repeat of the row before is dropped and counted. False at the end.
+// an exact repeat of the row before is dropped and counted. The check runs
+// on the times alone, in order; the rows are then copied on every core.
+// False at the end.
 template <class Row, class Parse, class Same>
-bool next_timed(CsvBlocks& csv, TimeCheck& time, const Row*& last, Row& last_row,
+bool next_timed(CsvBlocks& csv, TimeCheck& time, std::optional<Row>& last,
                 std::vector<double>& times, std::vector<Row>& rows, size_t& repeated, Parse&& parse,
                 Same&& same) {
   times.clear();
@@ -326,21 +328,43 @@ bool next_timed(CsvBlocks& csv, TimeCheck& time, const Row*& last, Row& last_row
   std::vector<Piece<Timed<Row>>> pieces;
   while (times.empty()) {
     if (!csv.next(pieces, parse)) return false;
-    for (Piece<Timed<Row>>& p : pieces) {
-      for (size_t i = 0; i < p.rows.t_s.size(); ++i) {
-        const Row& row = p.rows.rows[i];
-        if (!time.accept(csv.source(), p.lines[i], p.rows.t_s[i],
-                         [&] { return last && same(row, *last); })) {
-          ++repeated;
-          continue;
+    std::vector<std::vector<char>> keep(pieces.size());
+    std::vector<size_t> offset(pieces.size() + 1, 0);
+    const Row* previous = last ? &*last : nullptr;
+    std::exception_ptr error;
+    for (size_t p = 0; p < pieces.size() && !error; ++p) {
+      Piece<Timed<Row>>& piece = pieces[p];
+      keep[p].assign(piece.rows.t_s.size(), 0);
+      try {
+        for (size_t i = 0; i < piece.rows.t_s.size(); ++i) {
+          const Row& row = piece.rows.rows[i];
+          if (!time.accept(csv.source(), piece.lines[i], piece.rows.t_s[i],
+                           [&] { return previous && same(row, *previous); })) {
+            ++repeated;
+            continue;
+          }
+          keep[p][i] = 1;
+          previous = &row;
         }
-        times.push_back(p.rows.t_s[i]);
-        rows.push_back(row);
-        last_row = row;
-        last = &last_row;
+      } catch (...) {
+        error = std::current_exception();
       }
-      if (p.error) std::rethrow_exception(p.error);
+      if (!error) error = piece.error;
+      offset[p + 1] =
+          offset[p] + static_cast<size_t>(std::count(keep[p].begin(), keep[p].end(), 1));
     }
+    if (error) std::rethrow_exception(error);
+    times.resize(offset.back());
+    rows.resize(offset.back());
+    tbb::parallel_for(size_t{0}, pieces.size(), [&](size_t p) {
+      size_t at = offset[p];
+      for (size_t i = 0; i < keep[p].size(); ++i)
+        if (keep[p][i]) {
+          times[at] = pieces[p].rows.t_s[i];
+          rows[at++] = pieces[p].rows.rows[i];
+        }
+    });
+    if (!rows.empty()) last = rows.back();
   }
   return true;
 }
@@ -352,10 +376,8 @@ struct PoseLogReader::Impl {
   PoseLogKind kind;
   TimeCheck time;
   size_t rows = 0;
-  Pose last_pose;
-  std::array<double, 6> last_joints{};
-  const Pose* has_last_pose = nullptr;
-  const std::array<double, 6>* has_last_joints = nullptr;
+  std::optional<Pose> last_pose;
+  std::optional<std::array<double, 6>> last_joints;
   explicit Impl(std::unique_ptr<LineBlocks> blocks) : csv(std::move(blocks)) {
     if (csv.column("j1"))
       kind = PoseLogKind::joints;
@@ -398,9 +420,9 @@ bool PoseLogReader::next(PoseLog& chunk) {
         T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
         return T;
       });
-  const bool more = next_timed(s.csv, s.time, s.has_last_pose, s.last_pose, chunk.t_s,
-                               chunk.T_world_tool, chunk.repeated_rows, parse,
-                               [](const Pose& a, const Pose& b) { return a.isApprox(b, 1e-12); });
+  const bool more =
+      next_timed(s.csv, s.time, s.last_pose, chunk.t_s, chunk.T_world_tool, chunk.repeated_rows,
+                 parse, [](const Pose& a, const Pose& b) { return a.isApprox(b, 1e-12); });
   s.rows += chunk.t_s.size();
   s.no_rows_at_end(more);
   return more;
@@ -420,8 +442,7 @@ bool PoseLogReader::next(JointLog& chunk) {
         return q;
       });
   const bool more = next_timed(
-      s.csv, s.time, s.has_last_joints, s.last_joints, chunk.t_s, chunk.joints_rad,
-      chunk.repeated_rows, parse,
+      s.csv, s.time, s.last_joints, chunk.t_s, chunk.joints_rad, chunk.repeated_rows, parse,
       [](const std::array<double, 6>& a, const std::array<double, 6>& b) { return a == b; });
   s.rows += chunk.t_s.size();
   s.no_rows_at_end(more);

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cstdio>
+#include <future>
 #include <utility>
 
 #include "job_schema.hpp"
@@ -139,8 +140,12 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
   const bool is_joint_log = nde::PoseLogReader(job.poses).kind() == nde::PoseLogKind::joints;
   if (is_joint_log && !job.robot)
     throw FileError(pose_source, "is a joint log (t,j1..j6): the job needs a robot: section");
-  report["inputs"]["poses"] = describe_input(job.poses);
-  if (job.readings) report["inputs"]["readings"] = describe_input(*job.readings);
+  // The logs' hashes are taken beside the fusion (they are its longest
+  // files: a gigabyte hashes in about two seconds).
+  auto pose_hash = std::async(std::launch::async, [&] { return describe_input(job.poses); });
+  auto reading_hash = std::async(std::launch::async, [&] {
+    return job.readings ? describe_input(*job.readings) : nlohmann::json();
+  });
   timings.start("scene");
   const raycast::Scene scene(mesh);
 
@@ -344,6 +349,8 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
           {"file", "scan.nde"}, {"format_version", "4.4.0"}, {"groups", cscans.size()}};
     if (!toolpath) nde_report["cscans_skipped"] = "no toolpath: the C-scan needs its segments";
     report["nde"] = nde_report;
+    report["inputs"]["poses"] = pose_hash.get();
+    if (job.readings) report["inputs"]["readings"] = reading_hash.get();
 
     out.stage("nde_mesh.ply", nde::nde_mesh_ply(mesh, mesh_values, job.normalization, range));
     s.files.push_back("nde_mesh.ply");
