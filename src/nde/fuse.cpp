@@ -35,6 +35,8 @@ void FuseOptions::validate() const {
     throw OptionError("max_pose_gap", "must be a positive time");
   if (!(timing_jitter_s >= 0) || !std::isfinite(timing_jitter_s))
     throw OptionError("timing_jitter", "must be a non-negative time");
+  if (detrend_degree < 1 || detrend_degree > 6)
+    throw OptionError("detrend_degree", "must be 1 to 6, got " + std::to_string(detrend_degree));
   if (clock_offset_s && !std::isfinite(*clock_offset_s))
     throw OptionError("clock_offset", "must be a time or 'estimate'");
 }
@@ -453,7 +455,7 @@ NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& pose
   img.points = std::move(points);
   img.channel_values = std::move(channel_values);
   NDE5D_ASSERT(img.points.size() + img.set_aside_total() == img.readings_in);
-  detrend(img, o.detrend);
+  detrend(img, o.detrend, o.detrend_degree);
   return img;
 }
 

@@ -41,8 +41,11 @@ const Schema<FuseOptions>& fuse_options_schema() {
     t.duration("timing_jitter", &FuseOptions::timing_jitter_s, Range::at_least(0),
                "The clocks' jitter (1 sigma), times the probe's speed in each uncertainty");
     t.choice("detrend", &FuseOptions::detrend,
-             "Drift out of the imaged value: per row its median or a robust line, or a robust "
-             "plane per segment (needs the toolpath)");
+             "Drift out of the imaged value: per row its median, a robust line or a robust "
+             "polynomial along the row (row_poly), or a robust plane per segment (needs the "
+             "toolpath)");
+    t.integer("detrend_degree", &FuseOptions::detrend_degree, 1, 6,
+              "detrend: row_poly's degree along the row");
     t.check([](const FuseOptions& o, const std::string&) { o.validate(); });
     return t;
   }();

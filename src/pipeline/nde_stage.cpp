@@ -201,7 +201,7 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
     };
     const fs::path spill_path = out.scratch_path("nde_points.bin");
     BinaryFile spill(spill_path, spill_path.string(), "wb");
-    nde::DetrendFit drift(job.fuse.detrend);
+    nde::DetrendFit drift(job.fuse.detrend, job.fuse.detrend_degree);
     constexpr size_t kRangeSample = size_t{1} << 18;
     std::vector<nde::NdePoint> sample;
     size_t sampled = 0, imaged = 0;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <queue>
 
 #include <tbb/global_control.h>
@@ -443,6 +444,57 @@ TEST(NdeFuse, DetrendingAlongRowsTakesOutDriftAndKeepsTheHoles) {
                   c.row_step_m)
             << enum_name(mode);
     }
+  }
+}
+
+// Lift-off that bows along each row (a part sagging between its supports):
+// a line along the row leaves it, a cubic takes it out; and a row median
+// fitted on a small fixed sample of each row (as nde5d fuse does past
+// 65,536 readings a row) gives the same drift as one fitted on all.
+TEST(NdeFuse, APolynomialAlongTheRowTakesOutABowedDrift) {
+  for (unsigned seed : {1u, 4u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const ScanCase c = make_scan_case(seed);
+    const nde::SimulatedScan scan = nde::simulate(c.mesh, *c.scene, c.path, c.sim);
+    nde::FuseOptions o;
+    o.clock_offset_s = c.sim.clock_offset_s;
+    nde::NdeImage img = nde::fuse(c.mesh, *c.scene, scan.poses, scan.readings, &c.path, o);
+    std::map<int, std::pair<double, double>> v_range;
+    for (const nde::NdePoint& p : img.points) {
+      auto [it, is_new] = v_range.try_emplace(p.row, p.v, p.v);
+      it->second = {std::min(it->second.first, p.v), std::max(it->second.second, p.v)};
+    }
+    for (nde::NdePoint& p : img.points) {
+      const auto [lo, hi] = v_range.at(p.row);
+      const double x = (2 * p.v - lo - hi) / (hi - lo);
+      const double bow = 0.3 + 0.02 * (p.row % 7);
+      p.value += bow * (1 - x * x) + 0.1 * x * x * x;
+    }
+    nde::NdeImage linear = img, cubic = img;
+    nde::detrend(linear, nde::Detrend::row_linear);
+    nde::detrend(cubic, nde::Detrend::row_poly, 3);
+    EXPECT_GT(background_spread(linear, scan.defects), 5 * c.sim.noise);
+    EXPECT_LT(background_spread(cubic, scan.defects), 3 * c.sim.noise);
+    for (const nde::SimulatedDefect& d : scan.defects)
+      EXPECT_LT((peak_centroid(cubic, d.surface_point, 0.012) - d.surface_point).norm(),
+                c.row_step_m);
+    nde::DetrendFit sampled(nde::Detrend::row_median, 3, 256), full(nde::Detrend::row_median, 3);
+    for (const nde::NdePoint& p : img.points) {
+      sampled.add(p);
+      full.add(p);
+    }
+    sampled.fit();
+    full.fit();
+    double worst = 0;
+    // Away from the holes.
+    for (const nde::NdePoint& p : img.points) {
+      bool near = false;
+      for (const nde::SimulatedDefect& d : scan.defects)
+        near = near || (p.position - d.surface_point).norm() < 0.012;
+      if (!near) worst = std::max(worst, std::abs(sampled.drift(p) - full.drift(p)));
+    }
+    EXPECT_LT(worst, 3 * c.sim.noise);
+    EXPECT_GT(worst, 0.0);  // the sample is a sample: rows hold more than 256
   }
 }
 

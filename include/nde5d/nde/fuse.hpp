@@ -40,9 +40,9 @@ inline constexpr std::array<SetAside, 8> kSetAsideReasons = {
 std::string_view to_string(SetAside reason);
 
 /// Slow drift taken out of the imaged value (eddy-current lift-off, coupling):
-/// per row the median, or a robust line along the row, or over each segment
-/// a robust plane in (u, v). Needs the toolpath's rows.
-enum class Detrend { none, row_median, row_linear, plane };
+/// per row the median, or a robust line or polynomial along the row, or
+/// over each segment a robust plane in (u, v). Needs the toolpath's rows.
+enum class Detrend { none, row_median, row_linear, row_poly, plane };
 
 struct FuseOptions {
   std::string value;  ///< the channel imaged (empty: the readings' first channel)
@@ -55,6 +55,7 @@ struct FuseOptions {
   double pose_noise_m = 0.0001;         ///< the pose log's own position noise (1 sigma)
   double timing_jitter_s = 0.0005;      ///< the clocks' jitter (1 sigma)
   Detrend detrend = Detrend::none;
+  int detrend_degree = 3;  ///< row_poly's degree along the row (1..6)
 
   /// Throws OptionError naming the field (`standoff`, ...).
   void validate() const;
@@ -100,7 +101,7 @@ struct NdeImage {
 /// farther than 3 MAD from it are left out, and it is fitted again, so a
 /// defect does not bend it. Throws InputError for a mode other than none on
 /// an image without rows (no toolpath).
-void detrend(NdeImage& image, Detrend mode);
+void detrend(NdeImage& image, Detrend mode, int degree = 3);
 
 /// The drift of an image's value (see detrend), fitted on up to
 /// `samples_per_group` points of each row (or segment, for plane) drawn
@@ -109,7 +110,8 @@ void detrend(NdeImage& image, Detrend mode);
 class DetrendFit {
  public:
   static constexpr size_t kSamplesPerGroup = 65536;
-  explicit DetrendFit(Detrend mode, size_t samples_per_group = kSamplesPerGroup);
+  /// `degree`: row_poly's (1..6).
+  explicit DetrendFit(Detrend mode, int degree = 3, size_t samples_per_group = kSamplesPerGroup);
   /// Throws InputError for a point without a row (mode other than none).
   void add(const NdePoint& p);
   void fit();
@@ -124,9 +126,11 @@ class DetrendFit {
     std::vector<Sample> samples;
     size_t seen = 0;
     Eigen::VectorXd c;
+    double v_mid = 0.0, v_half = 1.0;  // row_poly: v mapped onto [-1, 1]
   };
-  [[nodiscard]] Eigen::RowVectorXd basis(double u, double v) const;
+  [[nodiscard]] Eigen::RowVectorXd basis(const Group& g, double u, double v) const;
   Detrend mode_;
+  int degree_;
   size_t cap_;
   std::map<std::pair<int, int>, Group> groups_;  // (segment, row) or (segment, 0)
 };
@@ -178,10 +182,11 @@ NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& pose
 
 template <>
 struct nde5d::EnumNames<nde5d::nde::Detrend> {
-  static constexpr std::array<std::pair<nde5d::nde::Detrend, std::string_view>, 4> names{
+  static constexpr std::array<std::pair<nde5d::nde::Detrend, std::string_view>, 5> names{
       {{nde5d::nde::Detrend::none, "none"},
        {nde5d::nde::Detrend::row_median, "row_median"},
        {nde5d::nde::Detrend::row_linear, "row_linear"},
+       {nde5d::nde::Detrend::row_poly, "row_poly"},
        {nde5d::nde::Detrend::plane, "plane"}}};
 };
 template <>
