@@ -37,6 +37,11 @@ void FuseOptions::validate() const {
     throw OptionError("timing_jitter", "must be a non-negative time");
   if (detrend_degree < 1 || detrend_degree > 6)
     throw OptionError("detrend_degree", "must be 1 to 6, got " + std::to_string(detrend_degree));
+  if (array) {
+    if (array->elements.empty()) throw OptionError("array.elements", "needs at least one element");
+    if (!value.empty())
+      throw OptionError("value", "give the imaged channel or fuse.array's elements, not both");
+  }
   if (clock_offset_s && !std::isfinite(*clock_offset_s))
     throw OptionError("clock_offset", "must be a time or 'estimate'");
 }
@@ -254,13 +259,36 @@ struct Placed {
   NdePoint point;
 };
 
+// What is imaged of each reading: its array's elements (channel and place
+// on the probe face), or the value channel at the TCP.
+struct Element {
+  size_t channel = 0;
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
+};
+
+std::vector<Element> array_elements(const std::vector<std::string>& channels,
+                                    const FuseOptions& o) {
+  if (!o.array) return {{value_channel(channels, o), Eigen::Vector3d::Zero()}};
+  std::vector<Element> out;
+  for (size_t e = 0; e < o.array->elements.size(); ++e) {
+    const ArrayElement& a = o.array->elements[e];
+    const auto it = std::find(channels.begin(), channels.end(), a.channel);
+    if (it == channels.end())
+      throw OptionError("array.elements[" + std::to_string(e) + "].channel",
+                        "no channel '" + a.channel + "' in the readings");
+    out.push_back({static_cast<size_t>(it - channels.begin()), a.at});
+  }
+  return out;
+}
+
 }  // namespace
 
 ClockOffset clock_offset(const PoseLog& poses, const Readings& readings, const Toolpath* toolpath,
                          const FuseOptions& o) {
   if (readings.is_by_waypoint) return {0.0, 0.0, "none (point by point)", 0.0};
   if (o.clock_offset_s) return {*o.clock_offset_s, 0.0, "given", 0.0};
-  return estimate_clock_offset(poses, readings, toolpath, value_channel(readings.channels, o));
+  return estimate_clock_offset(poses, readings, toolpath,
+                               array_elements(readings.channels, o).front().channel);
 }
 
 NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseChunks& poses,
@@ -279,11 +307,14 @@ NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseCh
   bool by_waypoint = false;
   std::vector<char> out_of_order;
   std::vector<Placed> placed;
+  std::vector<Element> elements;
   while (const Readings* chunk = readings()) {
     const Readings& r = *chunk;
     if (img.readings_in == 0) {
       img.channels = r.channels;
-      img.value_channel = value_channel(r.channels, o);
+      elements = array_elements(r.channels, o);
+      img.value_channel = elements.front().channel;
+      img.is_array = o.array.has_value();
       by_waypoint = r.is_by_waypoint;
       if (by_waypoint && !toolpath)
         throw InputError(
@@ -302,75 +333,88 @@ NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseCh
         else
           previous = r.t_s[k];
       }
-    placed.assign(n, {});
+    placed.assign(n * elements.size(), {});
+    // Reading k's samples, one per element (one without an array).
     auto place = [&](size_t k, const PoseInterpolator* at) {
-      Placed& out = placed[k];
-      const double value = r.value(k, img.value_channel);
-      if (!std::isfinite(value)) {
-        out.reason = SetAside::non_finite;
-        return;
-      }
-      Pose T;
+      std::optional<SetAside> why;  // none of its samples has a pose
+      Pose T = Pose::Identity();
       double speed = 0.0;
       if (by_waypoint) {
         const auto w = static_cast<size_t>(r.waypoint[k]);
-        if (w >= toolpath->waypoints.size()) {
-          out.reason = SetAside::no_waypoint;
-          return;
-        }
-        if (toolpath->waypoints[w].kind != WaypointKind::surface) {
-          out.reason = SetAside::transit;
-          return;
-        }
-        T = toolpath->waypoints[w].T_world_tool;
+        if (w >= toolpath->waypoints.size())
+          why = SetAside::no_waypoint;
+        else if (toolpath->waypoints[w].kind != WaypointKind::surface)
+          why = SetAside::transit;
+        else
+          T = toolpath->waypoints[w].T_world_tool;
+      } else if (out_of_order[k]) {
+        why = SetAside::time_not_increasing;
       } else {
-        if (out_of_order[k]) {
-          out.reason = SetAside::time_not_increasing;
-          return;
-        }
         const PoseInterpolator::Sample s = (*at)(r.t_s[k] - clock.offset_s);
-        if (!s.inside) {
-          out.reason = SetAside::outside_pose_log;
-          return;
-        }
-        if (s.gap_s > o.max_pose_gap_s) {
-          out.reason = SetAside::pose_gap;
-          return;
-        }
+        if (!s.inside)
+          why = SetAside::outside_pose_log;
+        else if (s.gap_s > o.max_pose_gap_s)
+          why = SetAside::pose_gap;
         T = s.T_world_tool;
         speed = s.speed_mps;
       }
-      const AxisHit a = cast_axis(mesh, scene, T, o);
-      if (!a.hit) {
-        out.reason = SetAside::in_air;
-        return;
+      double mean = 0.0;  // of the elements' finite samples
+      if (o.array && o.array->subtract_mean) {
+        size_t finite = 0;
+        for (const Element& e : elements)
+          if (std::isfinite(r.value(k, e.channel))) {
+            mean += r.value(k, e.channel);
+            ++finite;
+          }
+        mean = finite ? mean / static_cast<double>(finite) : 0.0;
       }
-      if (std::abs(a.standoff_m - o.standoff_m) > o.standoff_tolerance_m) {
-        out.reason = SetAside::standoff;
-        return;
-      }
-      NdePoint& p = out.point;
-      if (index) {
-        const long w = by_waypoint ? static_cast<long>(r.waypoint[k]) : index->nearest(a.point);
-        if (w < 0) {
-          out.reason = SetAside::transit;
-          return;
+      for (size_t e = 0; e < elements.size(); ++e) {
+        Placed& out = placed[k * elements.size() + e];
+        const double value = r.value(k, elements[e].channel) - mean;
+        if (!std::isfinite(value)) {
+          out.reason = SetAside::non_finite;
+          continue;
         }
-        const Waypoint& wp = toolpath->waypoints[static_cast<size_t>(w)];
-        p.segment = wp.segment;
-        p.row = wp.row;
-        const Eigen::Vector2d uv = index->uv(wp.segment, a.point);
-        p.u = uv.x();
-        p.v = uv.y();
+        if (why) {
+          out.reason = why;
+          continue;
+        }
+        Pose Te = T;
+        Te.translation() += T.linear() * elements[e].at;
+        const AxisHit a = cast_axis(mesh, scene, Te, o);
+        if (!a.hit) {
+          out.reason = SetAside::in_air;
+          continue;
+        }
+        if (std::abs(a.standoff_m - o.standoff_m) > o.standoff_tolerance_m) {
+          out.reason = SetAside::standoff;
+          continue;
+        }
+        NdePoint& p = out.point;
+        if (index) {
+          const long w =
+              by_waypoint && !o.array ? static_cast<long>(r.waypoint[k]) : index->nearest(a.point);
+          if (w < 0) {
+            out.reason = SetAside::transit;
+            continue;
+          }
+          const Waypoint& wp = toolpath->waypoints[static_cast<size_t>(w)];
+          p.segment = wp.segment;
+          p.row = wp.row;
+          const Eigen::Vector2d uv = index->uv(wp.segment, a.point);
+          p.u = uv.x();
+          p.v = uv.y();
+        }
+        p.reading = base + k;
+        p.element = o.array ? static_cast<int>(e) : -1;
+        p.t_s = by_waypoint ? static_cast<double>(r.waypoint[k]) : r.t_s[k];
+        p.position = a.point;
+        p.normal = a.normal;
+        p.beam = Te.linear().col(2);
+        p.value = value;
+        p.measured_standoff_m = a.standoff_m;
+        p.uncertainty_m = std::hypot(speed * timing_sigma, o.pose_noise_m);
       }
-      p.reading = base + k;
-      p.t_s = by_waypoint ? static_cast<double>(r.waypoint[k]) : r.t_s[k];
-      p.position = a.point;
-      p.normal = a.normal;
-      p.beam = T.linear().col(2);
-      p.value = value;
-      p.measured_standoff_m = a.standoff_m;
-      p.uncertainty_m = std::hypot(speed * timing_sigma, o.pose_noise_m);
     };
     if (by_waypoint) {
       tbb::parallel_for(size_t{0}, n, [&](size_t k) { place(k, nullptr); });
@@ -406,17 +450,19 @@ NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseCh
     NdeImage out;
     out.channels = img.channels;
     out.value_channel = img.value_channel;
+    out.is_array = img.is_array;
     const size_t nc = img.channels.size();
-    for (size_t k = 0; k < n; ++k) {
-      if (placed[k].reason) {
-        ++img.set_aside[*placed[k].reason];
+    for (size_t i = 0; i < placed.size(); ++i) {
+      if (placed[i].reason) {
+        ++img.set_aside[*placed[i].reason];
         continue;
       }
-      out.points.push_back(placed[k].point);
+      out.points.push_back(placed[i].point);
+      const size_t k = i / elements.size();
       for (size_t c = 0; c < nc; ++c) out.channel_values.push_back(r.value(k, c));
     }
-    img.readings_in += n;
-    out.readings_in = n;
+    img.readings_in += placed.size();
+    out.readings_in = placed.size();
     if (!out.points.empty()) sink(std::move(out));
   }
   window.drain();
@@ -435,7 +481,7 @@ NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseCh
 NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& poses,
               const Readings& readings, const Toolpath* toolpath, const FuseOptions& o) {
   o.validate();
-  (void)value_channel(readings.channels, o);
+  (void)array_elements(readings.channels, o);
   if (readings.is_by_waypoint && !toolpath)
     throw InputError(
         "fuse: readings by waypoint need the toolpath (the job's toolpath:, --toolpath)");

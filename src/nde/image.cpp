@@ -168,7 +168,19 @@ std::vector<double> values_on_mesh(const Mesh& mesh, const NdeImage& image, doub
   return m.values();
 }
 
-CScanGrids::CScanGrids(const Toolpath& toolpath) {
+double finest_cell(const FuseOptions& options) {
+  double finest = std::numeric_limits<double>::infinity();
+  if (!options.array) return finest;
+  const auto& e = options.array->elements;
+  for (size_t i = 0; i < e.size(); ++i)
+    for (size_t j = i + 1; j < e.size(); ++j) {
+      const double d = (e[i].at - e[j].at).norm();
+      if (d > 1e-6) finest = std::min(finest, d);
+    }
+  return finest;
+}
+
+CScanGrids::CScanGrids(const Toolpath& toolpath, double finest_cell_m) {
   // The scan step of each segment: the median u step between rows and v
   // step along a row of its surface waypoints; the grid covers them with
   // a margin, its cells centred on the scan grid's lines.
@@ -198,6 +210,8 @@ CScanGrids::CScanGrids(const Toolpath& toolpath) {
     Grid g;
     g.dv = dv[segment].empty() ? 0.001 : median(dv[segment]);
     g.du = du[segment].empty() ? g.dv : median(du[segment]);
+    g.du = std::min(g.du, finest_cell_m);
+    g.dv = std::min(g.dv, finest_cell_m);
     const double u_ref = rows.begin()->second, v_ref = v_ref_[segment];
     const auto& b = box[segment];
     // A point lies within reach of a waypoint (1.5 steps and the standoff
@@ -269,8 +283,8 @@ std::vector<CScan> CScanGrids::cscans() const {
   return out;
 }
 
-std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath) {
-  CScanGrids grids(toolpath);
+std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath, double finest_cell_m) {
+  CScanGrids grids(toolpath, finest_cell_m);
   grids.add(image);
   return grids.cscans();
 }

@@ -7,6 +7,47 @@ namespace nde5d::nde {
 using schema::Range;
 using schema::Schema;
 
+namespace {
+
+const Schema<ArrayElement>& array_element_schema() {
+  static const Schema<ArrayElement> s = [] {
+    Schema<ArrayElement> t;
+    t.text("channel", &ArrayElement::channel, "The element's column in the readings").required();
+    t.point("at", &ArrayElement::at,
+            "Where it sits on the probe face, in the tool frame (tool x along the row, y across)")
+        .required();
+    return t;
+  }();
+  return s;
+}
+
+const Schema<ArrayProbe>& array_probe_schema() {
+  static const Schema<ArrayProbe> s = [] {
+    Schema<ArrayProbe> t;
+    t.list("elements", &ArrayProbe::elements, array_element_schema(),
+           "The array's elements: each sample is placed where the axis through it meets the part")
+        .required();
+    t.boolean("subtract_mean", &ArrayProbe::subtract_mean,
+              "Subtract from each sample the mean of its reading's elements (common-mode "
+              "lift-off and drift)");
+    return t;
+  }();
+  return s;
+}
+
+const Schema<SimulatedArray>& simulated_array_schema() {
+  static const Schema<SimulatedArray> s = [] {
+    Schema<SimulatedArray> t;
+    t.integer("elements", &SimulatedArray::elements, 1, 1024, "How many coils");
+    t.length("pitch", &SimulatedArray::pitch_m, Range::above(0),
+             "Between neighbouring coils, along tool y (across the row)");
+    return t;
+  }();
+  return s;
+}
+
+}  // namespace
+
 const Schema<FuseOptions>& fuse_options_schema() {
   static const Schema<FuseOptions> s = [] {
     Schema<FuseOptions> t;
@@ -46,6 +87,8 @@ const Schema<FuseOptions>& fuse_options_schema() {
              "toolpath)");
     t.integer("detrend_degree", &FuseOptions::detrend_degree, 1, 6,
               "detrend: row_poly's degree along the row");
+    t.section("array", &FuseOptions::array, array_probe_schema(),
+              "An array probe: its elements are imaged, each at its place on the probe face");
     t.check([](const FuseOptions& o, const std::string&) { o.validate(); });
     return t;
   }();
@@ -206,6 +249,8 @@ const Schema<SimulateOptions>& simulate_options_schema() {
     t.list("defects", &SimulateOptions::defects, defect_schema(), "Defects under the surface");
     t.section("ascans", &SimulateOptions::ascans, ascan_simulation_schema(),
               "Ultrasonic A-scans too (ascans.npy, ascan_t.csv)");
+    t.section("array", &SimulateOptions::array, simulated_array_schema(),
+              "An eddy-current array too: channels ec_0 ... ec_<n-1>");
     t.check([](const SimulateOptions& o, const std::string&) { o.validate(); });
     return t;
   }();

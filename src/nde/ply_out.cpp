@@ -34,9 +34,11 @@ std::string ply_word(const std::string& name) {
 
 }  // namespace
 
-std::string nde_points_ply_header(const std::vector<std::string>& channels, size_t count) {
-  std::set<std::string> taken = {"x",     "y",    "z", "nx",    "ny",          "nz",      "red",
-                                 "green", "blue", "t", "value", "uncertainty", "segment", "row"};
+std::string nde_points_ply_header(const std::vector<std::string>& channels, size_t count,
+                                  bool with_element) {
+  std::set<std::string> taken = {"x",     "y",           "z",       "nx",   "ny",
+                                 "nz",    "red",         "green",   "blue", "t",
+                                 "value", "uncertainty", "segment", "row",  "element"};
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment nde5d NDE points\n";
   out += "element vertex " + std::to_string(count) + "\n";
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"})
@@ -49,8 +51,9 @@ std::string nde_points_ply_header(const std::vector<std::string>& channels, size
     taken.insert(w);
     out += "property float " + w + "\n";
   }
-  out += "property float uncertainty\nproperty int segment\nproperty int row\nend_header\n";
-  return out;
+  out += "property float uncertainty\nproperty int segment\nproperty int row\n";
+  if (with_element) out += "property int element\n";
+  return out + "end_header\n";
 }
 
 void append_nde_points(std::string& out, const NdeImage& chunk, const Normalization& n,
@@ -68,11 +71,12 @@ void append_nde_points(std::string& out, const NdeImage& chunk, const Normalizat
     put(out, static_cast<float>(p.uncertainty_m));
     put(out, static_cast<std::int32_t>(p.segment));
     put(out, static_cast<std::int32_t>(p.row));
+    if (chunk.is_array) put(out, static_cast<std::int32_t>(p.element));
   }
 }
 
 std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range) {
-  std::string out = nde_points_ply_header(image.channels, image.points.size());
+  std::string out = nde_points_ply_header(image.channels, image.points.size(), image.is_array);
   append_nde_points(out, image, n, range);
   return out;
 }

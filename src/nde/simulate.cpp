@@ -78,7 +78,18 @@ double gaussian(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
   const double a = uniform(seed, 2 * stream, index), b = uniform(seed, 2 * stream + 1, index);
   return std::sqrt(-2.0 * std::log(a)) * std::cos(2.0 * M_PI * b);
 }
-enum Stream : std::uint64_t { pose_x = 1, pose_y, pose_z, jitter, drop, ec, phase, ut, ascan };
+enum Stream : std::uint64_t {
+  pose_x = 1,
+  pose_y,
+  pose_z,
+  jitter,
+  drop,
+  ec,
+  phase,
+  ut,
+  ascan,
+  array_ec
+};
 
 // One A-scan: a Gaussian-windowed pulse (sigma from the -6 dB bandwidth)
 // echoed at each of `echoes` (time after the pulse, amplitude as a fraction
@@ -258,7 +269,8 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
 
   // The readings, at the true pose of the time each was taken.
   const auto count = static_cast<size_t>(std::floor(out.duration_s * o.reading_rate_hz)) + 1;
-  constexpr size_t kChannels = 3;
+  const size_t elements = o.array ? static_cast<size_t>(o.array->elements) : 0;
+  const size_t kChannels = 3 + elements;
   std::vector<double> values(count * kChannels);
   std::vector<double> stamp(count);
   std::vector<signed char> trigger(count), kept(count);
@@ -317,9 +329,25 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
         10.0 + 60.0 * phase_sum + 5.0 * o.noise * gaussian(o.seed, phase, k);
     values[k * kChannels + 2] =
         ut_back * (5.0 + 75.0 * std::min(ut_sum, 1.2)) + 75.0 * o.noise * gaussian(o.seed, ut, k);
+    // An array's coils: each sees what lies under its own axis.
+    for (size_t e = 0; e < elements; ++e) {
+      const Eigen::Vector3d origin = T * o.array->at(static_cast<int>(e));
+      const raycast::Hit he = scene.intersect({origin - 0.01 * z, z, 0.01 + o.standoff_m + 0.05});
+      double value = 0.0;
+      if (he.is_hit()) {
+        const Eigen::Vector3d p = origin + (he.t - 0.01) * z;
+        double sum = 0;
+        for (const Snapped& s : defects)
+          sum += coverage(s, p, o.footprint_m) * std::exp(-s.d.defect.depth_m / o.attenuation_m) *
+                 ec_strength(s.d.defect.kind);
+        value = std::exp(-std::max(0.0, he.t - 0.01 - o.standoff_m) / o.liftoff_m) * (0.1 + sum);
+      }
+      values[k * kChannels + 3 + e] = value + o.noise * gaussian(o.seed, array_ec, k * 1024 + e);
+    }
   });
   Readings& r = out.readings;
   r.channels = {"ec_amp", "ec_phase", "ut_amp"};
+  for (size_t e = 0; e < elements; ++e) r.channels.push_back("ec_" + std::to_string(e));
   for (size_t k = 0; k < count; ++k) {
     if (!kept[k]) continue;
     r.t_s.push_back(stamp[k]);

@@ -244,13 +244,14 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
     timings.start("image");
     nde::MeshValues on_mesh(mesh, job.footprint_m);
     std::optional<nde::CScanGrids> grids;
-    if (toolpath) grids.emplace(*toolpath);
+    if (toolpath) grids.emplace(*toolpath, nde::finest_cell(job.fuse));
     size_t below = 0;
     auto for_each_chunk = [&](const std::function<void(nde::NdeImage&)>& f) {
       BinaryFile in(spill_path, spill_path.string(), "rb");
       nde::NdeImage chunk;
       chunk.channels = channels;
       chunk.value_channel = counts.value_channel;
+      chunk.is_array = counts.is_array;
       for (std::uint64_t n = 0; in.read(&n, sizeof n);) {
         chunk.points.resize(n);
         chunk.channel_values.resize(n * channels.size());
@@ -265,7 +266,7 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
           [&](nde::NdeImage& chunk) { below += nde::nde_volume_count(chunk, *depth_channel); });
     BinaryFile points(out.stage_path("nde_points.ply"), (out_dir / "nde_points.ply").string(),
                       "wb");
-    points.write(nde::nde_points_ply_header(channels, imaged));
+    points.write(nde::nde_points_ply_header(channels, imaged, job.fuse.array.has_value()));
     std::optional<BinaryFile> volume;
     if (depth_channel) {
       volume.emplace(out.stage_path("nde_volume.ply"), (out_dir / "nde_volume.ply").string(), "wb");
@@ -347,6 +348,10 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
     if (!cscans.empty())
       nde_report["nde_file"] = {
           {"file", "scan.nde"}, {"format_version", "4.4.0"}, {"groups", cscans.size()}};
+    if (job.fuse.array)
+      nde_report["array"] = {{"elements", job.fuse.array->elements.size()},
+                             {"subtract_mean", job.fuse.array->subtract_mean},
+                             {"readings_are", "element samples (reading rows x elements)"}};
     if (!toolpath) nde_report["cscans_skipped"] = "no toolpath: the C-scan needs its segments";
     report["nde"] = nde_report;
     report["inputs"]["poses"] = pose_hash.get();

@@ -621,6 +621,50 @@ TEST(CliNde, SimulatesThenFusesAndEveryReadingIsCounted) {
                             {"nde_points.ply", "nde_mesh.ply", "cscan.png", "cscan.npy"});
 }
 
+// An eddy-current array through the job file: simulated with its coils,
+// fused with each coil placed on the probe face.
+TEST(CliNde, AnArrayProbeIsImagedElementByElement) {
+  const ScanFiles s = simulated_scan("nde_array");
+  std::string job = read(s.job);
+  job.replace(
+      job.find("fuse: {"), std::string::npos,
+      "fuse:\n  poses: sim/poses.csv\n  readings: sim/readings.csv\n  clock_offset: estimate\n");
+  write(s.job, job +
+                   "  array:\n"
+                   "    subtract_mean: true\n"
+                   "    elements:\n"
+                   "      - {channel: ec_0, at: [0, -1.5 mm, 0]}\n"
+                   "      - {channel: ec_1, at: [0, -0.5 mm, 0]}\n"
+                   "      - {channel: ec_2, at: [0, 0.5 mm, 0]}\n"
+                   "      - {channel: ec_3, at: [0, 1.5 mm, 0]}\n");
+  const fs::path sim = s.dir / "sim_array";
+  ASSERT_EQ(run("simulate --job " + s.job.string() + " --out " + sim.string() +
+                    " --set 'simulate.array={elements: 4, pitch: 1 mm}'",
+                s.dir)
+                .exit_code,
+            0);
+  const std::string logs =
+      " --poses " + (sim / "poses.csv").string() + " --readings " + (sim / "readings.csv").string();
+  const fs::path out = s.dir / "fused_array";
+  const Result r = run("fuse --job " + s.job.string() + logs + " --out " + out.string(), s.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = nlohmann::json::parse(read(out / "report.json"));
+  EXPECT_EQ(report["nde"]["array"]["elements"], 4);
+  size_t aside = 0;
+  for (const auto& [reason, count] : report["nde"]["set_aside"].items())
+    aside += count.get<size_t>();
+  EXPECT_EQ(report["nde"]["readings_in"].get<size_t>(),
+            report["nde"]["imaged"].get<size_t>() + aside);
+  EXPECT_NEAR(report["nde"]["cscans"][0]["du_m"].get<double>(), 0.001, 1e-9);
+  EXPECT_NE(read(out / "nde_points.ply").find("property int element\n"), std::string::npos);
+  // A coil whose channel the readings lack is refused by its field.
+  write(s.dir / "bad.yaml", read(s.job) + "      - {channel: ec_9, at: [0, 2.5 mm, 0]}\n");
+  expect_bad_input(
+      run("fuse --job " + (s.dir / "bad.yaml").string() + logs + " --out " + (s.dir / "x").string(),
+          s.dir),
+      "fuse.array.elements[4].channel", s.dir / "x");
+}
+
 TEST(CliNdeBadInput, EachKindOfBadLogExits2NamingFileAndLine) {
   const ScanFiles s = simulated_scan("nde_bad");
   const fs::path out = s.dir / "out";

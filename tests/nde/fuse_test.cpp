@@ -498,6 +498,65 @@ TEST(NdeFuse, APolynomialAlongTheRowTakesOutABowedDrift) {
   }
 }
 
+// An 8-coil eddy-current array (1 mm pitch across the row, 8 mm wide) on
+// rows 7 mm apart: each coil's samples are placed under the coil, so the
+// image fills between the rows and finds each hole; a single probe on the
+// same rows leaves most of the C-scan empty. A drift common to every coil
+// is taken out by subtracting the array's mean (which also takes part of a
+// hole wider than the coils it covers: found within half the array).
+TEST(NdeFuse, AnArrayProbeImagesBetweenItsRowsAndItsMeanTakesOutCommonDrift) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const ScanCase c = make_scan_case(seed, false, 0.007);
+    nde::SimulateOptions sim = c.sim;
+    sim.array = nde::SimulatedArray{8, 0.001};
+    nde::SimulatedScan scan = nde::simulate(c.mesh, *c.scene, c.path, sim);
+    nde::FuseOptions o;
+    o.clock_offset_s = sim.clock_offset_s;
+    o.array = nde::ArrayProbe{};
+    for (int e = 0; e < 8; ++e)
+      o.array->elements.push_back({"ec_" + std::to_string(e), sim.array->at(e)});
+    const nde::NdeImage img = nde::fuse(c.mesh, *c.scene, scan.poses, scan.readings, &c.path, o);
+    EXPECT_EQ(img.readings_in, 8 * scan.readings.size());
+    EXPECT_EQ(img.points.size() + img.set_aside_total(), img.readings_in);
+    for (const nde::SimulatedDefect& d : scan.defects)
+      EXPECT_LT((peak_centroid(img, d.surface_point, 0.012) - d.surface_point).norm(), 0.002)
+          << "hole at " << d.surface_point.transpose();
+    // The C-scan, in cells of the pitch, has data between the rows.
+    auto empty_inside = [](const nde::CScan& s) {
+      size_t empty = 0, all = 0;
+      for (int i = s.rows / 5; i < s.rows * 4 / 5; ++i)
+        for (int j = s.cols / 5; j < s.cols * 4 / 5; ++j, ++all)
+          empty += std::isnan(s.cells[static_cast<size_t>(i * s.cols + j)]);
+      return static_cast<double>(empty) / static_cast<double>(all);
+    };
+    const std::vector<nde::CScan> array_scan = nde::cscans(img, c.path, nde::finest_cell(o));
+    ASSERT_EQ(array_scan.size(), 1u);
+    EXPECT_NEAR(array_scan[0].du, 0.001, 1e-9);
+    EXPECT_LT(empty_inside(array_scan[0]), 0.05);
+    EXPECT_EQ(blobs(array_scan[0]).size(), 3u);
+    nde::FuseOptions single;
+    single.clock_offset_s = sim.clock_offset_s;
+    single.value = "ec_amp";
+    const nde::NdeImage one =
+        nde::fuse(c.mesh, *c.scene, scan.poses, scan.readings, &c.path, single);
+    EXPECT_GT(empty_inside(nde::cscans(one, c.path, 0.001)[0]), 0.5);
+
+    // A drift every coil shares.
+    nde::Readings& r = scan.readings;
+    for (size_t k = 0; k < r.size(); ++k)
+      for (size_t ch = 3; ch < r.channels.size(); ++ch)
+        r.values[k * r.channels.size() + ch] += 0.5 * std::sin(r.t_s[k] / 5.0);
+    const nde::NdeImage drifting = nde::fuse(c.mesh, *c.scene, scan.poses, r, &c.path, o);
+    o.array->subtract_mean = true;
+    const nde::NdeImage common = nde::fuse(c.mesh, *c.scene, scan.poses, r, &c.path, o);
+    EXPECT_GT(background_spread(drifting, scan.defects), 5 * sim.noise);
+    EXPECT_LT(background_spread(common, scan.defects), 3 * sim.noise);
+    for (const nde::SimulatedDefect& d : scan.defects)
+      EXPECT_LT((peak_centroid(common, d.surface_point, 0.012) - d.surface_point).norm(), 0.004);
+  }
+}
+
 }  // namespace
 
 namespace {

@@ -27,11 +27,12 @@ struct ScanCase {
 };
 
 /// `wavy`: ripples of 4 mm and 30 mm wavelength on the sheet, so a row is
-/// far from its chord.
-inline ScanCase make_scan_case(unsigned seed, bool wavy = false) {
+/// far from its chord. `row_step_m`: between the raster's rows.
+inline ScanCase make_scan_case(unsigned seed, bool wavy = false, double row_step_m = 0.003) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(-1, 1);
   ScanCase c;
+  c.row_step_m = row_step_m;
   const double a = 1.5 * U(rng), b = 1.5 * U(rng), tx = 0.15 * U(rng), ty = 0.15 * U(rng);
   c.mesh = fixtures::skirted_sheet(0.07, 0.06, 71, 61, [=](double x, double y) {
     const double ripple =

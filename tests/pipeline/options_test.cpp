@@ -56,6 +56,12 @@ std::string refused_field(std::vector<Override> overrides) {
     } else if (first.starts_with("fuse.")) {
       overrides.insert(overrides.begin(),
                        {{"fuse.poses", "poses.csv"}, {"fuse.readings", "r.csv"}});
+      if (first.starts_with("fuse.array.") && !first.starts_with("fuse.array.elements"))
+        overrides.insert(overrides.begin() + 2, {"fuse.array.elements[0].channel", "c"});
+      if (first.starts_with("fuse.array.elements[0]") && first != "fuse.array.elements[0].channel")
+        overrides.insert(overrides.begin() + 2, {"fuse.array.elements[0].channel", "c"});
+      if (first.starts_with("fuse.array.") && first != "fuse.array.elements[0].at")
+        overrides.insert(overrides.begin() + 2, {"fuse.array.elements[0].at", "[0, 0, 0]"});
       (void)nde5d::pipeline::load_fuse_job(kCell, overrides);
     } else if (first.starts_with("simulate.")) {
       overrides.insert(overrides.begin(), {"toolpath", "toolpath.csv"});

@@ -12,11 +12,13 @@ namespace nde5d::nde {
 /// blue (uchar), t (double), value (float), one float per channel (its name
 /// made a PLY word: characters other than letters, digits and '_' become
 /// '_', and a name that clashes with another property gets a `ch_` prefix),
-/// uncertainty (float, m), segment and row (int).
+/// uncertainty (float, m), segment and row (int), and with an array its
+/// element (int).
 std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range);
-/// nde_points.ply written a chunk at a time: the header for `count` points,
-/// then each chunk's records appended to `out`.
-std::string nde_points_ply_header(const std::vector<std::string>& channels, size_t count);
+/// nde_points.ply written a chunk at a time: the header for `count` points
+/// (`with_element` for an array's), then each chunk's records appended.
+std::string nde_points_ply_header(const std::vector<std::string>& channels, size_t count,
+                                  bool with_element);
 void append_nde_points(std::string& out, const NdeImage& chunk, const Normalization& n,
                        const ValueRange& range);
 

@@ -44,8 +44,28 @@ std::string_view to_string(SetAside reason);
 /// over each segment a robust plane in (u, v). Needs the toolpath's rows.
 enum class Detrend { none, row_median, row_linear, row_poly, plane };
 
+/// One element of an array probe: its channel in the readings and where it
+/// sits on the probe face, in the tool frame (tool z the probe's axis; for
+/// the planner's rasters tool x runs along the row and tool y across it).
+struct ArrayElement {
+  std::string channel;
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
+};
+
+/// An array probe (eddy-current arrays, up to 32 and more elements): every
+/// element's sample is a reading of its own, placed where the probe's axis
+/// through that element meets the part.
+struct ArrayProbe {
+  std::vector<ArrayElement> elements;
+  /// Subtract, from each element's sample, the mean of the reading's
+  /// elements (those finite): common-mode lift-off and drift out.
+  bool subtract_mean = false;
+};
+
 struct FuseOptions {
   std::string value;  ///< the channel imaged (empty: the readings' first channel)
+  /// Set: the array's elements are imaged (`value` must be empty).
+  std::optional<ArrayProbe> array;
   /// The readings' clock runs this far ahead of the poses': a reading
   /// stamped t was taken at pose time t - clock_offset. Unset: estimated.
   std::optional<double> clock_offset_s = 0.0;
@@ -73,6 +93,7 @@ struct NdePoint {
   double uncertainty_m = 0.0;
   double measured_standoff_m = 0.0;
   int segment = -1, row = -1;  ///< of the nearest surface waypoint (-1 without a toolpath)
+  int element = -1;            ///< its array element (-1 without an array)
   double u = 0.0, v = 0.0;     ///< on that segment's approach plane (m)
 };
 
@@ -85,9 +106,11 @@ struct ClockOffset {
 
 struct NdeImage {
   std::vector<std::string> channels;
-  size_t value_channel = 0;
+  size_t value_channel = 0;  ///< with an array: its first element's
+  bool is_array = false;     ///< the points are an array's elements' samples
   std::vector<NdePoint> points;
   std::vector<double> channel_values;  ///< points x channels, row-major
+  /// Readings (rows of the readings), times the elements with an array.
   size_t readings_in = 0;
   std::map<SetAside, size_t> set_aside;  ///< every reason, 0 included
   ClockOffset clock;

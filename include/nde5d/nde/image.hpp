@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <span>
@@ -84,7 +85,12 @@ struct CScan {
 /// The C-scans of every segment the image has points on, with the scan
 /// step of each segment's toolpath (the median spacing of its waypoints in
 /// u between rows and in v along a row). Empty without segments.
-std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath);
+std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath,
+                          double finest_cell_m = std::numeric_limits<double>::infinity());
+
+/// The finest C-scan cell an array's samples call for: the smallest
+/// distance between two of its elements (infinity without an array).
+double finest_cell(const FuseOptions& options);
 
 /// cscans a chunk of the image at a time: each segment's grid covers its
 /// surface waypoints with a margin of 20 mm (a reading beyond it goes to
@@ -92,8 +98,10 @@ std::vector<CScan> cscans(const NdeImage& image, const Toolpath& toolpath);
 /// Memory: the grids, not the image.
 class CScanGrids {
  public:
+  /// Cells no larger than `finest_cell_m` (an array's element pitch).
   /// Throws InputError for a grid of more than 2^26 cells.
-  explicit CScanGrids(const Toolpath& toolpath);
+  explicit CScanGrids(const Toolpath& toolpath,
+                      double finest_cell_m = std::numeric_limits<double>::infinity());
   void add(const NdeImage& chunk);
   [[nodiscard]] std::vector<CScan> cscans() const;
 

@@ -43,6 +43,17 @@ struct AScanSimulation {
   double thickness_m = 0.004;
 };
 
+/// An eddy-current array: `elements` coils `pitch` apart along tool y
+/// (across the row), centred on the TCP; channels ec_0 ... ec_<n-1>.
+struct SimulatedArray {
+  int elements = 8;
+  double pitch_m = 0.001;
+  /// Element k's place on the probe face, in the tool frame.
+  [[nodiscard]] Eigen::Vector3d at(int k) const {
+    return {0.0, (k - 0.5 * (elements - 1)) * pitch_m, 0.0};
+  }
+};
+
 /// The signal model (docs/nde.md, "Signal model"): a defect's response is 1
 /// while the probe's spot lies over it and falls off as a Gaussian of the
 /// footprint radius beyond its edge, attenuated with depth.
@@ -64,6 +75,7 @@ struct SimulateOptions {
   unsigned long long seed = 1;
   std::vector<Defect> defects;
   std::optional<AScanSimulation> ascans;  ///< set: A-scans are written too
+  std::optional<SimulatedArray> array;    ///< set: an array's channels are written too
   /// Throws OptionError naming the field.
   void validate() const;
 };
@@ -77,7 +89,9 @@ struct SimulatedDefect {
 
 struct SimulatedScan {
   PoseLog poses;
-  Readings readings;  ///< channels ec_amp, ec_phase, ut_amp; trigger when asked
+  /// Channels ec_amp, ec_phase, ut_amp (and ec_0 ... with an array);
+  /// trigger when asked.
+  Readings readings;
   std::vector<SimulatedDefect> defects;
   double duration_s = 0.0;
   /// With SimulateOptions::ascans: one int16-scaled waveform per reading,
