@@ -180,7 +180,8 @@ double finest_cell(const FuseOptions& options) {
   return finest;
 }
 
-CScanGrids::CScanGrids(const Toolpath& toolpath, double finest_cell_m) {
+CScanGrids::CScanGrids(const Toolpath& toolpath, double finest_cell_m, bool track_nearest)
+    : track_nearest_(track_nearest) {
   // The scan step of each segment: the median u step between rows and v
   // step along a row of its surface waypoints; the grid covers them with
   // a margin, its cells centred on the scan grid's lines.
@@ -233,6 +234,10 @@ CScanGrids::CScanGrids(const Toolpath& toolpath, double finest_cell_m) {
                        " cells; its scan step is too fine for its extent");
     g.sum.assign(static_cast<size_t>(g.rows) * static_cast<size_t>(g.cols), 0.0);
     g.count.assign(g.sum.size(), 0);
+    if (track_nearest_) {
+      g.nearest.assign(g.sum.size(), -1);
+      g.nearest_d2.assign(g.sum.size(), std::numeric_limits<float>::infinity());
+    }
     grids_.emplace(segment, std::move(g));
   }
 }
@@ -249,6 +254,14 @@ void CScanGrids::add(const NdeImage& chunk) {
     const size_t at = static_cast<size_t>(i) * static_cast<size_t>(g.cols) + static_cast<size_t>(j);
     g.sum[at] += p.value;
     ++g.count[at];
+    if (track_nearest_) {
+      const double du = p.u - (g.u0 + i * g.du), dv = p.v - (g.v0 + j * g.dv);
+      const auto d2 = static_cast<float>(du * du + dv * dv);
+      if (d2 < g.nearest_d2[at]) {
+        g.nearest_d2[at] = d2;
+        g.nearest[at] = static_cast<std::int64_t>(p.reading);
+      }
+    }
     g.i_lo = std::min(g.i_lo, i);
     g.i_hi = std::max(g.i_hi, i);
     g.j_lo = std::min(g.j_lo, j);
@@ -270,13 +283,16 @@ std::vector<CScan> CScanGrids::cscans() const {
     c.rows = g.i_hi - g.i_lo + 1;
     c.cols = g.j_hi - g.j_lo + 1;
     c.cells.resize(static_cast<size_t>(c.rows) * static_cast<size_t>(c.cols));
+    if (track_nearest_) c.nearest_reading.resize(c.cells.size());
     for (int i = 0; i < c.rows; ++i)
       for (int j = 0; j < c.cols; ++j) {
         const size_t from = static_cast<size_t>(i + g.i_lo) * static_cast<size_t>(g.cols) +
                             static_cast<size_t>(j + g.j_lo);
-        c.cells[static_cast<size_t>(i) * static_cast<size_t>(c.cols) + static_cast<size_t>(j)] =
-            g.count[from] ? static_cast<float>(g.sum[from] / g.count[from])
-                          : std::numeric_limits<float>::quiet_NaN();
+        const size_t to =
+            static_cast<size_t>(i) * static_cast<size_t>(c.cols) + static_cast<size_t>(j);
+        c.cells[to] = g.count[from] ? static_cast<float>(g.sum[from] / g.count[from])
+                                    : std::numeric_limits<float>::quiet_NaN();
+        if (track_nearest_) c.nearest_reading[to] = g.nearest[from];
       }
     out.push_back(std::move(c));
   }

@@ -1,7 +1,8 @@
 // scan.nde: Evident's open NDE file format 4.4 (HDF5 with JSON metadata;
 // github.com/Evident-Industrial/NDE_Open_File_Format, MIT): /Properties and
 // /Public/Setup as fixed-length UTF-8 JSON strings, and per segment a
-// CScanPeak and a CScanStatus dataset on its (U, V) grid. The file is built
+// CScanPeak and a CScanStatus dataset on its (U, V) grid, and with A-scans an
+// AScanAmplitude dataset (U x V x samples). The file is built
 // in memory (HDF5's core driver) and returned as bytes, so the pipeline
 // stages it like every other output.
 
@@ -54,17 +55,22 @@ void write_json(hid_t file, const char* path, const std::string& json) {
   check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, json.c_str()));
 }
 
-template <class T>
-void write_grid(hid_t file, const std::string& path, hid_t type, const CScan& c,
-                const std::vector<T>& values) {
-  const hsize_t dims[2] = {static_cast<hsize_t>(c.rows), static_cast<hsize_t>(c.cols)};
-  const Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose);
+void write_array(hid_t file, const std::string& path, hid_t type, const hsize_t* dims, int rank,
+                 const void* values) {
+  const Handle space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
   const Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   check(H5Pset_create_intermediate_group(lcpl, 1));
   const Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   check(H5Pset_obj_track_times(dcpl, 0));
   const Handle set(H5Dcreate2(file, path.c_str(), type, space, lcpl, dcpl, H5P_DEFAULT), H5Dclose);
-  check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()));
+  check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values));
+}
+
+template <class T>
+void write_grid(hid_t file, const std::string& path, hid_t type, const CScan& c,
+                const std::vector<T>& values) {
+  const hsize_t dims[2] = {static_cast<hsize_t>(c.rows), static_cast<hsize_t>(c.cols)};
+  write_array(file, path, type, dims, 2, values.data());
 }
 
 nlohmann::ordered_json grid_dimensions(const CScan& c) {
@@ -83,7 +89,8 @@ std::string utc_now() {
 
 }  // namespace
 
-std::string nde_file(const std::vector<CScan>& cscans, const ValueRange& range, bool is_percent) {
+std::string nde_file(const std::vector<CScan>& cscans, const ValueRange& range, bool is_percent,
+                     const NdeFileAScans& ascans) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become exceptions, not stderr
   const Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   check(H5Pset_fapl_core(fapl, 1 << 20, 0));  // in memory, never on disk
@@ -113,6 +120,39 @@ std::string nde_file(const std::vector<CScan>& cscans, const ValueRange& range, 
     }
     write_grid(file, base + "0-CScanPeak", H5T_NATIVE_FLOAT, c, peak);
     write_grid(file, base + "1-CScanStatus", H5T_NATIVE_UINT8, c, status);
+    nlohmann::ordered_json datasets = nlohmann::ordered_json::array();
+    if (ascans.scans) {
+      const AScans& a = *ascans.scans;
+      if (c.nearest_reading.size() != c.cells.size())
+        throw InternalError("scan.nde: A-scans need C-scans that track each cell's reading");
+      std::vector<float> cube(c.cells.size() * a.samples, 0.0f);
+      for (size_t k = 0; k < c.cells.size(); ++k) {
+        const std::int64_t r = c.nearest_reading[k];
+        if (r < 0 || static_cast<size_t>(r) >= a.count) continue;
+        std::copy(a.row(static_cast<size_t>(r)), a.row(static_cast<size_t>(r)) + a.samples,
+                  cube.begin() + static_cast<long>(k * a.samples));
+      }
+      const hsize_t dims[3] = {static_cast<hsize_t>(c.rows), static_cast<hsize_t>(c.cols),
+                               static_cast<hsize_t>(a.samples)};
+      write_array(file, base + "2-AScanAmplitude", H5T_NATIVE_FLOAT, dims, 3, cube.data());
+      nlohmann::ordered_json dims_json = grid_dimensions(c);
+      dims_json.push_back({{"axis", "Ultrasound"},
+                           {"offset", ascans.delay_s},
+                           {"quantity", a.samples},
+                           {"resolution", 1.0 / ascans.sample_rate_hz}});
+      datasets.push_back({{"id", 2},
+                          {"name", "A-scans"},
+                          {"dataClass", "AScanAmplitude"},
+                          {"storageMode", "Paintbrush"},
+                          {"path", base + "2-AScanAmplitude"},
+                          {"dataValue",
+                           {{"min", -a.full_scale},
+                            {"max", a.full_scale},
+                            {"unitMin", -100.0},
+                            {"unitMax", 100.0},
+                            {"unit", "Percent"}}},
+                          {"dimensions", dims_json}});
+    }
     groups.push_back(
         {{"id", g},
          {"name", "segment " + std::to_string(c.segment)},
@@ -131,6 +171,7 @@ std::string nde_file(const std::vector<CScan>& cscans, const ValueRange& range, 
             {"path", base + "1-CScanStatus"},
             {"dataValue", {{"unit", "Bitfield"}, {"hasData", 1}}},
             {"dimensions", grid_dimensions(c)}}}}});
+    for (auto& d : datasets) groups.back()["datasets"].push_back(d);
   }
   const nlohmann::ordered_json setup = {{"$schema", "./Setup-Schema-4.4.0.json"},
                                         {"version", kFormatVersion},

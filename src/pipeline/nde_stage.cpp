@@ -123,16 +123,17 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
   // A-scans are gated whole (their file is read whole); scalar readings and
   // the pose log are streamed a block at a time.
   std::optional<nde::Readings> gated;
+  std::optional<nde::AScans> scans;  // kept for scan.nde
   if (job.ascans) {
-    const nde::AScans scans =
-        nde::parse_npy(io::read_text_file(job.ascans->data), job.ascans->data.string());
+    scans = nde::parse_npy(io::read_text_file(job.ascans->data), job.ascans->data.string());
     const std::vector<double> times =
         nde::parse_ascan_times(io::read_text_file(job.ascans->times), job.ascans->times.string());
-    if (times.size() != scans.count)
-      throw FileError(job.ascans->times.string(),
-                      "holds " + std::to_string(times.size()) + " time stamps for the " +
-                          std::to_string(scans.count) + " A-scans of " + job.ascans->data.string());
-    gated = nde::gate_features(scans, times, job.ascans->setup);
+    if (times.size() != scans->count)
+      throw FileError(job.ascans->times.string(), "holds " + std::to_string(times.size()) +
+                                                      " time stamps for the " +
+                                                      std::to_string(scans->count) +
+                                                      " A-scans of " + job.ascans->data.string());
+    gated = nde::gate_features(*scans, times, job.ascans->setup);
     report["inputs"]["ascans"] = describe_input(job.ascans->data);
     report["inputs"]["ascan_times"] = describe_input(job.ascans->times);
   }
@@ -244,7 +245,7 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
     timings.start("image");
     nde::MeshValues on_mesh(mesh, job.footprint_m);
     std::optional<nde::CScanGrids> grids;
-    if (toolpath) grids.emplace(*toolpath, nde::finest_cell(job.fuse));
+    if (toolpath) grids.emplace(*toolpath, nde::finest_cell(job.fuse), scans.has_value());
     size_t below = 0;
     auto for_each_chunk = [&](const std::function<void(nde::NdeImage&)>& f) {
       BinaryFile in(spill_path, spill_path.string(), "rb");
@@ -345,9 +346,19 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
       nde_report["volume"] = {{"file", "nde_volume.ply"},
                               {"depth_channel", channels[*depth_channel]},
                               {"points", below}};
-    if (!cscans.empty())
+    // A-scans go into scan.nde, one per C-scan cell, while they fit in 1 GiB.
+    size_t cube_values = 0;
+    for (const nde::CScan& c : cscans) cube_values += c.cells.size() * (scans ? scans->samples : 0);
+    const bool with_ascans = scans && cube_values <= (size_t{1} << 28);
+    if (!cscans.empty()) {
       nde_report["nde_file"] = {
           {"file", "scan.nde"}, {"format_version", "4.4.0"}, {"groups", cscans.size()}};
+      if (scans)
+        nde_report["nde_file"]["ascans"] =
+            with_ascans ? nlohmann::json("one per C-scan cell: the reading nearest its centre")
+                        : nlohmann::json("left out: " + std::to_string(cube_values) +
+                                         " samples on the C-scan grids exceed 2^28 (1 GiB)");
+    }
     if (job.fuse.array)
       nde_report["array"] = {{"elements", job.fuse.array->elements.size()},
                              {"subtract_mean", job.fuse.array->subtract_mean},
@@ -370,7 +381,9 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
       // A gate's amplitude is in % of full-screen height, as .nde's C-scans are.
       const bool is_percent =
           job.ascans.has_value() && channels[counts.value_channel].ends_with("_amp");
-      out.stage("scan.nde", nde::nde_file(cscans, range, is_percent));
+      nde::NdeFileAScans a;
+      if (with_ascans) a = {&*scans, job.ascans->setup.sample_rate_hz, job.ascans->setup.delay_s};
+      out.stage("scan.nde", nde::nde_file(cscans, range, is_percent, a));
       s.files.push_back("scan.nde");
     }
   });

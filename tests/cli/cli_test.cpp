@@ -758,6 +758,9 @@ TEST(CliNde, AScansSimulatedAndGatedGiveTheHoleDepth) {
   EXPECT_EQ(report["nde"]["volume"]["depth_channel"], "defect_depth");
   EXPECT_GT(report["nde"]["volume"]["points"].get<int>(), 10);
   EXPECT_TRUE(fs::exists(dir / "image" / "nde_volume.ply"));
+  EXPECT_TRUE(fs::exists(dir / "image" / "scan.nde"));
+  EXPECT_EQ(report["nde"]["nde_file"]["ascans"],
+            "one per C-scan cell: the reading nearest its centre");
   const auto channels = report["nde"]["channels"].get<std::vector<std::string>>();
   EXPECT_NE(std::find(channels.begin(), channels.end(), "defect_depth"), channels.end());
   // An A-scan file cut short is refused naming it.

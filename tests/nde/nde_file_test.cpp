@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "nde5d/nde/formats.hpp"
+#include "nde5d/nde/image.hpp"
 
 namespace {
 
@@ -114,6 +115,77 @@ TEST(NdeFile, ReadsBackWithHdf5AndHasTheSchemasRequiredFields) {
     }
   }
   H5Dclose(sset);
+  H5Sclose(space);
+  H5Dclose(set);
+  H5Fclose(file);
+}
+
+// With A-scans: each C-scan cell holds the A-scan of the reading nearest its
+// centre, on a U x V x samples grid whose Ultrasound axis is the digitiser's.
+TEST(NdeFile, HoldsTheAScanNearestEachCell) {
+  Toolpath path;  // two rows of three waypoints, 2 mm x 1 mm
+  for (int row = 0; row < 2; ++row)
+    for (int col = 0; col < 3; ++col) {
+      Waypoint w;
+      w.kind = WaypointKind::surface;
+      w.segment = 0;
+      w.row = row;
+      w.u = 0.002 * row;
+      w.v = 0.001 * col;
+      path.waypoints.push_back(w);
+    }
+  nde::NdeImage img;
+  img.channels = {"amp"};
+  nde::AScans scans;
+  scans.samples = 5;
+  scans.full_scale = 32767;
+  for (int k = 0; k < 12; ++k) {  // two readings per waypoint, one near it and one off
+    nde::NdePoint p;
+    p.reading = static_cast<size_t>(k);
+    p.segment = 0;
+    p.row = (k / 2) / 3;
+    p.u = 0.002 * p.row + (k % 2 ? 0.0004 : 0.0001);
+    p.v = 0.001 * ((k / 2) % 3);
+    p.value = k;
+    img.points.push_back(p);
+    img.channel_values.push_back(k);
+    for (size_t t = 0; t < scans.samples; ++t) scans.data.push_back(100.0f * k + t);
+  }
+  scans.count = 12;
+  nde::CScanGrids grids(path, std::numeric_limits<double>::infinity(), true);
+  grids.add(img);
+  const std::vector<nde::CScan> c = grids.cscans();
+  ASSERT_EQ(c.size(), 1u);
+  ASSERT_EQ(c[0].rows, 2);
+  ASSERT_EQ(c[0].cols, 3);
+  const std::string bytes = nde::nde_file(c, {0.0, 11.0}, false, {&scans, 100e6, 4e-6});
+  const fs::path file_path = fs::path(::testing::TempDir()) / "nde5d_ascans.nde";
+  std::ofstream(file_path, std::ios::binary) << bytes;
+  const hid_t file = H5Fopen(file_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const auto setup = nlohmann::json::parse(read_string(file, "/Public/Setup"));
+  const auto& datasets = setup["groups"][0]["datasets"];
+  ASSERT_EQ(datasets.size(), 3u);
+  const auto& a = datasets[2];
+  EXPECT_EQ(a["dataClass"], "AScanAmplitude");
+  EXPECT_EQ(a["dataValue"]["unit"], "Percent");
+  EXPECT_DOUBLE_EQ(a["dataValue"]["max"].get<double>(), 32767.0);
+  ASSERT_EQ(a["dimensions"].size(), 3u);
+  expect_axis(a["dimensions"][2], "Ultrasound", 5, 4e-6, 1e-8);
+  const hid_t set = H5Dopen2(file, a["path"].get<std::string>().c_str(), H5P_DEFAULT);
+  ASSERT_GE(set, 0);
+  const hid_t space = H5Dget_space(set);
+  ASSERT_EQ(H5Sget_simple_extent_ndims(space), 3);
+  hsize_t dims[3] = {0, 0, 0};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  EXPECT_EQ(dims[0], 2u);
+  EXPECT_EQ(dims[1], 3u);
+  EXPECT_EQ(dims[2], 5u);
+  std::vector<float> cube(30);
+  ASSERT_GE(H5Dread(set, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, cube.data()), 0);
+  for (int cell = 0; cell < 6; ++cell)  // each waypoint's near reading: 2 x cell
+    for (int t = 0; t < 5; ++t)
+      EXPECT_EQ(cube[static_cast<size_t>(cell * 5 + t)], 100.0f * (2 * cell) + t) << cell;
   H5Sclose(space);
   H5Dclose(set);
   H5Fclose(file);

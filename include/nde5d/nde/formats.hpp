@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "nde5d/nde/ascan.hpp"
 #include "nde5d/nde/image.hpp"
 
 namespace nde5d::nde {
@@ -54,6 +55,16 @@ std::string cscan_png(const CScan& c, const Normalization& n, const ValueRange& 
 /// CScanStatus (uint8, 1 = data). CScanPeak is in percent: with
 /// `is_percent` (a % FSH feature) the values are stored as they are, else
 /// mapped from `range` onto 0..100 %. Throws InternalError if HDF5 fails.
-std::string nde_file(const std::vector<CScan>& cscans, const ValueRange& range, bool is_percent);
+/// With `ascans`, each group also holds an AScanAmplitude dataset (float32,
+/// U x V x samples, in the A-scans' own units, ±full scale = ±100 %): per
+/// cell the A-scan of the reading nearest its centre (the C-scans must come
+/// from CScanGrids tracking it), zeros where none; its Ultrasound axis
+/// starts at the delay, one sample period apart.
+struct NdeFileAScans {
+  const AScans* scans = nullptr;
+  double sample_rate_hz = 0.0, delay_s = 0.0;
+};
+std::string nde_file(const std::vector<CScan>& cscans, const ValueRange& range, bool is_percent,
+                     const NdeFileAScans& ascans = {});
 
 }  // namespace nde5d::nde

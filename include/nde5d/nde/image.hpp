@@ -80,6 +80,9 @@ struct CScan {
   double u0 = 0.0, v0 = 0.0, du = 0.001, dv = 0.001;
   int rows = 0, cols = 0;  ///< rows along u, cols along v
   std::vector<float> cells;
+  /// Per cell, the reading nearest its centre (-1 for none); filled only by
+  /// CScanGrids built to track it (for the A-scans of scan.nde).
+  std::vector<std::int64_t> nearest_reading;
 };
 
 /// The C-scans of every segment the image has points on, with the scan
@@ -100,8 +103,11 @@ class CScanGrids {
  public:
   /// Cells no larger than `finest_cell_m` (an array's element pitch).
   /// Throws InputError for a grid of more than 2^26 cells.
+  /// With `track_nearest`, each cell also keeps the reading nearest its
+  /// centre (CScan::nearest_reading).
   explicit CScanGrids(const Toolpath& toolpath,
-                      double finest_cell_m = std::numeric_limits<double>::infinity());
+                      double finest_cell_m = std::numeric_limits<double>::infinity(),
+                      bool track_nearest = false);
   void add(const NdeImage& chunk);
   [[nodiscard]] std::vector<CScan> cscans() const;
 
@@ -111,11 +117,14 @@ class CScanGrids {
     int rows = 0, cols = 0;
     std::vector<double> sum;
     std::vector<std::uint32_t> count;
+    std::vector<std::int64_t> nearest;
+    std::vector<float> nearest_d2;
     int i_lo = std::numeric_limits<int>::max(), i_hi = -1;
     int j_lo = std::numeric_limits<int>::max(), j_hi = -1;
   };
   std::map<int, Grid> grids_;
   std::map<int, double> v_ref_;
+  bool track_nearest_ = false;
 };
 
 }  // namespace nde5d::nde
