@@ -16,6 +16,11 @@ plan:
       max_distance: 2.0
   standoff: 5 mm
   order: zigzag
+robot:                             # the cell's arm: the simulator times each move by it
+  model: arcmate100ib
+  base: {xyz: [-1.6, 0.0, -0.3]}
+  tool: {xyz: [0, 0, 0.15]}
+  joint_speed_scale: 0.5           # joint moves at half the joints' limits
 simulate:
   scan_speed: 50 mm/s
   reading_rate: 1 kHz

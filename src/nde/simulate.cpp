@@ -121,7 +121,8 @@ struct Timeline {
   std::vector<char> on_row;  // per move k (from waypoint k to k+1): within a surface row
 };
 
-Timeline timeline(const Toolpath& path, const SimulateOptions& o) {
+Timeline timeline(const Toolpath& path, const SimulateOptions& o,
+                  const std::vector<double>& move_times_s) {
   Timeline tl;
   const auto& w = path.waypoints;
   double t = 0;
@@ -135,7 +136,9 @@ Timeline timeline(const Toolpath& path, const SimulateOptions& o) {
       const double turn =
           Eigen::AngleAxisd(w[k - 1].T_world_tool.linear().transpose() * w[k].T_world_tool.linear())
               .angle();
-      const double dt = std::max(d / (row ? o.scan_speed_mps : o.transit_speed_mps), turn / 1.0);
+      double dt = std::max(d / (row ? o.scan_speed_mps : o.transit_speed_mps), turn / 1.0);
+      if (k < move_times_s.size() && std::isfinite(move_times_s[k]) && move_times_s[k] > 0)
+        dt = move_times_s[k];
       if (!(dt > 0)) {  // a repeated waypoint: no time passes; keep the log increasing
         tl.on_row.pop_back();
         continue;
@@ -220,7 +223,7 @@ std::string number(double v) {
 }  // namespace
 
 SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Toolpath& toolpath,
-                       const SimulateOptions& o) {
+                       const SimulateOptions& o, const std::vector<double>& move_times_s) {
   o.validate();
   if (toolpath.waypoints.size() < 2)
     throw InputError("simulate: the toolpath needs at least two waypoints");
@@ -246,7 +249,11 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
     defects.push_back(s);
     out.defects.push_back(s.d);
   }
-  const Timeline tl = timeline(toolpath, o);
+  if (!move_times_s.empty() && move_times_s.size() != toolpath.waypoints.size())
+    throw InternalError("simulate: move times for " + std::to_string(move_times_s.size()) +
+                        " waypoints, the toolpath has " +
+                        std::to_string(toolpath.waypoints.size()));
+  const Timeline tl = timeline(toolpath, o, move_times_s);
   if (tl.on_row.empty())
     throw InputError("simulate: the toolpath's waypoints are all one pose: nothing moves");
   const PoseInterpolator at(tl.at);

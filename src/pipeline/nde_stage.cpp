@@ -10,6 +10,8 @@
 #include "nde5d/core/units.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/kin/path_solve.hpp"
+#include "nde5d/kin/timing.hpp"
 #include "nde5d/nde/ascan.hpp"
 #include "nde5d/nde/formats.hpp"
 #include "nde5d/nde/logs.hpp"
@@ -394,15 +396,49 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
 SimulateJob load_simulate_job(const std::optional<fs::path>& job_file,
                               const std::vector<Override>& overrides) {
   const auto [root, ctx] = load_tree(job_file, overrides);
-  return decode_naming_file(job_file, [&] {
+  SimulateJob job = decode_naming_file(job_file, [&] {
     SimulateJob j;
     j.mesh = decode_mesh(root, ctx);
     j.toolpath = decode_toolpath(root, ctx);
     if (const Value* s = root.find("simulate"))
       j.options = simulate_section_schema().decode(*s, "simulate", ctx);
+    if (const Value* r = root.find("robot"))
+      j.robot = robot_section_schema().decode(*r, "robot", ctx);
     return j;
   });
+  if (job.robot) decode_naming_file(job_file, [&] { load_robot_model(*job.robot); });
+  return job;
 }
+
+namespace {
+
+// The time of the move into each waypoint as the robot makes it: along a
+// row the TCP at the scan speed unless a joint limits it, every other move
+// a synchronised joint move; a move with an unreachable end gets 0 (the
+// simulator then uses the TCP speeds). Counts the moves timed.
+std::vector<double> kinematic_move_times(const RobotJob& r, const Toolpath& path,
+                                         double scan_speed_mps, size_t& timed) {
+  const kin::PathSolution solution = kin::solve_path(r.robot, r.cell, path, r.solve);
+  kin::TimingOptions timing = r.timing;
+  timing.scan_speed_mps = scan_speed_mps;
+  const auto& w = path.waypoints;
+  std::vector<double> t(w.size(), 0.0);
+  timed = 0;
+  for (size_t k = 1; k < w.size(); ++k) {
+    const kin::WaypointJoints& a = solution.waypoints[k - 1];
+    const kin::WaypointJoints& b = solution.waypoints[k];
+    if (!a.is_reachable || !b.is_reachable) continue;
+    const bool row = w[k - 1].kind == WaypointKind::surface && w[k].kind == WaypointKind::surface &&
+                     w[k - 1].segment == w[k].segment && w[k - 1].row == w[k].row;
+    t[k] =
+        row ? kin::scan_move_time_s(r.robot, w[k - 1].position(), w[k].position(), a.q, b.q, timing)
+            : kin::joint_move_time_s(r.robot, a.q, b.q, timing.joint_speed_scale);
+    ++timed;
+  }
+  return t;
+}
+
+}  // namespace
 
 SimulateSummary run_simulate(const SimulateJob& job, const fs::path& out_dir, Progress* progress) {
   Timings timings(progress);
@@ -410,6 +446,7 @@ SimulateSummary run_simulate(const SimulateJob& job, const fs::path& out_dir, Pr
   options.set("mesh", mesh_source_schema().encode(job.mesh));
   options.set("toolpath", Value::text(job.toolpath.string()));
   options.set("simulate", simulate_section_schema().encode(job.options));
+  if (job.robot) options.set("robot", robot_section_schema().encode(*job.robot));
   nlohmann::json report = {
       {"command", "simulate"}, {"software", software()}, {"options", to_json(options)}};
   timings.start("load");
@@ -419,10 +456,16 @@ SimulateSummary run_simulate(const SimulateJob& job, const fs::path& out_dir, Pr
   const Mesh mesh = read_part(job.mesh, report);
   timings.start("scene");
   const raycast::Scene scene(mesh);
+  std::vector<double> move_times;
+  size_t timed = 0;
+  if (job.robot) {
+    timings.start("kinematics");
+    move_times = kinematic_move_times(*job.robot, path, job.options.scan_speed_mps, timed);
+  }
   timings.start("simulate");
   const nde::SimulatedScan scan = [&] {
     try {
-      return nde::simulate(mesh, scene, path, job.options);
+      return nde::simulate(mesh, scene, path, job.options, move_times);
     } catch (const OptionError& e) {
       throw e.within("simulate");
     }
@@ -454,6 +497,12 @@ SimulateSummary run_simulate(const SimulateJob& job, const fs::path& out_dir, Pr
            s.readings},
       {"duration_s", scan.duration_s},
       {"defects", s.defects}};
+  report["simulate"]["timing"] =
+      job.robot ? nlohmann::json{{"model", "kinematic"},
+                                 {"robot", job.robot->model},
+                                 {"moves_timed", timed},
+                                 {"moves_at_tcp_speed", path.waypoints.size() - 1 - timed}}
+                : nlohmann::json{{"model", "tcp_speed"}};
   write_outputs(out_dir, report, timings, [&](io::StagedOutput& out) {
     out.stage("poses.csv", nde::pose_log_csv(scan.poses));
     out.stage("readings.csv", nde::readings_csv(scan.readings));

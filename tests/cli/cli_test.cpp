@@ -665,6 +665,29 @@ TEST(CliNde, AnArrayProbeIsImagedElementByElement) {
       "fuse.array.elements[4].channel", s.dir / "x");
 }
 
+// With a robot: section the simulator times every move by the arm's
+// kinematics: slower joints make a longer scan.
+TEST(CliNde, TheSimulatorTimesMovesByTheRobot) {
+  const fs::path dir = scratch("nde_kinematic");
+  const fs::path job = fs::path(NDE5D_SOURCE_DIR) / "examples" / "scan" / "job.yaml";
+  ASSERT_EQ(run("plan --job " + job.string() + " --out " + (dir / "plan").string(), dir).exit_code,
+            0);
+  auto duration = [&](const std::string& scale) {
+    const fs::path out = dir / ("sim_" + scale);
+    const Result r = run("simulate --job " + job.string() + " --toolpath " +
+                             (dir / "plan" / "toolpath.csv").string() + " --out " + out.string() +
+                             " --set robot.joint_speed_scale=" + scale,
+                         dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const auto report = nlohmann::json::parse(read(out / "report.json"));
+    EXPECT_EQ(report["simulate"]["timing"]["model"], "kinematic");
+    EXPECT_EQ(report["simulate"]["timing"]["moves_at_tcp_speed"], 0);
+    return report["simulate"]["duration_s"].get<double>();
+  };
+  const double fast = duration("1.0"), slow = duration("0.05");
+  EXPECT_GT(slow, fast + 1.0) << fast << " s at full joint speed";
+}
+
 TEST(CliNdeBadInput, EachKindOfBadLogExits2NamingFileAndLine) {
   const ScanFiles s = simulated_scan("nde_bad");
   const fs::path out = s.dir / "out";

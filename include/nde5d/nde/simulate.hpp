@@ -100,10 +100,14 @@ struct SimulatedScan {
 };
 
 /// Simulates the scan of `toolpath` on `mesh`. Seeded and the same on any
-/// number of threads. Throws InputError for a toolpath with fewer than two
+/// number of threads. `move_times_s`, when given (one per waypoint), is the
+/// time of the move into each waypoint (a robot's kinematic timing); a
+/// value that is not positive and finite, or no vector, falls back to the
+/// TCP speeds. Throws InputError for a toolpath with fewer than two
 /// waypoints and for a defect farther than 5 cm from the mesh.
 SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Toolpath& toolpath,
-                       const SimulateOptions& options);
+                       const SimulateOptions& options,
+                       const std::vector<double>& move_times_s = {});
 
 /// The logs as the files fuse reads: t,x,y,z,qw,qx,qy,qz and t,<channels>[,trigger].
 std::string pose_log_csv(const PoseLog& log);

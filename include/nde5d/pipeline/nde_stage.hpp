@@ -68,6 +68,9 @@ struct SimulateJob {
   MeshSource mesh;
   std::filesystem::path toolpath;
   nde::SimulateOptions options;
+  /// Set: moves are timed by the robot's kinematics (rows at scan_speed
+  /// unless a joint limits them, the rest synchronised joint moves).
+  std::optional<RobotJob> robot;
 };
 
 SimulateJob load_simulate_job(const std::optional<std::filesystem::path>& job_file,
