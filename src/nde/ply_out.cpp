@@ -8,6 +8,10 @@
 #include <cstring>
 #include <set>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "nde5d/core/error.hpp"
 #include "nde5d/nde/ascan.hpp"
 #include "nde5d/nde/formats.hpp"
 
@@ -58,21 +62,32 @@ std::string nde_points_ply_header(const std::vector<std::string>& channels, size
 
 void append_nde_points(std::string& out, const NdeImage& chunk, const Normalization& n,
                        const ValueRange& range) {
+  // Fixed-size records, encoded in parallel blocks at their offsets.
   const size_t nc = chunk.channels.size();
-  out.reserve(out.size() + chunk.points.size() * (43 + 4 * nc));
-  for (size_t k = 0; k < chunk.points.size(); ++k) {
-    const NdePoint& p = chunk.points[k];
-    for (int a = 0; a < 3; ++a) put(out, static_cast<float>(p.position[a]));
-    for (int a = 0; a < 3; ++a) put(out, static_cast<float>(p.normal[a]));
-    for (std::uint8_t c : colour(n, range, p.value)) put(out, c);
-    put(out, p.t_s);
-    put(out, static_cast<float>(p.value));
-    for (size_t c = 0; c < nc; ++c) put(out, static_cast<float>(chunk.channel_values[k * nc + c]));
-    put(out, static_cast<float>(p.uncertainty_m));
-    put(out, static_cast<std::int32_t>(p.segment));
-    put(out, static_cast<std::int32_t>(p.row));
-    if (chunk.is_array) put(out, static_cast<std::int32_t>(p.element));
-  }
+  const size_t record = 51 + 4 * nc + (chunk.is_array ? 4 : 0);
+  const size_t at = out.size();
+  out.resize(at + chunk.points.size() * record);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, chunk.points.size(), 4096),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      std::string rec;
+                      for (size_t k = r.begin(); k < r.end(); ++k) {
+                        const NdePoint& p = chunk.points[k];
+                        rec.clear();
+                        for (int a = 0; a < 3; ++a) put(rec, static_cast<float>(p.position[a]));
+                        for (int a = 0; a < 3; ++a) put(rec, static_cast<float>(p.normal[a]));
+                        for (std::uint8_t c : colour(n, range, p.value)) put(rec, c);
+                        put(rec, p.t_s);
+                        put(rec, static_cast<float>(p.value));
+                        for (size_t c = 0; c < nc; ++c)
+                          put(rec, static_cast<float>(chunk.channel_values[k * nc + c]));
+                        put(rec, static_cast<float>(p.uncertainty_m));
+                        put(rec, static_cast<std::int32_t>(p.segment));
+                        put(rec, static_cast<std::int32_t>(p.row));
+                        if (chunk.is_array) put(rec, static_cast<std::int32_t>(p.element));
+                        NDE5D_ASSERT(rec.size() == record);
+                        std::memcpy(out.data() + at + k * record, rec.data(), record);
+                      }
+                    });
 }
 
 std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range) {
