@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <utility>
 
 #include <nanoflann.hpp>
@@ -308,7 +309,10 @@ NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseCh
   std::vector<char> out_of_order;
   std::vector<Placed> placed;
   std::vector<Element> elements;
-  while (const Readings* chunk = readings()) {
+  // The next chunk of readings is read while this one is placed.
+  std::future<const Readings*> ahead = std::async(std::launch::async, readings);
+  while (const Readings* chunk = ahead.get()) {
+    ahead = std::async(std::launch::async, readings);
     const Readings& r = *chunk;
     if (img.readings_in == 0) {
       img.channels = r.channels;

@@ -196,11 +196,13 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
     };
     std::optional<nde::ReadingsReader> reading_reader;
     if (job.readings) reading_reader.emplace(*job.readings);
-    nde::Readings reading_chunk;
+    nde::Readings reading_chunks[2];  // one placed while the next is read
+    size_t which = 0;
     bool gated_given = false;
     const nde::ReadingChunks readings = [&]() -> const nde::Readings* {
       if (gated) return std::exchange(gated_given, true) ? nullptr : &*gated;
-      return reading_reader->next(reading_chunk) ? &reading_chunk : nullptr;
+      nde::Readings& chunk = reading_chunks[which ^= 1];
+      return reading_reader->next(chunk) ? &chunk : nullptr;
     };
     const fs::path spill_path = out.scratch_path("nde_points.bin");
     BinaryFile spill(spill_path, spill_path.string(), "wb");

@@ -110,12 +110,13 @@ void expect_streams_as_whole(const ScanCase& c, const nde::SimulatedScan& scan,
   nde::PoseLogReader pr(pose_text, "poses.csv", block);
   nde::ReadingsReader rr(reading_text, "readings.csv", block);
   nde::PoseLog pc;
-  nde::Readings rc;
+  nde::Readings rc[2];  // fusion reads the next chunk while it places one
+  size_t which = 0;
   std::vector<nde::NdePoint> points;
   size_t chunks = 0;
   const nde::NdeImage counts = nde::fuse_stream(
       c.mesh, *c.scene, [&]() { return pr.next(pc) ? &pc : nullptr; },
-      [&]() { return rr.next(rc) ? &rc : nullptr; }, &c.path, o,
+      [&]() { return rr.next(rc[which ^= 1]) ? &rc[which] : nullptr; }, &c.path, o,
       nde::clock_offset(poses, readings, &c.path, o),
       [&](nde::NdeImage&& chunk) {
         ++chunks;

@@ -167,8 +167,10 @@ PoseLog poses_from_joints(const JointLog& joints, const kin::RobotModel& robot,
 ClockOffset clock_offset(const PoseLog& poses, const Readings& readings, const Toolpath* toolpath,
                          const FuseOptions& options);
 
-/// The next chunk of a log, in time order (the pointer stays valid until the
-/// next call); nullptr at its end.
+/// The next chunk of a log, in time order; nullptr at its end. A pose
+/// chunk's pointer stays valid until the next call; a readings chunk's until
+/// the call after that (fusion reads the next chunk, on another thread,
+/// while it places this one), so a reader alternates two buffers.
 using PoseChunks = std::function<const PoseLog*()>;
 using ReadingChunks = std::function<const Readings*()>;
 /// Receives the image a chunk of readings at a time, in reading order: the
