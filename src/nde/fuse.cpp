@@ -200,7 +200,10 @@ class PoseWindow {
   /// the window holds max_rows rows.
   void reach(double t) {
     while (!ended_ && (log_.t_s.empty() || log_.t_s.back() < t) && log_.t_s.size() < max_rows_) {
-      const PoseLog* chunk = source_();
+      // The next chunk is read on another thread while the readings are
+      // placed; it is copied in before the one after it is asked for.
+      if (!ahead_.valid()) ahead_ = std::async(std::launch::async, source_);
+      const PoseLog* chunk = ahead_.get();
       if (!chunk) {
         ended_ = true;
         break;
@@ -212,6 +215,7 @@ class PoseWindow {
       log_.t_s.insert(log_.t_s.end(), chunk->t_s.begin(), chunk->t_s.end());
       log_.T_world_tool.insert(log_.T_world_tool.end(), chunk->T_world_tool.begin(),
                                chunk->T_world_tool.end());
+      ahead_ = std::async(std::launch::async, source_);
     }
   }
   /// Drops the rows before the last one at or before `t`.
@@ -237,6 +241,7 @@ class PoseWindow {
 
  private:
   const PoseChunks& source_;
+  std::future<const PoseLog*> ahead_;
   size_t max_rows_;
   PoseLog log_;
   bool ended_ = false;
