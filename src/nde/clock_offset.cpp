@@ -1,5 +1,7 @@
 #include "clock_offset.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -15,7 +17,8 @@ namespace {
 // One surface row of the toolpath, with the pose-log times at which the
 // TCP reached its first and its last waypoint.
 struct Row {
-  Eigen::Vector3d first, last;
+  Eigen::Vector3d first, last;            // the TCP at its first and last waypoint
+  Eigen::Vector3d first_spot, last_spot;  // the surface under them (standoff along tool z)
   double t_first = 0.0, t_last = 0.0;
 };
 
@@ -69,15 +72,17 @@ std::optional<double> extrapolated_time(const PoseLog& poses, const Eigen::Vecto
   return (st - b * sd) / n;
 }
 
-std::vector<Row> rows_in_pose_log(const PoseLog& poses, const Toolpath& path) {
+std::vector<Row> rows_in_pose_log(const PoseLog& poses, const Toolpath& path, double standoff_m) {
   std::vector<Row> rows;
   const auto& w = path.waypoints;
   for (size_t k = 0; k < w.size(); ++k) {
     if (w[k].kind != WaypointKind::surface) continue;
     const bool starts = k == 0 || w[k - 1].kind != WaypointKind::surface ||
                         w[k - 1].row != w[k].row || w[k - 1].segment != w[k].segment;
-    if (starts) rows.push_back({w[k].position(), w[k].position()});
+    const Eigen::Vector3d spot = w[k].T_world_tool * Eigen::Vector3d(0, 0, standoff_m);
+    if (starts) rows.push_back({w[k].position(), w[k].position(), spot, spot});
     rows.back().last = w[k].position();
+    rows.back().last_spot = spot;
   }
   // A row of one waypoint is never scanned along: no trigger edge, no direction.
   std::erase_if(rows, [](const Row& r) { return r.first == r.last; });
@@ -161,9 +166,9 @@ ClockOffset from_trigger(const Readings& r, const std::vector<Row>& rows, double
 // diagonal crack) to first order.
 class RowMismatch {
  public:
-  RowMismatch(const PoseLog& poses, const Readings& r, const std::vector<Row>& rows, size_t channel,
-              double bin)
-      : poses_(poses), r_(r), rows_(rows), channel_(channel), bin_(bin) {
+  RowMismatch(const PoseLog& poses, const std::vector<Eigen::Vector3d>& spots, const Readings& r,
+              const std::vector<Row>& rows, size_t channel, double bin)
+      : poses_(poses), spots_(spots), r_(r), rows_(rows), channel_(channel), bin_(bin) {
     for (size_t k = 1; k + 1 < rows.size(); ++k) {
       const Eigen::Vector3d d = rows[k].last - rows[k].first;
       if (d.dot(rows[k - 1].last - rows[k - 1].first) < 0 &&
@@ -196,8 +201,8 @@ class RowMismatch {
     std::vector<double> length(middles_.size());
     for (size_t m = 0; m < middles_.size(); ++m) {
       const Row& row = rows_[middles_[m]];
-      length[m] = (row.last - row.first).norm();
-      dir[m] = (row.last - row.first) / length[m];
+      length[m] = (row.last_spot - row.first_spot).norm();
+      dir[m] = (row.last_spot - row.first_spot) / length[m];
       const auto nb = static_cast<size_t>(std::ceil(length[m] / bin_)) + 1;
       for (size_t j = 0; j < 3; ++j)
         bins[3 * m + j] = {std::vector<double>(nb), std::vector<int>(nb)};
@@ -215,8 +220,7 @@ class RowMismatch {
       while (p + 1 < poses_.t_s.size() && poses_.t_s[p + 1] < t) ++p;
       if (p + 1 >= poses_.t_s.size() || t < poses_.t_s[p]) continue;
       const double f = (t - poses_.t_s[p]) / (poses_.t_s[p + 1] - poses_.t_s[p]);
-      const Eigen::Vector3d x = (1 - f) * poses_.T_world_tool[p].translation() +
-                                f * poses_.T_world_tool[p + 1].translation();
+      const Eigen::Vector3d x = (1 - f) * spots_[p] + f * spots_[p + 1];
       // The triples this row is in: as the middle (j = 1) or beside one.
       for (size_t j = 0; j < 3; ++j) {
         if (r + 1 < j) continue;
@@ -224,7 +228,7 @@ class RowMismatch {
         const auto it = std::lower_bound(middles_.begin(), middles_.end(), middle);
         if (it == middles_.end() || *it != middle) continue;
         const auto m = static_cast<size_t>(it - middles_.begin());
-        const double along = (x - rows_[middle].first).dot(dir[m]);
+        const double along = (x - rows_[middle].first_spot).dot(dir[m]);
         if (along < 0 || along > length[m]) continue;
         const auto b = static_cast<size_t>(along / bin_);
         bins[3 * m + j].sum[b] += value;
@@ -249,6 +253,7 @@ class RowMismatch {
 
  private:
   const PoseLog& poses_;
+  const std::vector<Eigen::Vector3d>& spots_;  // per pose row: where its axis met the part
   const Readings& r_;
   const std::vector<Row>& rows_;
   size_t channel_;
@@ -257,14 +262,29 @@ class RowMismatch {
 };
 
 ClockOffset from_bidirectional_rows(const PoseLog& poses, const Readings& r,
-                                    const std::vector<Row>& rows, size_t channel, double period) {
+                                    const std::vector<Row>& rows, size_t channel, double period,
+                                    const raycast::Scene* scene, double standoff_m) {
+  // Readings are binned where the probe looked, not where the TCP was: on a
+  // sloped or rippled part the TCP stands off the surface sideways, by an
+  // amount that differs from row to row.
+  std::vector<Eigen::Vector3d> spots(poses.t_s.size());
+  tbb::parallel_for(size_t{0}, spots.size(), [&](size_t p) {
+    const Pose& T = poses.T_world_tool[p];
+    const Eigen::Vector3d z = T.linear().col(2);
+    spots[p] = T.translation() + standoff_m * z;
+    if (!scene) return;
+    const double back = 0.01;
+    const raycast::Hit h =
+        scene->intersect({T.translation() - back * z, z, back + standoff_m + 0.05});
+    if (h.is_hit()) spots[p] = T.translation() + (h.t - back) * z;
+  });
   // Bins of two reading spacings along a row (at least 0.2 mm).
   std::vector<double> speeds;
   for (const Row& row : rows)
     if (row.t_last > row.t_first)
       speeds.push_back((row.last - row.first).norm() / (row.t_last - row.t_first));
   const double speed = speeds.empty() ? 0.05 : median(speeds);
-  const RowMismatch mismatch(poses, r, rows, channel, std::max(2 * speed * period, 0.0002));
+  const RowMismatch mismatch(poses, spots, r, rows, channel, std::max(2 * speed * period, 0.0002));
   if (!mismatch.has_rows())
     throw InputError(
         "fuse: clock_offset estimate: no trigger column and no three neighbouring rows scanned "
@@ -322,16 +342,17 @@ ClockOffset from_bidirectional_rows(const PoseLog& poses, const Readings& r,
 }  // namespace
 
 ClockOffset estimate_clock_offset(const PoseLog& poses, const Readings& readings,
-                                  const Toolpath* toolpath, size_t value_channel) {
+                                  const Toolpath* toolpath, size_t value_channel,
+                                  const raycast::Scene* scene, double standoff_m) {
   if (!toolpath)
     throw InputError(
         "fuse: clock_offset estimate needs the toolpath (the job's toolpath:, --toolpath) to know "
         "the rows");
-  const std::vector<Row> rows = rows_in_pose_log(poses, *toolpath);
+  const std::vector<Row> rows = rows_in_pose_log(poses, *toolpath, standoff_m);
   if (rows.empty()) throw InputError("fuse: clock_offset estimate: the toolpath has no rows");
   const double period = reading_period(readings);
   if (!readings.trigger.empty()) return from_trigger(readings, rows, period);
-  return from_bidirectional_rows(poses, readings, rows, value_channel, period);
+  return from_bidirectional_rows(poses, readings, rows, value_channel, period, scene, standoff_m);
 }
 
 }  // namespace nde5d::nde

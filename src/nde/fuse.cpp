@@ -290,11 +290,12 @@ std::vector<Element> array_elements(const std::vector<std::string>& channels,
 }  // namespace
 
 ClockOffset clock_offset(const PoseLog& poses, const Readings& readings, const Toolpath* toolpath,
-                         const FuseOptions& o) {
+                         const FuseOptions& o, const raycast::Scene* scene) {
   if (readings.is_by_waypoint) return {0.0, 0.0, "none (point by point)", 0.0};
   if (o.clock_offset_s) return {*o.clock_offset_s, 0.0, "given", 0.0};
   return estimate_clock_offset(poses, readings, toolpath,
-                               array_elements(readings.channels, o).front().channel);
+                               array_elements(readings.channels, o).front().channel, scene,
+                               o.standoff_m);
 }
 
 NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseChunks& poses,
@@ -494,7 +495,7 @@ NdeImage fuse(const Mesh& mesh, const raycast::Scene& scene, const PoseLog& pose
   if (readings.is_by_waypoint && !toolpath)
     throw InputError(
         "fuse: readings by waypoint need the toolpath (the job's toolpath:, --toolpath)");
-  const ClockOffset clock = clock_offset(poses, readings, toolpath, o);
+  const ClockOffset clock = clock_offset(poses, readings, toolpath, o, &scene);
   bool poses_given = false, readings_given = false;
   std::vector<NdePoint> points;
   std::vector<double> channel_values;

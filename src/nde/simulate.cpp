@@ -277,8 +277,8 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
   // The readings, at the true pose of the time each was taken.
   const auto count = static_cast<size_t>(std::floor(out.duration_s * o.reading_rate_hz)) + 1;
   const size_t elements = o.array ? static_cast<size_t>(o.array->elements) : 0;
-  const size_t kChannels = 3 + elements;
-  std::vector<double> values(count * kChannels);
+  const size_t channels = 3 + elements;
+  std::vector<double> values(count * channels);
   std::vector<double> stamp(count);
   std::vector<signed char> trigger(count), kept(count);
   const size_t per = o.ascans ? static_cast<size_t>(o.ascans->samples) : 0;
@@ -331,10 +331,9 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
     // ec_amp: lift-off scales the coil's coupling (none in the air); ec_phase (degrees) grows
     // with the depth of what it sees; ut_amp (% of full screen height) is a
     // gate on the defect echo over the material's noise, 0 in the air.
-    values[k * kChannels + 0] = lift * (0.1 + ec_sum) + o.noise * gaussian(o.seed, ec, k);
-    values[k * kChannels + 1] =
-        10.0 + 60.0 * phase_sum + 5.0 * o.noise * gaussian(o.seed, phase, k);
-    values[k * kChannels + 2] =
+    values[k * channels + 0] = lift * (0.1 + ec_sum) + o.noise * gaussian(o.seed, ec, k);
+    values[k * channels + 1] = 10.0 + 60.0 * phase_sum + 5.0 * o.noise * gaussian(o.seed, phase, k);
+    values[k * channels + 2] =
         ut_back * (5.0 + 75.0 * std::min(ut_sum, 1.2)) + 75.0 * o.noise * gaussian(o.seed, ut, k);
     // An array's coils: each sees what lies under its own axis.
     for (size_t e = 0; e < elements; ++e) {
@@ -349,7 +348,7 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
                  ec_strength(s.d.defect.kind);
         value = std::exp(-std::max(0.0, he.t - 0.01 - o.standoff_m) / o.liftoff_m) * (0.1 + sum);
       }
-      values[k * kChannels + 3 + e] = value + o.noise * gaussian(o.seed, array_ec, k * 1024 + e);
+      values[k * channels + 3 + e] = value + o.noise * gaussian(o.seed, array_ec, k * 1024 + e);
     }
   });
   Readings& r = out.readings;
@@ -358,8 +357,8 @@ SimulatedScan simulate(const Mesh& mesh, const raycast::Scene& scene, const Tool
   for (size_t k = 0; k < count; ++k) {
     if (!kept[k]) continue;
     r.t_s.push_back(stamp[k]);
-    r.values.insert(r.values.end(), values.begin() + static_cast<long>(k * kChannels),
-                    values.begin() + static_cast<long>((k + 1) * kChannels));
+    r.values.insert(r.values.end(), values.begin() + static_cast<long>(k * channels),
+                    values.begin() + static_cast<long>((k + 1) * channels));
     if (o.has_trigger) r.trigger.push_back(trigger[k]);
     r.line.push_back(r.line.size() + 2);
     out.ascans.insert(out.ascans.end(), waves.begin() + static_cast<long>(k * per),

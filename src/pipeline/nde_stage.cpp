@@ -177,7 +177,7 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
     if (!gated)
       whole = nde::parse_readings(io::read_text_file(*job.readings), job.readings->string());
     return nde::clock_offset(poses, gated ? *gated : whole, toolpath ? &*toolpath : nullptr,
-                             job.fuse);
+                             job.fuse, &scene);
   });
 
   FuseSummary s;

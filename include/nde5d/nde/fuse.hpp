@@ -163,9 +163,10 @@ PoseLog poses_from_joints(const JointLog& joints, const kin::RobotModel& robot,
                           const kin::CellFrames& cell);
 
 /// The clock offset fusion uses: none point by point, the given one, or
-/// estimated from the logs (see fuse). Throws as fuse does.
+/// estimated from the logs (see fuse; with `scene`, rows scanned both ways
+/// are compared where the probe looked on the part). Throws as fuse does.
 ClockOffset clock_offset(const PoseLog& poses, const Readings& readings, const Toolpath* toolpath,
-                         const FuseOptions& options);
+                         const FuseOptions& options, const raycast::Scene* scene = nullptr);
 
 /// The next chunk of a log, in time order; nullptr at its end. A pose
 /// chunk's pointer stays valid until the next call; a readings chunk's until
