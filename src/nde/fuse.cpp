@@ -320,7 +320,8 @@ NdeImage fuse_stream(const Mesh& mesh, const raycast::Scene& scene, const PoseCh
   while (const Readings* chunk = ahead.get()) {
     ahead = std::async(std::launch::async, readings);
     const Readings& r = *chunk;
-    if (img.readings_in == 0) {
+    if (r.size() == 0) continue;
+    if (elements.empty()) {  // the first chunk: what is imaged
       img.channels = r.channels;
       elements = array_elements(r.channels, o);
       img.value_channel = elements.front().channel;
