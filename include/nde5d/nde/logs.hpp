@@ -82,9 +82,6 @@ std::vector<double> parse_times_csv(std::string_view text, const std::string& so
 /// How much of a log a reader holds at a time (whole lines).
 inline constexpr size_t kLogBlockBytes = size_t{8} << 20;
 
-class LineBlocks;
-class CsvBlocks;
-
 /// A pose or joint log read a block at a time, from a file or from bytes,
 /// its rows parsed on every core and checked as parse_pose_log checks them
 /// (time order across blocks too). Throws FileError as it does.
