@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "nde5d/core/error.hpp"
@@ -84,6 +85,23 @@ ScanTime estimate_time(const RobotModel& robot, const Toolpath& path, const Path
                            [&](const SegmentTime& s) { return s.segment == seg; });
     if (it == out.segments.end()) it = out.segments.insert(out.segments.end(), SegmentTime{seg});
     (is_scan ? it->scan_s : it->move_s) += t;
+  }
+  return out;
+}
+
+std::vector<double> move_times_s(const RobotModel& robot, const Toolpath& path,
+                                 const PathSolution& solution, const TimingOptions& options) {
+  options.validate();
+  const auto& w = path.waypoints;
+  if (solution.waypoints.size() != w.size())
+    throw InputError("move_times_s: the solution has " + std::to_string(solution.waypoints.size()) +
+                     " waypoints, the path " + std::to_string(w.size()));
+  std::vector<double> out(w.size(), 0.0);
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    bool is_estimated = false;
+    out[i] = move_time(robot, w[i - 1], w[i], solution.waypoints[i - 1], solution.waypoints[i],
+                       options, &is_estimated);
+    if (is_estimated) out[i] = std::numeric_limits<double>::quiet_NaN();
   }
   return out;
 }

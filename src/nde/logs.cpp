@@ -476,6 +476,20 @@ JointLog parse_joint_log(std::string_view text, const std::string& source) {
   return log;
 }
 
+namespace {
+
+// `from`'s rows after `to`'s (the same channels).
+void append_rows(Readings& to, const Readings& from) {
+  auto append = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
+  append(to.t_s, from.t_s);
+  append(to.waypoint, from.waypoint);
+  append(to.trigger, from.trigger);
+  append(to.values, from.values);
+  append(to.line, from.line);
+}
+
+}  // namespace
+
 struct ReadingsReader::Impl {
   CsvBlocks csv;
   std::optional<size_t> ct, cw, cg;
@@ -536,14 +550,8 @@ bool ReadingsReader::next(Readings& chunk) {
   bool more = false;
   while (chunk.line.empty() && (more = s.csv.next(pieces, parse))) {
     for (Piece<Readings>& p : pieces) {
-      auto append = [](auto& to, const auto& from) {
-        to.insert(to.end(), from.begin(), from.end());
-      };
-      append(chunk.t_s, p.rows.t_s);
-      append(chunk.waypoint, p.rows.waypoint);
-      append(chunk.trigger, p.rows.trigger);
-      append(chunk.values, p.rows.values);
-      append(chunk.line, p.lines);
+      p.rows.line = std::move(p.lines);
+      append_rows(chunk, p.rows);
       if (p.error) std::rethrow_exception(p.error);
     }
   }
@@ -560,12 +568,7 @@ Readings parse_readings(std::string_view text, const std::string& source) {
   all.channels = reader.channels();
   all.is_by_waypoint = reader.is_by_waypoint();
   while (reader.next(chunk)) {
-    auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
-    append(all.t_s, chunk.t_s);
-    append(all.waypoint, chunk.waypoint);
-    append(all.trigger, chunk.trigger);
-    append(all.values, chunk.values);
-    append(all.line, chunk.line);
+    append_rows(all, chunk);
   }
   return all;
 }

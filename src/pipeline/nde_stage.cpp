@@ -122,9 +122,10 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
   }
   Mesh mesh = read_part(job.mesh, report);
   compute_vertex_normals(mesh);
-  // A-scans are gated whole (their file is read whole); scalar readings and
-  // the pose log are streamed a block at a time.
-  std::optional<nde::Readings> gated;
+  // Readings held whole (streamed as one chunk): gated from A-scans (their
+  // file is read whole), or parsed whole to estimate the clock offset;
+  // otherwise scalar readings and the pose log stream a block at a time.
+  std::optional<nde::Readings> held;
   std::optional<nde::AScans> scans;  // kept for scan.nde
   if (job.ascans) {
     scans = nde::parse_npy(io::read_text_file(job.ascans->data), job.ascans->data.string());
@@ -135,12 +136,16 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
                                                       " time stamps for the " +
                                                       std::to_string(scans->count) +
                                                       " A-scans of " + job.ascans->data.string());
-    gated = nde::gate_features(*scans, times, job.ascans->setup);
+    held = nde::gate_features(*scans, times, job.ascans->setup);
     report["inputs"]["ascans"] = describe_input(job.ascans->data);
     report["inputs"]["ascan_times"] = describe_input(job.ascans->times);
   }
   const std::string pose_source = job.poses.string();
-  const bool is_joint_log = nde::PoseLogReader(job.poses).kind() == nde::PoseLogKind::joints;
+  // Each log is opened once: its header here, its rows streamed below.
+  nde::PoseLogReader pose_reader(job.poses);
+  std::optional<nde::ReadingsReader> reading_reader;
+  if (job.readings) reading_reader.emplace(*job.readings);
+  const bool is_joint_log = pose_reader.kind() == nde::PoseLogKind::joints;
   if (is_joint_log && !job.robot)
     throw FileError(pose_source, "is a joint log (t,j1..j6): the job needs a robot: section");
   // The logs' hashes are taken beside the fusion (they are its longest
@@ -160,24 +165,24 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
     }
   };
   timings.start("clock");
+  // Estimating the offset needs both logs whole: they are read whole, and
+  // streamed from memory after; a given offset streams them from the files.
+  std::optional<nde::PoseLog> whole_poses;
+  const bool by_waypoint = held ? held->is_by_waypoint : reading_reader->is_by_waypoint();
   const nde::ClockOffset clock = with_field([&] {
-    // Estimating the offset needs both logs whole; a given one streams.
-    nde::Readings whole;
-    const bool by_waypoint =
-        gated ? gated->is_by_waypoint : nde::ReadingsReader(*job.readings).is_by_waypoint();
     if (job.fuse.clock_offset_s || by_waypoint) {
-      whole.is_by_waypoint = by_waypoint;
-      return nde::clock_offset({}, whole, nullptr, job.fuse);
+      nde::Readings none;
+      none.is_by_waypoint = by_waypoint;
+      return nde::clock_offset({}, none, nullptr, job.fuse);
     }
     const std::string text = io::read_text_file(job.poses);
-    const nde::PoseLog poses = is_joint_log
-                                   ? nde::poses_from_joints(nde::parse_joint_log(text, pose_source),
-                                                            job.robot->robot, job.robot->cell)
-                                   : nde::parse_pose_log(text, pose_source);
-    if (!gated)
-      whole = nde::parse_readings(io::read_text_file(*job.readings), job.readings->string());
-    return nde::clock_offset(poses, gated ? *gated : whole, toolpath ? &*toolpath : nullptr,
-                             job.fuse, &scene);
+    whole_poses = is_joint_log ? nde::poses_from_joints(nde::parse_joint_log(text, pose_source),
+                                                        job.robot->robot, job.robot->cell)
+                               : nde::parse_pose_log(text, pose_source);
+    if (!held)
+      held = nde::parse_readings(io::read_text_file(*job.readings), job.readings->string());
+    return nde::clock_offset(*whole_poses, *held, toolpath ? &*toolpath : nullptr, job.fuse,
+                             &scene);
   });
 
   FuseSummary s;
@@ -185,22 +190,21 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
     // Pass 1: fuse, a chunk at a time, into a scratch file of points; the
     // drift fit and the value range see a fixed sample of them.
     timings.start("fuse");
-    nde::PoseLogReader pose_reader(job.poses);
     nde::PoseLog pose_chunk;
     nde::JointLog joint_chunk;
+    bool whole_given = false;
     const nde::PoseChunks poses = [&]() -> const nde::PoseLog* {
+      if (whole_poses) return std::exchange(whole_given, true) ? nullptr : &*whole_poses;
       if (!is_joint_log) return pose_reader.next(pose_chunk) ? &pose_chunk : nullptr;
       if (!pose_reader.next(joint_chunk)) return nullptr;
       pose_chunk = nde::poses_from_joints(joint_chunk, job.robot->robot, job.robot->cell);
       return &pose_chunk;
     };
-    std::optional<nde::ReadingsReader> reading_reader;
-    if (job.readings) reading_reader.emplace(*job.readings);
     nde::Readings reading_chunks[2];  // one placed while the next is read
     size_t which = 0;
-    bool gated_given = false;
+    bool held_given = false;
     const nde::ReadingChunks readings = [&]() -> const nde::Readings* {
-      if (gated) return std::exchange(gated_given, true) ? nullptr : &*gated;
+      if (held) return std::exchange(held_given, true) ? nullptr : &*held;
       nde::Readings& chunk = reading_chunks[which ^= 1];
       return reading_reader->next(chunk) ? &chunk : nullptr;
     };
@@ -412,36 +416,6 @@ SimulateJob load_simulate_job(const std::optional<fs::path>& job_file,
   return job;
 }
 
-namespace {
-
-// The time of the move into each waypoint as the robot makes it: along a
-// row the TCP at the scan speed unless a joint limits it, every other move
-// a synchronised joint move; a move with an unreachable end gets 0 (the
-// simulator then uses the TCP speeds). Counts the moves timed.
-std::vector<double> kinematic_move_times(const RobotJob& r, const Toolpath& path,
-                                         double scan_speed_mps, size_t& timed) {
-  const kin::PathSolution solution = kin::solve_path(r.robot, r.cell, path, r.solve);
-  kin::TimingOptions timing = r.timing;
-  timing.scan_speed_mps = scan_speed_mps;
-  const auto& w = path.waypoints;
-  std::vector<double> t(w.size(), 0.0);
-  timed = 0;
-  for (size_t k = 1; k < w.size(); ++k) {
-    const kin::WaypointJoints& a = solution.waypoints[k - 1];
-    const kin::WaypointJoints& b = solution.waypoints[k];
-    if (!a.is_reachable || !b.is_reachable) continue;
-    const bool row = w[k - 1].kind == WaypointKind::surface && w[k].kind == WaypointKind::surface &&
-                     w[k - 1].segment == w[k].segment && w[k - 1].row == w[k].row;
-    t[k] =
-        row ? kin::scan_move_time_s(r.robot, w[k - 1].position(), w[k].position(), a.q, b.q, timing)
-            : kin::joint_move_time_s(r.robot, a.q, b.q, timing.joint_speed_scale);
-    ++timed;
-  }
-  return t;
-}
-
-}  // namespace
-
 SimulateSummary run_simulate(const SimulateJob& job, const fs::path& out_dir, Progress* progress) {
   Timings timings(progress);
   Value options = Value::map();
@@ -458,11 +432,19 @@ SimulateSummary run_simulate(const SimulateJob& job, const fs::path& out_dir, Pr
   const Mesh mesh = read_part(job.mesh, report);
   timings.start("scene");
   const raycast::Scene scene(mesh);
+  // With a robot the arm times every move, as `nde5d solve` does (rows at
+  // the simulator's scan speed); a move with an unreachable end keeps the
+  // TCP speeds.
   std::vector<double> move_times;
   size_t timed = 0;
   if (job.robot) {
     timings.start("kinematics");
-    move_times = kinematic_move_times(*job.robot, path, job.options.scan_speed_mps, timed);
+    kin::TimingOptions timing = job.robot->timing;
+    timing.scan_speed_mps = job.options.scan_speed_mps;
+    move_times = kin::move_times_s(
+        job.robot->robot, path,
+        kin::solve_path(job.robot->robot, job.robot->cell, path, job.robot->solve), timing);
+    for (size_t k = 1; k < move_times.size(); ++k) timed += std::isfinite(move_times[k]) ? 1 : 0;
   }
   timings.start("simulate");
   const nde::SimulatedScan scan = [&] {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <numbers>
 
@@ -342,6 +344,22 @@ TEST(Timing, ScanRowsAtScanSpeedAndSegmentsAddUp) {
   EXPECT_NEAR(along, t.total_s(), 1e-9);
   // A jump across the panel costs a joint move, more than one scan step.
   EXPECT_GT(w(0, 700), w(0, 1));
+  // Move by move (the simulator's timeline), the same total.
+  const std::vector<double> moves = move_times_s(robot, path, s, o);
+  ASSERT_EQ(moves.size(), path.waypoints.size());
+  EXPECT_EQ(moves[0], 0.0);
+  double total = 0.0;
+  for (size_t i = 1; i < moves.size(); ++i) {
+    EXPECT_NEAR(moves[i], w(static_cast<int>(i) - 1, static_cast<int>(i)), 1e-12) << i;
+    total += moves[i];
+  }
+  EXPECT_NEAR(total, t.total_s(), 1e-9);
+  // An unreachable end is NaN there, not a guess.
+  PathSolution cut = s;
+  cut.waypoints[5].is_reachable = false;
+  const std::vector<double> holed = move_times_s(robot, path, cut, o);
+  EXPECT_TRUE(std::isnan(holed[5]) && std::isnan(holed[6]));
+  EXPECT_EQ(holed[4], moves[4]);
 
   o.scan_speed_mps = 0.0;
   EXPECT_THROW(estimate_time(robot, path, s, o), OptionError);

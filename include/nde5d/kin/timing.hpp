@@ -65,6 +65,13 @@ struct ScanTime {
 ScanTime estimate_time(const RobotModel& robot, const Toolpath& path, const PathSolution& solution,
                        const TimingOptions& options);
 
+/// Each move's time as estimate_time counts it: element i is the move into
+/// waypoint i (0 for the first), NaN where an end is unreachable (which
+/// estimate_time times as TCP distance at scan speed). Throws as
+/// estimate_time does.
+std::vector<double> move_times_s(const RobotModel& robot, const Toolpath& path,
+                                 const PathSolution& solution, const TimingOptions& options);
+
 /// A weight for order::OrderOptions::time_cost: seconds from waypoint i to
 /// waypoint j of `path` (any order), using the joints solve_path finds for
 /// `path` as given (so each segment keeps one configuration). Same-row surface
