@@ -99,9 +99,8 @@ TEST(NdeStream, LogsReadInBlocksAreTheWholeLogs) {
 
 // fuse() and fuse_stream over readers of small blocks with a small pose
 // window: the same points, in the same order, and the same counts.
-void expect_streams_as_whole(const ScanCase& c, const nde::SimulatedScan& scan,
-                             const nde::PoseLog& poses, const nde::Readings& readings, size_t block,
-                             size_t window) {
+void expect_streams_as_whole(const ScanCase& c, const nde::PoseLog& poses,
+                             const nde::Readings& readings, size_t block, size_t window) {
   nde::FuseOptions o;
   o.clock_offset_s = c.sim.clock_offset_s;
   const nde::NdeImage whole = nde::fuse(c.mesh, *c.scene, poses, readings, &c.path, o);
@@ -134,7 +133,6 @@ void expect_streams_as_whole(const ScanCase& c, const nde::SimulatedScan& scan,
     EXPECT_NEAR((points[k].position - whole.points[k].position).norm(), 0.0, 1e-12);
     EXPECT_EQ(points[k].row, whole.points[k].row);
   }
-  (void)scan;
 }
 
 TEST(NdeStream, FusedInChunksIsFusedWhole) {
@@ -154,8 +152,8 @@ TEST(NdeStream, FusedInChunksIsFusedWhole) {
   for (size_t k = 100; k < r.size(); k += 997) r.values[k * r.channels.size()] = NAN;
   for (size_t k = 501; k + 1 < r.size(); k += 1999) r.t_s[k + 1] = r.t_s[k];
   r.t_s[0] = -5.0;
-  expect_streams_as_whole(c, scan, poses, r, 4096, 50);
-  expect_streams_as_whole(c, scan, poses, r, 1 << 16, 1 << 20);
+  expect_streams_as_whole(c, poses, r, 4096, 50);
+  expect_streams_as_whole(c, poses, r, 1 << 16, 1 << 20);
 
   // Sparse readings against a dense pose log: the window fills before the
   // next reading and is moved on.
@@ -163,7 +161,7 @@ TEST(NdeStream, FusedInChunksIsFusedWhole) {
   sparse.pose_rate_hz = 1000;
   sparse.reading_rate_hz = 20;
   const nde::SimulatedScan s2 = nde::simulate(c.mesh, *c.scene, c.path, sparse);
-  expect_streams_as_whole(c, s2, s2.poses, s2.readings, 2048, 8);
+  expect_streams_as_whole(c, s2.poses, s2.readings, 2048, 8);
 }
 
 }  // namespace
