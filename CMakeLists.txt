@@ -119,6 +119,8 @@ find_package(ZLIB REQUIRED)  # the C-scan PNG's deflate stream
 pkg_check_modules(hdf5 REQUIRED IMPORTED_TARGET hdf5)  # libhdf5-dev: scan.nde
 # libnanoflann-dev (header only): the k-d tree fusion finds each reading's waypoint in.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+# libxxhash-dev: the inputs' hashes in report.json (XXH3, gigabytes a second).
+pkg_check_modules(xxhash REQUIRED IMPORTED_TARGET libxxhash)
 nde5d_module(nde
   SOURCES src/nde/ascan.cpp src/nde/clock_offset.cpp src/nde/detrend.cpp src/nde/cscan_png.cpp src/nde/fuse.cpp src/nde/image.cpp
           src/nde/logs.cpp src/nde/nde_file.cpp src/nde/options_schema.cpp src/nde/ply_out.cpp
@@ -139,7 +141,7 @@ nde5d_module(pipeline
           src/pipeline/robot_stage.cpp src/pipeline/run_stage.cpp src/pipeline/solve_report.cpp
   PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan nde5d::depth nde5d::recon
          nde5d::kin nde5d::motion nde5d::post nde5d::nde
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::xxhash)
 target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
 
 # The CLI: one source per subcommand.

@@ -61,7 +61,7 @@ nde5d_test(reconstruct_family_tests
   LIBS nde5d::pipeline nde5d_scene_score)
 nde5d_test(cli_tests
   SOURCES cli/cli_test.cpp
-  LIBS nde5d::io nde5d::depth)
+  LIBS nde5d::io nde5d::depth nde5d::nde)
 add_dependencies(cli_tests nde5d)
 nde5d_test(post_tests
   SOURCES post/post_test.cpp post/golden_test.cpp post/parser_test.cpp post/from_path_test.cpp

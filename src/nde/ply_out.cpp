@@ -39,7 +39,7 @@ std::string ply_word(const std::string& name) {
 }  // namespace
 
 std::string nde_points_ply_header(const std::vector<std::string>& channels, size_t count,
-                                  bool with_element) {
+                                  bool with_element, bool fixed_length) {
   std::set<std::string> taken = {"x",     "y",           "z",       "nx",   "ny",
                                  "nz",    "red",         "green",   "blue", "t",
                                  "value", "uncertainty", "segment", "row",  "element"};
@@ -57,14 +57,39 @@ std::string nde_points_ply_header(const std::vector<std::string>& channels, size
   }
   out += "property float uncertainty\nproperty int segment\nproperty int row\n";
   if (with_element) out += "property int element\n";
+  if (fixed_length) {
+    // The first comment line is padded so that any count up to 20 digits
+    // gives a header of the same length.
+    const size_t at = out.find(" NDE points") + 11;
+    out.insert(at, 20 - std::to_string(count).size(), ' ');
+  }
   return out + "end_header\n";
+}
+
+size_t nde_points_record_bytes(size_t channels, bool with_element) {
+  return 51 + 4 * channels + (with_element ? 4 : 0);
+}
+
+void recolour_nde_points(char* records, size_t count, size_t record_bytes, const Normalization& n,
+                         const ValueRange& range) {
+  constexpr size_t kColour = 24, kValue = 35;  // x..nz, then rgb; t, then value
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 4096),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t k = r.begin(); k < r.end(); ++k) {
+                        char* rec = records + k * record_bytes;
+                        float value = 0;
+                        std::memcpy(&value, rec + kValue, sizeof value);
+                        const Rgb c = colour(n, range, value);
+                        std::memcpy(rec + kColour, c.data(), 3);
+                      }
+                    });
 }
 
 void append_nde_points(std::string& out, const NdeImage& chunk, const Normalization& n,
                        const ValueRange& range) {
   // Fixed-size records, encoded in parallel blocks at their offsets.
   const size_t nc = chunk.channels.size();
-  const size_t record = 51 + 4 * nc + (chunk.is_array ? 4 : 0);
+  const size_t record = nde_points_record_bytes(nc, chunk.is_array);
   const size_t at = out.size();
   out.resize(at + chunk.points.size() * record);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, chunk.points.size(), 4096),
@@ -75,7 +100,9 @@ void append_nde_points(std::string& out, const NdeImage& chunk, const Normalizat
                         rec.clear();
                         for (int a = 0; a < 3; ++a) put(rec, static_cast<float>(p.position[a]));
                         for (int a = 0; a < 3; ++a) put(rec, static_cast<float>(p.normal[a]));
-                        for (std::uint8_t c : colour(n, range, p.value)) put(rec, c);
+                        // By the value as stored, as recolour_nde_points colours it.
+                        for (std::uint8_t c : colour(n, range, static_cast<float>(p.value)))
+                          put(rec, c);
                         put(rec, p.t_s);
                         put(rec, static_cast<float>(p.value));
                         for (size_t c = 0; c < nc; ++c)

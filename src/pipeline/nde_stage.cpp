@@ -64,6 +64,10 @@ class BinaryFile {
   void read_exactly(void* data, size_t bytes) {
     if (bytes && !read(data, bytes)) throw FileError(name_, "read failed");
   }
+  void seek(size_t offset) {
+    if (std::fseek(file_, static_cast<long>(offset), SEEK_SET) != 0)
+      throw FileError(name_, "seek failed");
+  }
   void close() {
     const bool ok = std::fclose(std::exchange(file_, nullptr)) == 0;
     if (!ok) throw FileError(name_, "write failed");
@@ -73,6 +77,29 @@ class BinaryFile {
   std::FILE* file_;
   std::string name_;
 };
+
+// Colours nde_points.ply's `count` records in place, a block at a time, by
+// their stored values, and writes its final header over the placeholder.
+void colour_points_file(const fs::path& path, const std::string& name, const std::string& header,
+                        size_t count, size_t record, const nde::Normalization& n,
+                        const nde::ValueRange& range) {
+  BinaryFile f(path, name, "r+b");
+  f.seek(0);
+  f.write(header);
+  const size_t per_block = std::max<size_t>(1, (size_t{8} << 20) / record);
+  std::vector<char> block;
+  for (size_t done = 0; done < count; done += per_block) {
+    const size_t k = std::min(per_block, count - done);
+    const size_t at = header.size() + done * record;
+    block.resize(k * record);
+    f.seek(at);
+    f.read_exactly(block.data(), block.size());
+    nde::recolour_nde_points(block.data(), k, record, n, range);
+    f.seek(at);
+    f.write(block.data(), block.size());
+  }
+  f.close();
+}
 
 nlohmann::json clock_json(const nde::ClockOffset& c) {
   return {{"offset_s", c.offset_s},
@@ -187,8 +214,6 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
 
   FuseSummary s;
   write_outputs(out_dir, report, timings, [&](io::StagedOutput& out) {
-    // Pass 1: fuse, a chunk at a time, into a scratch file of points; the
-    // drift fit and the value range see a fixed sample of them.
     timings.start("fuse");
     nde::PoseLog pose_chunk;
     nde::JointLog joint_chunk;
@@ -208,22 +233,63 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
       nde::Readings& chunk = reading_chunks[which ^= 1];
       return reading_reader->next(chunk) ? &chunk : nullptr;
     };
+    const std::vector<std::string> channels = held ? held->channels : reading_reader->channels();
+    const bool is_array = job.fuse.array.has_value();
+    const size_t record = nde::nde_points_record_bytes(channels.size(), is_array);
+
+    // Each chunk of placed readings is drawn into the point files, onto the
+    // mesh and into the C-scans. With no drift to take out and no readings
+    // below the surface, that happens as they are placed (one pass) and the
+    // points are coloured in place once the value range is known; otherwise
+    // pass 1 spills them to a scratch file, the drift fit and the value
+    // range see a fixed sample of them, and pass 2 draws them.
+    bool has_depth = false;
+    for (const std::string& c : channels) has_depth = has_depth || c.ends_with("_depth");
+    const bool one_pass = job.fuse.detrend == nde::Detrend::none && !has_depth;
+    nde::MeshValues on_mesh(mesh, job.footprint_m);
+    std::optional<nde::CScanGrids> grids;
+    if (toolpath) grids.emplace(*toolpath, nde::finest_cell(job.fuse), scans.has_value());
+    const fs::path points_path = out.stage_path("nde_points.ply");
+    const std::string points_name = (out_dir / "nde_points.ply").string();
+    std::optional<BinaryFile> points, volume;
+    std::optional<size_t> depth_channel;  // readings below the surface
+    std::string body;
+    auto draw = [&](const nde::NdeImage& chunk, const nde::ValueRange& range) {
+      body.clear();
+      nde::append_nde_points(body, chunk, job.normalization, range);
+      points->write(body);
+      if (volume) {
+        body.clear();
+        nde::append_nde_volume(body, chunk, *depth_channel, job.normalization, range);
+        volume->write(body);
+      }
+      on_mesh.add(chunk);
+      if (grids) grids->add(chunk);
+    };
+    if (one_pass) {
+      points.emplace(points_path, points_name, "wb");
+      points->write(nde::nde_points_ply_header(channels, 0, is_array, true));
+    }
+
+    std::optional<BinaryFile> spill;
     const fs::path spill_path = out.scratch_path("nde_points.bin");
-    BinaryFile spill(spill_path, spill_path.string(), "wb");
+    if (!one_pass) spill.emplace(spill_path, spill_path.string(), "wb");
     nde::DetrendFit drift(job.fuse.detrend, job.fuse.detrend_degree);
     constexpr size_t kRangeSample = size_t{1} << 18;
     std::vector<nde::NdePoint> sample;
     size_t sampled = 0, imaged = 0;
-    std::vector<std::string> channels;
     const nde::NdeImage counts = with_field([&] {
       return nde::fuse_stream(mesh, scene, poses, readings, toolpath ? &*toolpath : nullptr,
                               job.fuse, clock, [&](nde::NdeImage&& chunk) {
-                                channels = chunk.channels;
                                 const std::uint64_t n = chunk.points.size();
-                                spill.write(&n, sizeof n);
-                                spill.write(chunk.points.data(), n * sizeof(nde::NdePoint));
-                                spill.write(chunk.channel_values.data(),
-                                            chunk.channel_values.size() * sizeof(double));
+                                if (spill) {
+                                  spill->write(&n, sizeof n);
+                                  spill->write(chunk.points.data(), n * sizeof(nde::NdePoint));
+                                  spill->write(chunk.channel_values.data(),
+                                               chunk.channel_values.size() * sizeof(double));
+                                } else {
+                                  draw(chunk, {0.0, 1.0});  // coloured below
+                                }
                                 for (const nde::NdePoint& p : chunk.points) {
                                   drift.add(p);
                                   const size_t slot = nde::reservoir_slot(sampled++, kRangeSample);
@@ -235,68 +301,55 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
                                 imaged += n;
                               });
     });
-    spill.close();
+    if (spill) spill->close();
     drift.fit();
     std::vector<double> values;
     for (const nde::NdePoint& p : sample) values.push_back(p.value - drift.drift(p));
     const nde::ValueRange range = nde::value_range(job.normalization, values);
-    if (channels.empty()) channels = counts.channels;
 
-    // Readings below the surface: the imaged depth channel, or the first one.
-    std::optional<size_t> depth_channel;
-    for (size_t c = 0; c < channels.size(); ++c)
-      if (channels[c].ends_with("_depth") && (!depth_channel || c == counts.value_channel))
-        depth_channel = c;
-
-    // Pass 2: the drift out, then each chunk drawn into the point files,
-    // onto the mesh and into the C-scans.
     timings.start("image");
-    nde::MeshValues on_mesh(mesh, job.footprint_m);
-    std::optional<nde::CScanGrids> grids;
-    if (toolpath) grids.emplace(*toolpath, nde::finest_cell(job.fuse), scans.has_value());
-    size_t below = 0;
-    auto for_each_chunk = [&](const std::function<void(nde::NdeImage&)>& f) {
-      BinaryFile in(spill_path, spill_path.string(), "rb");
-      nde::NdeImage chunk;
-      chunk.channels = channels;
-      chunk.value_channel = counts.value_channel;
-      chunk.is_array = counts.is_array;
-      for (std::uint64_t n = 0; in.read(&n, sizeof n);) {
-        chunk.points.resize(n);
-        chunk.channel_values.resize(n * channels.size());
-        in.read_exactly(chunk.points.data(), n * sizeof(nde::NdePoint));
-        in.read_exactly(chunk.channel_values.data(), chunk.channel_values.size() * sizeof(double));
-        for (nde::NdePoint& p : chunk.points) p.value -= drift.drift(p);
-        f(chunk);
+    size_t below = 0;  // nde_volume.ply's points
+    if (one_pass) {
+      points->close();
+      colour_points_file(points_path, points_name,
+                         nde::nde_points_ply_header(channels, imaged, is_array, true), imaged,
+                         record, job.normalization, range);
+    } else {
+      // The imaged depth channel, or the first one.
+      for (size_t c = 0; c < channels.size(); ++c)
+        if (channels[c].ends_with("_depth") && (!depth_channel || c == counts.value_channel))
+          depth_channel = c;
+      auto for_each_chunk = [&](const std::function<void(nde::NdeImage&)>& f) {
+        BinaryFile in(spill_path, spill_path.string(), "rb");
+        nde::NdeImage chunk;
+        chunk.channels = channels;
+        chunk.value_channel = counts.value_channel;
+        chunk.is_array = is_array;
+        for (std::uint64_t n = 0; in.read(&n, sizeof n);) {
+          chunk.points.resize(n);
+          chunk.channel_values.resize(n * channels.size());
+          in.read_exactly(chunk.points.data(), n * sizeof(nde::NdePoint));
+          in.read_exactly(chunk.channel_values.data(),
+                          chunk.channel_values.size() * sizeof(double));
+          for (nde::NdePoint& p : chunk.points) p.value -= drift.drift(p);
+          f(chunk);
+        }
+      };
+      if (depth_channel)
+        for_each_chunk(
+            [&](nde::NdeImage& chunk) { below += nde::nde_volume_count(chunk, *depth_channel); });
+      points.emplace(points_path, points_name, "wb");
+      points->write(nde::nde_points_ply_header(channels, imaged, is_array));
+      if (depth_channel) {
+        volume.emplace(out.stage_path("nde_volume.ply"), (out_dir / "nde_volume.ply").string(),
+                       "wb");
+        volume->write(nde::nde_volume_ply_header(channels[*depth_channel], below));
       }
-    };
-    if (depth_channel)
-      for_each_chunk(
-          [&](nde::NdeImage& chunk) { below += nde::nde_volume_count(chunk, *depth_channel); });
-    BinaryFile points(out.stage_path("nde_points.ply"), (out_dir / "nde_points.ply").string(),
-                      "wb");
-    points.write(nde::nde_points_ply_header(channels, imaged, job.fuse.array.has_value()));
-    std::optional<BinaryFile> volume;
-    if (depth_channel) {
-      volume.emplace(out.stage_path("nde_volume.ply"), (out_dir / "nde_volume.ply").string(), "wb");
-      volume->write(nde::nde_volume_ply_header(channels[*depth_channel], below));
+      for_each_chunk([&](nde::NdeImage& chunk) { draw(chunk, range); });
+      points->close();
+      if (volume) volume->close();
     }
-    std::string body;
-    for_each_chunk([&](nde::NdeImage& chunk) {
-      body.clear();
-      nde::append_nde_points(body, chunk, job.normalization, range);
-      points.write(body);
-      if (volume) {
-        body.clear();
-        nde::append_nde_volume(body, chunk, *depth_channel, job.normalization, range);
-        volume->write(body);
-      }
-      on_mesh.add(chunk);
-      if (grids) grids->add(chunk);
-    });
-    points.close();
     s.files.push_back("nde_points.ply");
-    if (volume) volume->close();
     const std::vector<double> mesh_values = on_mesh.values();
     const std::vector<nde::CScan> cscans = grids ? grids->cscans() : std::vector<nde::CScan>{};
 

@@ -1,8 +1,11 @@
 #include "report.hpp"
 #include "stages.hpp"
 
+#include <xxhash.h>
+
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 #include "nde5d/core/error.hpp"
@@ -50,21 +53,22 @@ void write_outputs(const std::filesystem::path& out_dir, nlohmann::json& report,
 nlohmann::json describe_input(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path.string(), "cannot open for reading");
-  std::uint64_t hash = 1469598103934665603ull;
+  std::unique_ptr<XXH3_state_t, decltype(&XXH3_freeState)> state(XXH3_createState(),
+                                                                 &XXH3_freeState);
+  XXH3_64bits_reset(state.get());
   std::uint64_t bytes = 0;
   std::vector<char> buf(1 << 20);
   while (in) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
     const auto n = static_cast<size_t>(in.gcount());
-    for (size_t i = 0; i < n; ++i) {
-      hash ^= static_cast<unsigned char>(buf[i]);
-      hash *= 1099511628211ull;
-    }
+    XXH3_64bits_update(state.get(), buf.data(), n);
     bytes += n;
   }
+  if (in.bad()) throw FileError(path.string(), "read failed");
   char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
-  return {{"path", path.string()}, {"bytes", bytes}, {"fnv1a64", hex}};
+  std::snprintf(hex, sizeof hex, "%016llx",
+                static_cast<unsigned long long>(XXH3_64bits_digest(state.get())));
+  return {{"path", path.string()}, {"bytes", bytes}, {"xxh3_64", hex}};
 }
 
 nlohmann::json order_report_json(const order::OrderReport& report) {

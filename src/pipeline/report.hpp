@@ -33,7 +33,7 @@ class Timings {
   Clock::time_point first_{};
 };
 
-/// Path, size and 64-bit FNV-1a hash of an input file, so a report says
+/// Path, size and 64-bit XXH3 hash (`xxh3_64`) of an input file, so a report says
 /// exactly which bytes it was made from.
 nlohmann::json describe_input(const std::filesystem::path& path);
 

@@ -14,6 +14,8 @@
 #include "nde5d/io/depth_io.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/nde/formats.hpp"
+#include "nde5d/nde/fuse.hpp"
 
 namespace {
 
@@ -619,6 +621,50 @@ TEST(CliNde, SimulatesThenFusesAndEveryReadingIsCounted) {
   EXPECT_EQ(truth["defects"].size(), 1u);
   expect_reruns_identically("fuse", "--job " + s.job.string(), s.dir, s.dir / "fused_again",
                             {"nde_points.ply", "nde_mesh.ply", "cscan.png", "cscan.npy"});
+}
+
+// nde5d fuse draws the points as it places them (no drift to take out) or
+// from its scratch file (with a drift); either way nde_points.ply holds the
+// image nde::fuse makes of the same logs in memory.
+TEST(CliNde, ThePointFileIsTheImageFusedInMemory) {
+  const ScanFiles s = simulated_scan("nde_points_file");
+  const nde5d::Mesh mesh = nde5d::io::read_mesh(s.dir / "plate.ply");
+  const nde5d::raycast::Scene scene(mesh);
+  const nde5d::Toolpath path =
+      nde5d::io::toolpath_from_csv(read(s.dir / "plan" / "toolpath.csv"), "toolpath.csv");
+  const nde5d::nde::PoseLog poses =
+      nde5d::nde::parse_pose_log(read(s.dir / "sim" / "poses.csv"), "p");
+  const nde5d::nde::Readings readings =
+      nde5d::nde::parse_readings(read(s.dir / "sim" / "readings.csv"), "r");
+  auto body = [](const std::string& ply) { return ply.substr(ply.find("end_header\n") + 11); };
+  for (const char* detrend : {"none", "row_median"}) {
+    const fs::path out = s.dir / (std::string("fused_") + detrend);
+    const Result r =
+        run("fuse --job " + s.job.string() +
+                " --clock-offset '23 ms' --set fuse.detrend=" + detrend + " --out " + out.string(),
+            s.dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto report = nlohmann::json::parse(read(out / "report.json"))["nde"];
+    nde5d::nde::FuseOptions o;
+    o.clock_offset_s = 0.023;
+    o.detrend = std::string(detrend) == "none" ? nde5d::nde::Detrend::none
+                                               : nde5d::nde::Detrend::row_median;
+    const nde5d::nde::NdeImage img = nde5d::nde::fuse(mesh, scene, poses, readings, &path, o);
+    const nde5d::nde::ValueRange range{report["value_range"]["low"].get<double>(),
+                                       report["value_range"]["high"].get<double>()};
+    const std::string file = read(out / "nde_points.ply");
+    EXPECT_NE(file.find("element vertex " + std::to_string(img.points.size()) + "\n"),
+              std::string::npos)
+        << detrend;
+    const std::string got = body(file), want = body(nde5d::nde::nde_points_ply(img, {}, range));
+    ASSERT_EQ(got.size(), want.size()) << detrend;
+    const size_t record = nde5d::nde::nde_points_record_bytes(img.channels.size(), false);
+    size_t differ = 0, first = 0;
+    for (size_t k = 0; k < got.size(); ++k)
+      if (got[k] != want[k] && differ++ == 0) first = k;
+    EXPECT_EQ(differ, 0u) << detrend << ": from record " << first / record << ", byte "
+                          << first % record;
+  }
 }
 
 // An eddy-current array through the job file: simulated with its coils,

@@ -18,10 +18,18 @@ namespace nde5d::nde {
 std::string nde_points_ply(const NdeImage& image, const Normalization& n, const ValueRange& range);
 /// nde_points.ply written a chunk at a time: the header for `count` points
 /// (`with_element` for an array's), then each chunk's records appended.
+/// A `fixed_length` header has the same length for any count, so it can be
+/// written before the count is known and rewritten in place after.
 std::string nde_points_ply_header(const std::vector<std::string>& channels, size_t count,
-                                  bool with_element);
+                                  bool with_element, bool fixed_length = false);
 void append_nde_points(std::string& out, const NdeImage& chunk, const Normalization& n,
                        const ValueRange& range);
+/// The size of one nde_points.ply record.
+size_t nde_points_record_bytes(size_t channels, bool with_element);
+/// Sets the colour of `count` records from their stored value: records
+/// written before the range was known are coloured by it after.
+void recolour_nde_points(char* records, size_t count, size_t record_bytes, const Normalization& n,
+                         const ValueRange& range);
 
 /// nde_volume.ply, binary little-endian: each reading with a finite depth in
 /// channel `depth_channel`, placed that far below its surface point along
