@@ -82,6 +82,14 @@ void run_job(const JobFlags& f) {
   if (s.robot)
     spdlog::info("robot: {} unreachable waypoints; scan time {:.1f} s; wrote {}/joints.csv",
                  s.unreachable, s.scan_time_s, f.out);
+  if (s.simulate)
+    spdlog::info("simulated {:.1f} s of scanning: {} poses, {} readings, {} defects",
+                 s.simulate->duration_s, s.simulate->poses, s.simulate->readings,
+                 s.simulate->defects);
+  if (s.fuse)
+    spdlog::info("NDE image: {} readings, {} imaged, {} set aside; clock offset {:.4f} s ({})",
+                 s.fuse->readings_in, s.fuse->imaged, s.fuse->set_aside, s.fuse->clock.offset_s,
+                 s.fuse->clock.method);
   spdlog::info("wrote {}/report.json", f.out);
   if (s.plan) judge_certificate(*s.plan, f.out);
 }

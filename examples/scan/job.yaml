@@ -1,9 +1,11 @@
 # A simulated eddy-current scan of three defects on the panel, fused into
-# the NDE image. Run (from the checkout):
-#   build/nde5d plan --job examples/scan/job.yaml --out out/scan/plan
-#   build/nde5d simulate --job examples/scan/job.yaml --toolpath out/scan/plan/toolpath.csv --out out/scan/sim
-#   build/nde5d fuse --job examples/scan/job.yaml --toolpath out/scan/plan/toolpath.csv \
-#       --poses out/scan/sim/poses.csv --readings out/scan/sim/readings.csv --out out/scan/image
+# the NDE image. Run (from the checkout), the whole chain into one folder:
+#   build/nde5d run examples/scan/job.yaml --out out/scan
+# or stage by stage (fuse given the logs of a real scan the same way):
+#   build/nde5d plan --job examples/scan/job.yaml --out out/scan-steps/plan
+#   build/nde5d simulate --job examples/scan/job.yaml --toolpath out/scan-steps/plan/toolpath.csv --out out/scan-steps/sim
+#   build/nde5d fuse --job examples/scan/job.yaml --toolpath out/scan-steps/plan/toolpath.csv \
+#       --poses out/scan-steps/sim/poses.csv --readings out/scan-steps/sim/readings.csv --out out/scan-steps/image
 mesh:
   path: ../panel/panel.ply
 plan:
@@ -30,9 +32,7 @@ simulate:
     - {type: flat_bottom_hole, at: [-0.69, -0.03, 0.22], diameter: 6 mm, depth: 2 mm}
     - {type: delamination, at: [-0.65, 0.02, 0.22], diameter: 10 mm, width: 5 mm, depth: 1 mm}
     - {type: crack, at: [-0.64, -0.03, 0.22], length: 15 mm, direction: [1, 1, 0], depth: 0 mm}
-fuse:
-  poses: poses.csv                 # given on the command line with --poses
-  readings: readings.csv           # and --readings
+fuse:                              # the logs: simulate's in nde5d run, --poses/--readings in nde5d fuse
   value: ec_amp
   clock_offset: estimate           # from the trigger column's edges
   standoff: 5 mm

@@ -171,6 +171,48 @@ void load_robot_model(RobotJob& job) {
   }
 }
 
+namespace {
+
+// `simulate:` and `fuse:` in nde5d run: both scan the planned path. With
+// `simulate:` the fusion takes the simulated logs, so the job names none.
+void decode_scan_sections(const Value& root, const schema::Context& ctx, Job& job) {
+  const Value* s = root.find("simulate");
+  const Value* f = root.find("fuse");
+  if ((s || f) && !job.plan)
+    throw OptionError(s ? "simulate" : "fuse", "needs a plan: section (the path it scans)");
+  if (s) {
+    job.simulate.emplace();
+    job.simulate->options = simulate_section_schema().decode(*s, "simulate", ctx);
+  }
+  if (!f) return;
+  Value fuse = *f;
+  if (s) {
+    for (const char* key : {"poses", "readings"})
+      if (fuse.has(key))
+        throw OptionError(std::string("fuse.") + key,
+                          "nde5d run fuses the scan its simulate: section makes; leave "
+                          "simulate: out to fuse a real scan's logs");
+    fuse.set("poses", Value::text("poses.csv"));  // the simulation's, set by run
+    if (Value* a = fuse.find("ascans")) {
+      if (!job.simulate->options.ascans)
+        throw OptionError("fuse.ascans", "needs simulate.ascans (the simulated waveforms)");
+      for (const char* key : {"data", "times"})
+        if (a->has(key))
+          throw OptionError(std::string("fuse.ascans.") + key,
+                            "nde5d run gates the waveforms its simulate: section makes");
+      a->set("data", Value::text("ascans.npy"));
+      a->set("times", Value::text("ascan_t.csv"));
+    } else {
+      fuse.set("readings", Value::text("readings.csv"));
+    }
+  }
+  job.fuse = fuse_section_schema().decode(fuse, "fuse", ctx);
+  if (job.fuse->readings.has_value() == job.fuse->ascans.has_value())
+    throw OptionError("fuse.readings", "give the readings or fuse.ascans (exactly one)");
+}
+
+}  // namespace
+
 Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override>& overrides) {
   const auto [root, ctx] = load_tree(job_file, overrides);
   Job job = decode_naming_file(job_file, [&] {
@@ -198,6 +240,7 @@ Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override
     if (job.plan && job.plan->organize && job.plan->organize->weight == order::Weight::time &&
         !job.robot)
       throw OptionError("order.weight", "time needs a robot: section to time the moves");
+    decode_scan_sections(root, ctx, job);
     return job;
   });
   // Every option is checked; now the first input file is read.

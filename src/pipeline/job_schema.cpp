@@ -394,6 +394,19 @@ Value encode_job(const Job& job) {
     out.set("reconstruct", reconstruct_section_schema().encode(*job.reconstruct));
   if (job.robot) out.set("robot", robot_section_schema().encode(*job.robot));
   if (job.post) out.set("post", post_section_schema().encode(*job.post));
+  if (job.simulate) out.set("simulate", simulate_section_schema().encode(job.simulate->options));
+  if (job.fuse) {
+    Value fuse = fuse_section_schema().encode(*job.fuse);
+    if (job.simulate) {  // the logs are the simulation's: not options
+      fuse.erase("poses");
+      fuse.erase("readings");
+      if (Value* a = fuse.find("ascans")) {
+        a->erase("data");
+        a->erase("times");
+      }
+    }
+    out.set("fuse", fuse);
+  }
   return out;
 }
 

@@ -42,7 +42,8 @@ nlohmann::json mesh_json(const io::MeshReport& r, const Mesh& mesh) {
 }  // namespace
 
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
-                      const TimeWeight& time_weight, Timings& timings, nlohmann::json& report) {
+                      const TimeWeight& time_weight, Timings& timings, nlohmann::json& report,
+                      bool keep_mesh) {
   timings.start("load");
   PlanOutcome outcome;
   std::optional<Mesh>& mesh = outcome.mesh;
@@ -87,8 +88,8 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
       report["inputs"]["obstacles"].push_back(describe_input(o.path));
     }
     timings.start("cell");  // the part's and obstacles' scenes for linking and checking
-    const motion::Cell cell(std::move(*mesh), std::move(obstacles));
-    mesh.reset();
+    const motion::Cell cell(keep_mesh ? Mesh(*mesh) : std::move(*mesh), std::move(obstacles));
+    if (!keep_mesh) mesh.reset();
     motion::SafetyOptions safety;
     safety.standoff_m = job.plan.standoff_m;
     if (job.motion) safety = job.motion->link.safety;

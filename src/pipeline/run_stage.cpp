@@ -1,11 +1,93 @@
 #include "nde5d/pipeline/run_stage.hpp"
 
+#include <fstream>
+#include <map>
+
 #include "job_schema.hpp"
+#include "nde5d/core/error.hpp"
+#include "nde5d/io/mesh_io.hpp"
+#include "nde5d/io/toolpath_io.hpp"
 #include "nde5d/post/from_path.hpp"
 #include "solve_json.hpp"
 #include "stages.hpp"
 
 namespace nde5d::pipeline {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// A stage run into `from` (a scratch folder of the run's staging) gives its
+// files but report.json to the run's output (`staged`: name -> staged path);
+// its report is returned.
+nlohmann::json adopt(const fs::path& from, const std::vector<std::string>& files,
+                     io::StagedOutput& out, std::map<std::string, fs::path>& staged) {
+  for (const std::string& name : files)
+    if (name != "report.json") {
+      staged[name] = out.stage_path(name);
+      fs::rename(from / name, staged[name]);
+    }
+  return nlohmann::json::parse(io::read_text_file(from / "report.json"));
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  if (!(f << text) || !f.flush()) throw FileError(path.string(), "write failed");
+}
+
+// simulate -> fuse on the planned path, each run as its command runs it, in
+// scratch folders whose files join the run's (all or none, as the rest).
+void scan_stages(const Job& job, const PlanOutcome& planned, io::StagedOutput& out,
+                 nlohmann::json& report, Timings& timings, Progress* progress,
+                 RunSummary& summary) {
+  if (!planned.mesh)
+    throw OptionError(job.simulate ? "simulate" : "fuse",
+                      "needs the part's mesh (mesh: or reconstruct:)");
+  const fs::path work = out.scratch_path("scan");
+  fs::create_directories(work);
+  MeshSource mesh;
+  if (job.plan->mesh) {
+    mesh = *job.plan->mesh;
+  } else {  // the reconstruction's
+    mesh.path = work / "part.ply";
+    io::write_mesh_ply(*planned.mesh, mesh.path);
+  }
+  const fs::path toolpath = work / "toolpath.csv";
+  write_text(toolpath, io::toolpath_to_csv(planned.summary.path));
+  std::map<std::string, fs::path> staged;
+  std::optional<SimulateSummary> simulated;
+  if (job.simulate) {
+    timings.start("simulate");
+    SimulateJob s = *job.simulate;
+    s.mesh = mesh;
+    s.toolpath = toolpath;
+    s.robot = job.robot;
+    simulated = run_simulate(s, work / "simulate", progress);
+    report["simulate"] = adopt(work / "simulate", simulated->files, out, staged)["simulate"];
+    summary.simulate = simulated;
+  }
+  if (job.fuse) {
+    timings.start("fuse");
+    FuseJob f = *job.fuse;
+    f.mesh = mesh;
+    f.toolpath = toolpath;
+    f.robot = job.robot;
+    if (simulated) {  // the logs just staged
+      f.poses = staged.at("poses.csv");
+      if (f.ascans) {
+        f.ascans->data = staged.at("ascans.npy");
+        f.ascans->times = staged.at("ascan_t.csv");
+      } else {
+        f.readings = staged.at("readings.csv");
+      }
+    }
+    const FuseSummary fused = run_fuse(f, work / "fuse", progress);
+    report["nde"] = adopt(work / "fuse", fused.files, out, staged)["nde"];
+    summary.fuse = fused;
+  }
+}
+
+}  // namespace
 
 RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progress* progress) {
   Timings timings(progress);
@@ -30,7 +112,9 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
       time_weight = [&r = *job.robot](const Toolpath& rows) {
         return kin::time_weight(r.robot, r.cell, rows, r.solve, r.timing);
       };
-    planned = plan_part(*job.plan, std::move(mesh), time_weight, timings, report);
+    // The scan stages simulate and fuse on the part after planning.
+    planned = plan_part(*job.plan, std::move(mesh), time_weight, timings, report,
+                        job.simulate || job.fuse);
     summary.plan = planned->summary;
   }
 
@@ -61,6 +145,8 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     if (solution)
       out.stage("joints.csv", joints_csv(planned->summary.path, job.robot->robot, *solution));
     for (const auto& [name, text] : program) out.stage(name, text);
+    if (job.simulate || job.fuse)
+      scan_stages(job, *planned, out, report, timings, progress, summary);
   });
   return summary;
 }

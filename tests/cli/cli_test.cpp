@@ -667,6 +667,35 @@ TEST(CliNde, ThePointFileIsTheImageFusedInMemory) {
   }
 }
 
+// The scan example through `nde5d run`: planned, solved, simulated over its
+// three defects and fused into the NDE image, in one folder.
+TEST(CliRun, TheScanExampleRunsFromPlanToTheNdeImage) {
+  const fs::path job = fs::path(NDE5D_SOURCE_DIR) / "examples" / "scan" / "job.yaml";
+  const fs::path dir = scratch("run_scan");
+  const fs::path out = dir / "out";
+  const Result r = run("run " + job.string() + " --out " + out.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"toolpath.csv", "joints.csv", "poses.csv", "readings.csv", "truth.json",
+                        "nde_points.ply", "nde_mesh.ply", "cscan.png", "cscan.npy", "scan.nde"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto report = nlohmann::json::parse(read(out / "report.json"));
+  EXPECT_EQ(report["simulate"]["defects"], 3);
+  const auto& nde = report["nde"];
+  size_t aside = 0;
+  for (const auto& [reason, count] : nde["set_aside"].items()) aside += count.get<size_t>();
+  EXPECT_EQ(nde["readings_in"].get<size_t>(), report["simulate"]["readings"].get<size_t>());
+  EXPECT_EQ(nde["readings_in"].get<size_t>(), nde["imaged"].get<size_t>() + aside);
+  EXPECT_NEAR(nde["clock_offset_s"].get<double>(), 0.037, 0.001);
+  EXPECT_TRUE(report["timings"].contains("simulate") && report["timings"].contains("fuse"));
+  expect_reruns_identically("run", job.string(), dir, dir / "again",
+                            {"toolpath.csv", "readings.csv", "nde_points.ply", "cscan.npy"});
+  // With simulate:, the logs are the simulation's: a job naming others is refused.
+  write(dir / "logs.yaml", read(job) + "  poses: poses.csv\n");
+  expect_bad_input(
+      run("run " + (dir / "logs.yaml").string() + " --out " + (dir / "x").string(), dir),
+      "fuse.poses", dir / "x");
+}
+
 // An eddy-current array through the job file: simulated with its coils,
 // fused with each coil placed on the probe face.
 TEST(CliNde, AnArrayProbeIsImagedElementByElement) {

@@ -14,7 +14,7 @@
 #include "nde5d/nde/image.hpp"
 #include "nde5d/nde/simulate.hpp"
 #include "nde5d/pipeline/job.hpp"
-#include "nde5d/pipeline/run_stage.hpp"
+#include "nde5d/pipeline/robot_job.hpp"
 
 namespace nde5d::pipeline {
 

@@ -7,25 +7,14 @@
 #include <vector>
 
 #include "nde5d/core/progress.hpp"
-#include "nde5d/kin/frames.hpp"
-#include "nde5d/kin/path_solve.hpp"
-#include "nde5d/kin/robot.hpp"
-#include "nde5d/kin/timing.hpp"
 #include "nde5d/pipeline/job.hpp"
+#include "nde5d/pipeline/nde_stage.hpp"
 #include "nde5d/pipeline/plan_stage.hpp"
 #include "nde5d/pipeline/reconstruct_stage.hpp"
+#include "nde5d/pipeline/robot_job.hpp"
 #include "nde5d/post/program.hpp"
 
 namespace nde5d::pipeline {
-
-/// The `robot:` section: the arm, where it stands, what it holds.
-struct RobotJob {
-  std::string model;  ///< as written: a preset name or a robot YAML file
-  kin::RobotModel robot;
-  kin::CellFrames cell;  ///< base in the part's frame, probe TCP on the flange
-  kin::PathSolveOptions solve;
-  kin::TimingOptions timing;
-};
 
 /// The sections of a job file, each optional, at least one of reconstruct
 /// and plan present. Without `mesh:`, the plan runs on the reconstructed
@@ -35,6 +24,11 @@ struct Job {
   std::optional<PlanJob> plan;  ///< `plan:` with `mesh:` and `order:`
   std::optional<RobotJob> robot;
   std::optional<post::PostOptions> post;
+  /// `simulate:` scans the planned path (its mesh and toolpath set by run).
+  std::optional<SimulateJob> simulate;
+  /// `fuse:` images the simulated scan, or with no `simulate:` the logs it
+  /// names, on the planned path.
+  std::optional<FuseJob> fuse;
 };
 
 /// Reads every section of the job file (and overrides). Throws like
@@ -50,6 +44,8 @@ struct RunSummary {
   bool robot = false;        ///< the path was solved for a robot
   double scan_time_s = 0.0;  ///< with a robot: the estimated scan time
   size_t unreachable = 0;    ///< with a robot: waypoints it cannot reach
+  std::optional<SimulateSummary> simulate;
+  std::optional<FuseSummary> fuse;
 };
 
 /// Runs the chain and writes every stage's files (mesh.ply, cloud.ply,

@@ -1,0 +1,23 @@
+#pragma once
+// The job file's `robot:` section, decoded: shared by nde5d run, solve,
+// post, simulate and fuse.
+
+#include <string>
+
+#include "nde5d/kin/frames.hpp"
+#include "nde5d/kin/path_solve.hpp"
+#include "nde5d/kin/robot.hpp"
+#include "nde5d/kin/timing.hpp"
+
+namespace nde5d::pipeline {
+
+/// The `robot:` section: the arm, where it stands, what it holds.
+struct RobotJob {
+  std::string model;  ///< as written: a preset name or a robot YAML file
+  kin::RobotModel robot;
+  kin::CellFrames cell;  ///< base in the part's frame, probe TCP on the flange
+  kin::PathSolveOptions solve;
+  kin::TimingOptions timing;
+};
+
+}  // namespace nde5d::pipeline
