@@ -123,7 +123,7 @@ find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 pkg_check_modules(xxhash REQUIRED IMPORTED_TARGET libxxhash)
 nde5d_module(nde
   SOURCES src/nde/ascan.cpp src/nde/clock_offset.cpp src/nde/detrend.cpp src/nde/cscan_png.cpp src/nde/fuse.cpp src/nde/image.cpp
-          src/nde/logs.cpp src/nde/nde_file.cpp src/nde/options_schema.cpp src/nde/ply_out.cpp
+          src/nde/logs.cpp src/nde/nde_file.cpp src/nde/options_schema.cpp src/nde/ply_in.cpp src/nde/ply_out.cpp
           src/nde/simulate.cpp
   PUBLIC nde5d::core nde5d::raycast nde5d::kin
   PRIVATE TBB::tbb ZLIB::ZLIB PkgConfig::hdf5 nlohmann_json::nlohmann_json)
@@ -134,13 +134,30 @@ nde5d_module(post
           src/post/program_csv.cpp src/post/robodk.cpp
           src/post/urscript.cpp
   PUBLIC nde5d::core nde5d::kin)
+# The viewer's page inlines three.js from Debian's libjs-three (r111, with
+# its classic OrbitControls); viewer/ holds the page and its script.
+find_file(THREE_JS three.min.js PATHS /usr/share/javascript/three/build NO_DEFAULT_PATH REQUIRED)
+find_file(THREE_ORBIT_CONTROLS OrbitControls.js
+          PATHS /usr/share/javascript/three/examples/js/controls NO_DEFAULT_PATH REQUIRED)
+nde5d_module(viz
+  SOURCES src/viz/assets.cpp src/viz/scene_html.cpp
+  PUBLIC nde5d::core
+  PRIVATE nlohmann_json::nlohmann_json)
+set(NDE5D_VIEWER_FILES ${PROJECT_SOURCE_DIR}/viewer/scene.html ${PROJECT_SOURCE_DIR}/viewer/viewer.js
+    ${THREE_JS} ${THREE_ORBIT_CONTROLS})
+target_compile_definitions(nde5d_viz PRIVATE
+  NDE5D_VIEWER_PAGE="${PROJECT_SOURCE_DIR}/viewer/scene.html"
+  NDE5D_VIEWER_JS="${PROJECT_SOURCE_DIR}/viewer/viewer.js"
+  NDE5D_VIEWER_THREE="${THREE_JS}" NDE5D_VIEWER_CONTROLS="${THREE_ORBIT_CONTROLS}")
+set_source_files_properties(src/viz/assets.cpp PROPERTIES OBJECT_DEPENDS "${NDE5D_VIEWER_FILES}")
 nde5d_module(pipeline
   SOURCES src/pipeline/certificate_report.cpp src/pipeline/check_stage.cpp src/pipeline/job.cpp
           src/pipeline/job_schema.cpp src/pipeline/nde_stage.cpp src/pipeline/order_stage.cpp
           src/pipeline/plan_stage.cpp src/pipeline/reconstruct_stage.cpp src/pipeline/report.cpp
           src/pipeline/robot_stage.cpp src/pipeline/run_stage.cpp src/pipeline/solve_report.cpp
+          src/pipeline/view_stage.cpp
   PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan nde5d::depth nde5d::recon
-         nde5d::kin nde5d::motion nde5d::post nde5d::nde
+         nde5d::kin nde5d::motion nde5d::post nde5d::nde nde5d::viz
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::xxhash)
 target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
 
@@ -157,6 +174,7 @@ add_executable(nde5d
   apps/nde5d/reconstruct_command.cpp
   apps/nde5d/solve_command.cpp
   apps/nde5d/tsp_command.cpp
+  apps/nde5d/view_command.cpp
 )
 target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog
                       nlohmann_json::nlohmann_json nde5d_warnings)

@@ -63,6 +63,10 @@ nde5d_test(cli_tests
   SOURCES cli/cli_test.cpp
   LIBS nde5d::io nde5d::depth nde5d::nde)
 add_dependencies(cli_tests nde5d)
+nde5d_test(viz_tests
+  SOURCES viz/viewer_test.cpp
+  LIBS nde5d::viz nde5d::io Open3D::Open3D)
+add_dependencies(viz_tests nde5d)
 nde5d_test(post_tests
   SOURCES post/post_test.cpp post/golden_test.cpp post/parser_test.cpp post/from_path_test.cpp
           post/post_cli_test.cpp

@@ -4,6 +4,9 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+
+#include "nde5d/viz/scene.hpp"
 
 namespace nde5d::cli {
 
@@ -41,6 +44,11 @@ void add_fuse_command(CLI::App& app, Action& action);
 
 /// `nde5d simulate`: the logs of a simulated scan over known defects.
 void add_simulate_command(CLI::App& app, Action& action);
+
+/// `nde5d view DIR`: the folder's scene.html.
+void add_view_command(CLI::App& app, Action& action);
+/// Writes DIR/scene.html and says what it holds (also `nde5d run`'s last step).
+void write_view(const std::string& dir, const viz::Budget& budget = {});
 
 /// `nde5d options [SECTION]`: every job-file option from the schemas.
 void add_options_command(CLI::App& app, Action& action);

@@ -51,6 +51,7 @@ struct JobFlags {
   /// that set each field (field, flag).
   std::vector<pipeline::Override> extra;
   std::vector<std::pair<std::string, std::string>> extra_flags;
+  bool no_view = false;  ///< nde5d run --no-view
 
   /// The overrides in the order the job decoder applies them. Throws OptionError.
   [[nodiscard]] std::vector<pipeline::Override> overrides() const;

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
     nde5d::cli::add_check_command(app, action);
     nde5d::cli::add_simulate_command(app, action);
     nde5d::cli::add_fuse_command(app, action);
+    nde5d::cli::add_view_command(app, action);
     nde5d::cli::add_options_command(app, action);
   } catch (const std::exception& e) {
     print_causes(e);

@@ -91,6 +91,7 @@ void run_job(const JobFlags& f) {
                  s.fuse->readings_in, s.fuse->imaged, s.fuse->set_aside, s.fuse->clock.offset_s,
                  s.fuse->clock.method);
   spdlog::info("wrote {}/report.json", f.out);
+  if (!f.no_view) write_view(f.out);
   if (s.plan) judge_certificate(*s.plan, f.out);
 }
 
@@ -100,6 +101,7 @@ void add_run_command(CLI::App& app, Action& action) {
       "run", "Run a job file: every stage it has a section for, into one folder");
   cmd->add_option("job", flags->job, "Job file (YAML)")->required()->check(CLI::ExistingFile);
   add_job_flags(*cmd, flags, {}, false);
+  cmd->add_flag("--no-view", flags->no_view, "Do not write scene.html (the run's 3D view)");
   cmd->callback([flags, &action] { action = [flags] { run_job(*flags); }; });
 }
 

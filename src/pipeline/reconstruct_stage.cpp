@@ -129,8 +129,15 @@ recon::RegisterViewsOptions registration_options(const ReconstructJob& job) {
   return o;
 }
 
-nlohmann::json registration_json(const recon::ViewRegistration& r, const std::string& view) {
+nlohmann::json registration_json(const recon::ViewRegistration& r, const std::string& view,
+                                 const Pose& T_world_camera) {
   nlohmann::json entry = {{"view", view}, {"known_pose", r.has_pose}};
+  if (r.has_pose) {  // as given (the viewer draws the capture's cameras)
+    const Eigen::Quaterniond q(T_world_camera.linear());
+    const Eigen::Vector3d p = T_world_camera.translation();
+    entry["camera"] = {{"position_m", {p.x(), p.y(), p.z()}},
+                       {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+  }
   if (r.method == recon::ViewMethod::icp || r.method == recon::ViewMethod::global ||
       r.method == recon::ViewMethod::icp_no_gain || r.method == recon::ViewMethod::joint) {
     entry["fitness"] = r.fitness;
@@ -294,7 +301,8 @@ ReconstructOutcome reconstruct_part(const ReconstructJob& job, Timings& timings,
   recon::DataScale accepted_scale = scale;
   accepted_scale.views.clear();
   for (const recon::ViewRegistration& r : registered.reports) {
-    registration.push_back(registration_json(r, views[r.index].name));
+    registration.push_back(
+        registration_json(r, views[r.index].name, captured[r.index].T_world_camera));
     if (r.is_accepted()) {
       ++summary.views_used;
       accepted_scale.views.push_back(scale.views[r.index]);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
 
 #include "fixtures/shapes.hpp"
 #include "nde5d/core/error.hpp"
@@ -122,6 +123,48 @@ TEST(NdeImage, TheVolumeCloudPlacesReadingsBelowTheSurfaceAlongTheBeam) {
   float z = 0;
   std::memcpy(&z, ply.data() + body + 8, 4);
   EXPECT_NEAR(z, -0.002f, 1e-7f);
+}
+
+// The viewer reads the files back: the same points and colours, and a file
+// that is not one (cut short, another PLY, text) is refused by name.
+TEST(NdeImage, PointAndMeshFilesReadBack) {
+  const nde::NdeImage img = two_readings();
+  const nde::Normalization n;
+  const std::string ply = nde::nde_points_ply(img, n, {1, 2});
+  const nde::NdePointsFile f = nde::read_nde_points_ply(ply, "nde_points.ply");
+  ASSERT_EQ(f.positions.size(), 2u);
+  EXPECT_FLOAT_EQ(f.positions[1].x(), 0.01f);
+  EXPECT_FLOAT_EQ(f.values[1], 2.0f);
+  EXPECT_EQ(f.colors[1], nde::colour(n, {1, 2}, 2.0));
+  Mesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.triangles = {{0, 1, 2}};
+  const std::string mesh = nde::nde_mesh_ply(m, {1.0, std::nan(""), 2.0}, n, {1, 2});
+  const nde::NdeMeshFile g = nde::read_nde_mesh_ply(mesh, "nde_mesh.ply");
+  ASSERT_EQ(g.triangles.size(), 1u);
+  EXPECT_EQ(g.triangles[0], Eigen::Vector3i(0, 1, 2));
+  EXPECT_TRUE(std::isnan(g.values[1]));
+  EXPECT_EQ(g.colors[1], n.no_data);
+  auto refusal = [](const std::function<void()>& read) {
+    try {
+      read();
+    } catch (const FileError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  for (const std::string& bad : {ply.substr(0, ply.size() - 5), std::string("x,y\n1,2\n"), mesh,
+                                 ply.substr(0, ply.find("end_header"))})
+    EXPECT_NE(refusal([&] { (void)nde::read_nde_points_ply(bad, "p.ply"); }).find("p.ply"),
+              std::string::npos);
+  EXPECT_NE(refusal([&] {
+              (void)nde::read_nde_mesh_ply(mesh.substr(0, mesh.size() - 1), "m.ply");
+            }).find("m.ply"),
+            std::string::npos);
+  std::string bad_index = mesh;
+  bad_index[bad_index.size() - 4] = 9;  // the last index: vertex 9 of 3
+  EXPECT_NE(refusal([&] { (void)nde::read_nde_mesh_ply(bad_index, "m.ply"); }).find("vertex 9"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -45,6 +45,27 @@ std::string nde_volume_ply_header(const std::string& depth_channel, size_t count
 void append_nde_volume(std::string& out, const NdeImage& chunk, size_t depth_channel,
                        const Normalization& n, const ValueRange& range);
 
+/// nde_points.ply read back (for the viewer): each point's position,
+/// colour, value, time and uncertainty. Throws FileError naming `source`
+/// for a file that is not one (header, property types, size).
+struct NdePointsFile {
+  std::vector<Eigen::Vector3f> positions;
+  std::vector<std::array<std::uint8_t, 3>> colors;
+  std::vector<float> values, uncertainty_m;
+  std::vector<double> times_s;
+};
+NdePointsFile read_nde_points_ply(const std::string& bytes, const std::string& source);
+
+/// nde_mesh.ply read back: vertices in file order with their colours, and
+/// the triangles (io::read_mesh would weld and reorder them).
+struct NdeMeshFile {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<std::array<std::uint8_t, 3>> colors;
+  std::vector<float> values;  ///< NaN: no reading covers the vertex
+  std::vector<Eigen::Vector3i> triangles;
+};
+NdeMeshFile read_nde_mesh_ply(const std::string& bytes, const std::string& source);
+
 /// nde_mesh.ply, binary little-endian: the mesh with each vertex's red green
 /// blue and value (float, NaN without data), and its faces.
 std::string nde_mesh_ply(const Mesh& mesh, const std::vector<double>& vertex_values,
