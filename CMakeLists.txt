@@ -155,7 +155,7 @@ nde5d_module(pipeline
           src/pipeline/job_schema.cpp src/pipeline/nde_stage.cpp src/pipeline/order_stage.cpp
           src/pipeline/plan_stage.cpp src/pipeline/reconstruct_stage.cpp src/pipeline/report.cpp
           src/pipeline/robot_stage.cpp src/pipeline/run_stage.cpp src/pipeline/solve_report.cpp
-          src/pipeline/view_stage.cpp
+          src/pipeline/report_page.cpp src/pipeline/view_stage.cpp
   PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::order nde5d::plan nde5d::depth nde5d::recon
          nde5d::kin nde5d::motion nde5d::post nde5d::nde nde5d::viz
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::xxhash)

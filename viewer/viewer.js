@@ -11,8 +11,11 @@
   console.error = (...args) => { fail(args.join(' ')); consoleError(...args); };
 
   const D = JSON.parse(document.getElementById('nde5d-data').textContent);
-  const hidden = new Set((new URLSearchParams(location.search).get('hide') || '')
-    .split(',').filter((s) => s));
+  // ?hide=a,b starts with those layers off; ?view=top|front|side|iso sets
+  // the first view, ?fit=<layer> frames that layer; ?panels=0 hides the
+  // panels (report pictures).
+  const params = new URLSearchParams(location.search);
+  const hidden = new Set((params.get('hide') || '').split(',').filter((s) => s));
 
   function decode(a) {
     if (!a) return null;
@@ -93,11 +96,14 @@
     return new THREE.Mesh(g, material);
   }
 
+  // Surfaces are pushed back by polygon offsets (the part most, the NDE
+  // mesh on it less) so that the points and lines on them stay in front.
   const bounds = new THREE.Box3();
   const pickable = [];  // objects the picker tests, with their userData.pick
   if (D.part) {
     const mesh = meshObject(D.part, new THREE.MeshStandardMaterial(
-      { color: 0xb8bcc4, roughness: 0.8, metalness: 0.05, side: THREE.DoubleSide }));
+      { color: 0xb8bcc4, roughness: 0.8, metalness: 0.05, side: THREE.DoubleSide,
+        polygonOffset: true, polygonOffsetFactor: 2, polygonOffsetUnits: 2 }));
     addLayer('part', 'part: triangles', mesh, D.part.count, D.part.drawn);
     bounds.expandByObject(mesh);
   }
@@ -226,7 +232,7 @@
   if (D.nde_mesh) {
     const mesh = meshObject(D.nde_mesh, new THREE.MeshBasicMaterial(
       { vertexColors: THREE.VertexColors, side: THREE.DoubleSide, polygonOffset: true,
-        polygonOffsetFactor: -1, polygonOffsetUnits: -1 }));
+        polygonOffsetFactor: 1, polygonOffsetUnits: 1 }));
     addLayer('nde_mesh', 'NDE on the mesh: triangles', mesh, D.nde_mesh.count, D.nde_mesh.drawn);
   }
   const cscanPanel = document.getElementById('cscan');
@@ -261,10 +267,11 @@
   for (const name in groups) bounds.expandByObject(groups[name]);
 
   // --- views ------------------------------------------------------------------
-  function fit(dir) {
-    if (bounds.isEmpty()) return;
-    const centre = bounds.getCenter(new THREE.Vector3());
-    const radius = Math.max(bounds.getSize(new THREE.Vector3()).length() / 2, 1e-3);
+  function fit(dir, box) {
+    box = box || bounds;
+    if (box.isEmpty()) return;
+    const centre = box.getCenter(new THREE.Vector3());
+    const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 1e-3);
     const d = dir || camera.position.clone().sub(controls.target).normalize();
     const dist = radius / Math.sin((camera.fov * Math.PI) / 360);
     camera.position.copy(centre).addScaledVector(d.normalize(), dist);
@@ -301,7 +308,11 @@
   function writeState() {
     document.getElementById('nde5d-state').textContent = JSON.stringify(state);
   }
-  fit(new THREE.Vector3(1, -1, 1));
+  if (params.get('panels') === '0')
+    for (const p of document.querySelectorAll('.panel')) p.style.visibility = 'hidden';
+  const fitTo = groups[params.get('fit')];  // ?fit=<layer>: that layer fills the view
+  fit(new THREE.Vector3(...(views[params.get('view')] || views.iso)),
+    fitTo ? new THREE.Box3().setFromObject(fitTo) : null);
   requestAnimationFrame(() => {
     renderer.render(scene, camera);
     requestAnimationFrame(() => {

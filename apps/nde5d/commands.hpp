@@ -49,6 +49,8 @@ void add_simulate_command(CLI::App& app, Action& action);
 void add_view_command(CLI::App& app, Action& action);
 /// Writes DIR/scene.html and says what it holds (also `nde5d run`'s last step).
 void write_view(const std::string& dir, const viz::Budget& budget = {});
+/// Writes DIR/report.md (`md`), report.html (`html`) or nothing (`none`).
+void write_report(const std::string& dir, const std::string& format);
 
 /// `nde5d options [SECTION]`: every job-file option from the schemas.
 void add_options_command(CLI::App& app, Action& action);

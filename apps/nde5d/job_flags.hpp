@@ -51,7 +51,8 @@ struct JobFlags {
   /// that set each field (field, flag).
   std::vector<pipeline::Override> extra;
   std::vector<std::pair<std::string, std::string>> extra_flags;
-  bool no_view = false;  ///< nde5d run --no-view
+  bool no_view = false;       ///< nde5d run --no-view
+  std::string report = "md";  ///< nde5d run --report md|html|none
 
   /// The overrides in the order the job decoder applies them. Throws OptionError.
   [[nodiscard]] std::vector<pipeline::Override> overrides() const;

@@ -92,6 +92,7 @@ void run_job(const JobFlags& f) {
                  s.fuse->clock.method);
   spdlog::info("wrote {}/report.json", f.out);
   if (!f.no_view) write_view(f.out);
+  write_report(f.out, f.report);
   if (s.plan) judge_certificate(*s.plan, f.out);
 }
 
@@ -102,6 +103,11 @@ void add_run_command(CLI::App& app, Action& action) {
   cmd->add_option("job", flags->job, "Job file (YAML)")->required()->check(CLI::ExistingFile);
   add_job_flags(*cmd, flags, {}, false);
   cmd->add_flag("--no-view", flags->no_view, "Do not write scene.html (the run's 3D view)");
+  cmd->add_option("--report", flags->report,
+                  "The page a person reads: report.md with its pictures, report.html (one file), "
+                  "or none")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"md", "html", "none"}));
   cmd->callback([flags, &action] { action = [flags] { run_job(*flags); }; });
 }
 

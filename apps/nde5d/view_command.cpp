@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include "commands.hpp"
+#include "nde5d/pipeline/report_page.hpp"
 #include "nde5d/pipeline/view_stage.hpp"
 
 namespace nde5d::cli {
@@ -15,6 +16,15 @@ void write_view(const std::string& dir, const viz::Budget& budget) {
   for (const auto& [name, count] : s.layers)
     layers += (layers.empty() ? "" : ", ") + name + " " + std::to_string(count);
   spdlog::info("wrote {}/scene.html ({})", dir, layers.empty() ? "no layers" : layers);
+}
+
+void write_report(const std::string& dir, const std::string& format) {
+  const pipeline::ReportFormat f = format == "html"   ? pipeline::ReportFormat::html
+                                   : format == "none" ? pipeline::ReportFormat::none
+                                                      : pipeline::ReportFormat::md;
+  const pipeline::ReportPageSummary s = pipeline::write_report_page(dir, f);
+  for (const std::string& w : s.warnings) spdlog::warn("{}", w);
+  if (!s.files.empty()) spdlog::info("wrote {}/{}", dir, s.files.front());
 }
 
 void add_view_command(CLI::App& app, Action& action) {

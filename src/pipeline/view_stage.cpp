@@ -39,6 +39,14 @@ std::optional<viz::MeshLayer> named_mesh(const nlohmann::json& source, ViewSumma
   return mesh_layer(io::read_mesh(path, {units::length_scale(units)}));
 }
 
+nlohmann::json parse_json(const fs::path& file) {
+  try {
+    return nlohmann::json::parse(io::read_text_file(file));
+  } catch (const nlohmann::json::exception& e) {
+    throw FileError(file.string(), std::string("is not JSON: ") + e.what());
+  }
+}
+
 // joints.csv's `reachable` column, by waypoint.
 std::vector<std::uint8_t> reachable(const fs::path& file, size_t waypoints) {
   std::istringstream in(io::read_text_file(file));
@@ -72,12 +80,7 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
   const fs::path report_file = dir / "report.json";
   if (!fs::exists(report_file))
     throw FileError(dir.string(), "has no report.json: not an nde5d output folder");
-  nlohmann::json report;
-  try {
-    report = nlohmann::json::parse(io::read_text_file(report_file));
-  } catch (const nlohmann::json::exception& e) {
-    throw FileError(report_file.string(), std::string("is not JSON: ") + e.what());
-  }
+  const nlohmann::json report = parse_json(report_file);
   const nlohmann::json options = report.value("options", nlohmann::json::object());
   viz::Scene s;
   s.title =
@@ -91,9 +94,12 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
   if (options.contains("obstacles"))
     for (const nlohmann::json& o : options["obstacles"])
       if (auto m = named_mesh(o, summary)) s.obstacles.push_back(std::move(*m));
-  if (report.contains("reconstruct") && report["reconstruct"].contains("registration")) {
+  // The capture's cameras: under `reconstruct` in nde5d run's report, at
+  // the top in nde5d reconstruct's.
+  const nlohmann::json& recon = report.contains("reconstruct") ? report["reconstruct"] : report;
+  if (recon.contains("registration") && recon["registration"].is_array()) {
     viz::CameraPoses cams;
-    for (const nlohmann::json& v : report["reconstruct"]["registration"])
+    for (const nlohmann::json& v : recon["registration"])
       if (v.contains("camera")) {
         const auto p = v["camera"]["position_m"].get<std::vector<double>>();
         const auto q = v["camera"]["quaternion_wxyz"].get<std::vector<double>>();
@@ -118,7 +124,7 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
     s.toolpath = std::move(p);
   }
   if (fs::exists(dir / "certificate.json")) {
-    const auto c = nlohmann::json::parse(io::read_text_file(dir / "certificate.json"));
+    const auto c = parse_json(dir / "certificate.json");
     if (c.contains("min_clearance") && c["min_clearance"].contains("point")) {
       const nlohmann::json& m = c["min_clearance"];
       const auto p = m["point"].get<std::vector<double>>();
@@ -184,7 +190,14 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
 
 ViewSummary run_view(const fs::path& dir, const viz::Budget& budget) {
   ViewSummary summary;
-  const viz::Scene scene = load_scene(dir, summary);
+  const viz::Scene scene = [&] {
+    try {
+      return load_scene(dir, summary);
+    } catch (const nlohmann::json::exception& e) {  // a field of the wrong type
+      throw FileError((dir / "report.json").string(),
+                      std::string("holds a field nde5d view cannot read: ") + e.what());
+    }
+  }();
   io::StagedOutput out(dir);
   out.stage("scene.html", viz::scene_html(scene, budget));
   out.commit();

@@ -13,7 +13,7 @@ namespace nde5d::viz {
 
 namespace {
 
-std::string base64(const void* data, size_t bytes) {
+std::string encode64(const void* data, size_t bytes) {
   static constexpr char kDigits[] =
       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   const auto* p = static_cast<const unsigned char*>(data);
@@ -37,7 +37,7 @@ std::string base64(const void* data, size_t bytes) {
 // A typed array for the page: {dtype, b64}, little-endian as the host is.
 template <class T>
 nlohmann::json typed(const char* dtype, const std::vector<T>& v) {
-  return {{"dtype", dtype}, {"b64", base64(v.data(), v.size() * sizeof(T))}};
+  return {{"dtype", dtype}, {"b64", encode64(v.data(), v.size() * sizeof(T))}};
 }
 
 template <class V>
@@ -112,6 +112,8 @@ std::string html_text(const std::string& s) {
 }
 
 }  // namespace
+
+std::string base64(std::string_view bytes) { return encode64(bytes.data(), bytes.size()); }
 
 MeshLayer decimate(const MeshLayer& mesh, size_t max_triangles) {
   if (mesh.triangles.size() <= max_triangles || mesh.vertices.empty()) return mesh;
@@ -248,7 +250,7 @@ std::string scene_html(const Scene& s, const Budget& budget) {
             " triangles of " + std::to_string(triangles) + ". ";
   d["cscans"] = nlohmann::json::array();
   for (const CScanImage& c : s.cscans)
-    d["cscans"].push_back({{"name", c.name}, {"png", base64(c.png.data(), c.png.size())}});
+    d["cscans"].push_back({{"name", c.name}, {"png", encode64(c.png.data(), c.png.size())}});
   if (s.colorbar)
     d["colorbar"] = {{"value", s.colorbar->value},
                      {"colormap", s.colorbar->colormap},

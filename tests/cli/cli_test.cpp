@@ -159,7 +159,8 @@ TEST(Cli, RunSubcommandRunsTheJob) {
   write(f.dir / "job.yaml",
         "mesh: {path: panel.ply}\nplan:\n  approaches:\n    - {origin: [0, 0, 1], "
         "look_at: [0, 0, 0], size: [1, 1], resolution: [3, 3]}\n");
-  const Result r = run("run " + (f.dir / "job.yaml").string() + " --out " + f.out.string(), f.dir);
+  const Result r =
+      run("run " + (f.dir / "job.yaml").string() + " --report none --out " + f.out.string(), f.dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(read(f.out / "report.json"))["waypoints"], 9);
 }
@@ -252,7 +253,8 @@ TEST(Examples, EveryShippedJobRuns) {
     if (!fs::exists(e.path() / "job.yaml")) continue;
     ++jobs;
     const fs::path out = dir / e.path().filename();
-    const Result r = run("run " + (e.path() / "job.yaml").string() + " --out " + out.string(), dir);
+    const Result r = run(
+        "run " + (e.path() / "job.yaml").string() + " --report none --out " + out.string(), dir);
     ASSERT_EQ(r.exit_code, 0) << e.path() << ": " << r.err;
     const auto report = nlohmann::json::parse(read(out / "report.json"));
     EXPECT_GT(report["waypoints"].get<int>(), 0) << e.path();
@@ -387,6 +389,14 @@ TEST(CliReconstruct, PartOnATableBecomesAMeshThatPlans) {
   ASSERT_EQ(p.exit_code, 0) << p.err;
   const auto plan = nlohmann::json::parse(read(dir / "plan" / "report.json"));
   EXPECT_GT(plan["hits"].get<int>(), 0.95 * plan["rays"].get<int>());
+  // Its view draws the reconstructed part and the three posed cameras.
+  ASSERT_EQ(run("view " + out.string(), dir).exit_code, 0);
+  const std::string page = read(out / "scene.html");
+  const std::string open = "<script id=\"nde5d-data\" type=\"application/json\">";
+  const size_t a = page.find(open) + open.size();
+  const auto data = nlohmann::json::parse(page.substr(a, page.find("</script>", a) - a));
+  EXPECT_EQ(data["cameras"]["count"], 3);
+  EXPECT_EQ(data["part"]["count"], report["mesh"]["triangles"]);
 }
 
 TEST(CliRun, ReconstructsThenPlansOnTheReconstructionIntoOneFolder) {
@@ -403,7 +413,8 @@ plan:
   standoff: 5 mm
 )");
   const fs::path out = dir / "out";
-  const Result r = run("run " + (dir / "job.yaml").string() + " --out " + out.string(), dir);
+  const Result r =
+      run("run " + (dir / "job.yaml").string() + " --report none --out " + out.string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* file : {"mesh.ply", "cloud.ply", "toolpath.csv", "toolpath.json", "report.json"})
     EXPECT_TRUE(fs::exists(out / file)) << file;
@@ -501,7 +512,10 @@ void expect_reruns_identically(const std::string& command, const std::string& fi
   const fs::path job = dir / (command + "_rerun.yaml");
   write(job, report["options"].dump(2));  // JSON is YAML
   const fs::path again = dir / (command + "_rerun");
-  const std::string rerun_args = command == "run" ? job.string() : "--job " + job.string();
+  // (`run` without its report page: the pictures take seconds, and
+  // tests/viz checks them)
+  const std::string rerun_args =
+      command == "run" ? job.string() + " --report none" : "--job " + job.string();
   const Result second = run(command + " " + rerun_args + " --out " + again.string(), dir);
   ASSERT_EQ(second.exit_code, exit_code) << second.err;
   for (const std::string& file : files)
@@ -556,7 +570,8 @@ TEST(CliRerun, RunOfTheCellExampleFromItsReportsOptions) {
 // check, solve and post read the cell job's sections and a toolpath it planned.
 TEST(CliRerun, CheckSolveAndPostFromTheirReportsOptions) {
   const fs::path dir = scratch("rerun_cell");
-  const Result planned = run("run " + kCellJob.string() + " --out " + (dir / "cell").string(), dir);
+  const Result planned =
+      run("run " + kCellJob.string() + " --report none --out " + (dir / "cell").string(), dir);
   ASSERT_EQ(planned.exit_code, 0) << planned.err;
   const std::string inputs =
       "--job " + kCellJob.string() + " --toolpath " + (dir / "cell" / "toolpath.csv").string();
@@ -673,7 +688,7 @@ TEST(CliRun, TheScanExampleRunsFromPlanToTheNdeImage) {
   const fs::path job = fs::path(NDE5D_SOURCE_DIR) / "examples" / "scan" / "job.yaml";
   const fs::path dir = scratch("run_scan");
   const fs::path out = dir / "out";
-  const Result r = run("run " + job.string() + " --out " + out.string(), dir);
+  const Result r = run("run " + job.string() + " --report none --out " + out.string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"toolpath.csv", "joints.csv", "poses.csv", "readings.csv", "truth.json",
                         "nde_points.ply", "nde_mesh.ply", "cscan.png", "cscan.npy", "scan.nde"})

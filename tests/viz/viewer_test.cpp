@@ -207,6 +207,46 @@ TEST(ViewerPage, TheCellExampleShowsThePartTableAndPath) {
   check_example_page("cell", {"part", "obstacles", "toolpath", "clearance"});
 }
 
+// report.md beside report.json, with its pictures; --report html the same
+// as one file.
+TEST(ViewerPage, TheRunWritesAReportAPersonReads) {
+  if (!fs::exists(kChromium))
+    GTEST_SKIP() << "chromium is not installed (scripts/setup installs it)";
+  const fs::path dir = fs::path(::testing::TempDir()) / "nde5d_viewer_report";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path job = fs::path(NDE5D_SOURCE_DIR) / "examples" / "scan" / "job.yaml";
+  ASSERT_EQ(shell(std::string(NDE5D_CLI) + " run " + job.string() + " --quiet --out " +
+                  (dir / "md").string()),
+            0);
+  const std::string md = read(dir / "md" / "report.md");
+  for (const char* s : {"## Toolpath", "## Certificate", "| verdict | no violations |", "## Robot",
+                        "## Simulated scan", "## NDE image", "| readings in | ",
+                        "![C-scan of segment 0](cscan.png)", "(report_iso.png)", "(report_top.png)",
+                        "(nde_histogram.svg)"})
+    EXPECT_NE(md.find(s), std::string::npos) << s << "\n" << md;
+  const auto report = nlohmann::json::parse(read(dir / "md" / "report.json"));
+  EXPECT_NE(md.find("| imaged | " + report["nde"]["imaged"].dump() + " |"), std::string::npos);
+  for (const char* f : {"report_iso.png", "report_top.png"})
+    EXPECT_GT(fs::file_size(dir / "md" / f), 10000u) << f;
+  const std::string svg = read(dir / "md" / "nde_histogram.svg");
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  size_t bars = 0;
+  for (size_t at = 0; (at = svg.find("<rect", at)) != std::string::npos; ++at) ++bars;
+  EXPECT_EQ(bars, 41u);  // the background and 40 bins
+
+  ASSERT_EQ(shell(std::string(NDE5D_CLI) + " run " + job.string() +
+                  " --quiet --report html --out " + (dir / "html").string()),
+            0);
+  EXPECT_FALSE(fs::exists(dir / "html" / "report.md"));
+  EXPECT_FALSE(fs::exists(dir / "html" / "report_iso.png"));
+  const std::string html = read(dir / "html" / "report.html");
+  size_t images = 0;
+  for (size_t at = 0; (at = html.find("src=\"data:image/", at)) != std::string::npos; ++at)
+    ++images;
+  EXPECT_EQ(images, 4u);  // two views, the C-scan, the histogram
+}
+
 TEST(ViewerPage, AFolderWithoutAReportIsRefused) {
   const fs::path dir = fs::path(::testing::TempDir()) / "nde5d_viewer_empty";
   fs::remove_all(dir);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace nde5d::viz {
@@ -89,6 +90,9 @@ struct Budget {
 /// The page. Each layer's count is what the scene holds; what is drawn
 /// after the budget is in the page's state (`drawn`).
 std::string scene_html(const Scene& scene, const Budget& budget = {});
+
+/// `bytes` in base64 (RFC 4648, padded).
+std::string base64(std::string_view bytes);
 
 /// `mesh` with at most `max_triangles`, by clustering vertices on a grid
 /// (coarsened until it fits); returned as is when it already fits.
