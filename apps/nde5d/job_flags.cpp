@@ -1,5 +1,8 @@
 #include "job_flags.hpp"
 
+#include <fstream>
+#include <optional>
+
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -115,9 +118,40 @@ void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
   cmd.add_option("--set", flags->sets, "Any job field: --set plan.approaches[1].size=[1,2]");
 }
 
+namespace {
+
+std::ofstream progress_log;  // --log-json FILE
+std::optional<JsonLinesProgress> json_progress;
+
+// The terminal's bar and the JSON lines, each when wanted.
+class CliProgress final : public Progress {
+ public:
+  CliProgress() {
+    if (::isatty(STDERR_FILENO) && spdlog::should_log(spdlog::level::info))
+      terminal_.emplace(std::cerr);
+  }
+  void update(std::string_view step, size_t done, size_t total) override {
+    if (terminal_) terminal_->update(step, done, total);
+    if (json_progress) json_progress->update(step, done, total);
+  }
+  [[nodiscard]] bool any() const { return terminal_ || json_progress; }
+
+ private:
+  std::optional<TerminalProgress> terminal_;
+};
+
+}  // namespace
+
+void log_progress_json(const std::string& file) {
+  progress_log.open(file, std::ios::out | std::ios::trunc);
+  if (!progress_log) throw FileError(file, "cannot open for writing (--log-json)");
+  json_progress.emplace(progress_log);
+}
+
 std::unique_ptr<Progress> terminal_progress() {
-  if (!::isatty(STDERR_FILENO) || !spdlog::should_log(spdlog::level::info)) return nullptr;
-  return std::make_unique<TerminalProgress>(std::cerr);
+  auto p = std::make_unique<CliProgress>();
+  if (!p->any()) return nullptr;
+  return p;
 }
 
 }  // namespace nde5d::cli

@@ -78,6 +78,9 @@ struct JobFlags {
 /// A progress display on stderr when stderr is a terminal and messages are
 /// not silenced (--quiet); nullptr otherwise (pipes, files, CI logs).
 std::unique_ptr<Progress> terminal_progress();
+/// Every progress event from now on also goes to `file`, one JSON line each
+/// (`nde5d --log-json FILE`). Throws FileError if it cannot be opened.
+void log_progress_json(const std::string& file);
 
 /// Adds --job (unless `has_job` is false), --out (required unless
 /// `is_out_required` is false), every field flag and --set to `cmd`.

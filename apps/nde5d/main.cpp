@@ -9,6 +9,7 @@
 #include <new>
 
 #include "commands.hpp"
+#include "job_flags.hpp"
 #include "nde5d/core/error.hpp"
 
 namespace {
@@ -34,6 +35,9 @@ int main(int argc, char** argv) {
   app.fallthrough();  // --quiet may follow the subcommand
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "Print errors only");
+  std::string log_json;
+  app.add_option("--log-json", log_json,
+                 "Write one JSON line per progress event to FILE: {step, done, total, elapsed_s}");
   nde5d::cli::Action action;
   try {  // a flag without a schema row is a bug, reported like any other
     nde5d::cli::add_reconstruct_command(app, action);
@@ -66,6 +70,7 @@ int main(int argc, char** argv) {
   if (quiet) spdlog::set_level(spdlog::level::err);
 
   try {
+    if (!log_json.empty()) nde5d::cli::log_progress_json(log_json);
     action();
     return 0;
   } catch (const nde5d::cli::ExitStatus& e) {

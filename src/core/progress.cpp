@@ -54,4 +54,31 @@ void TerminalProgress::draw(size_t done, size_t total) {
   line_open_ = true;
 }
 
+void JsonLinesProgress::update(std::string_view step, size_t done, size_t total) {
+  const auto now = std::chrono::steady_clock::now();
+  if (step != step_) {
+    step_ = step;
+    step_start_ = now;
+  }
+  std::string name;  // a JSON string: quotes, backslashes and controls escaped
+  for (const char c : step) {
+    if (c == '"' || c == '\\') {
+      name += '\\';
+      name += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char u[8];
+      std::snprintf(u, sizeof u, "\\u%04x", c);
+      name += u;
+    } else {
+      name += c;
+    }
+  }
+  char elapsed[32];
+  std::snprintf(elapsed, sizeof elapsed, "%.3f",
+                std::chrono::duration<double>(now - step_start_).count());
+  out_ << "{\"step\": \"" << name << "\", \"done\": " << done << ", \"total\": " << total
+       << ", \"elapsed_s\": " << elapsed << "}\n";
+  out_.flush();
+}
+
 }  // namespace nde5d

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "fixtures/shapes.hpp"
@@ -688,8 +689,20 @@ TEST(CliRun, TheScanExampleRunsFromPlanToTheNdeImage) {
   const fs::path job = fs::path(NDE5D_SOURCE_DIR) / "examples" / "scan" / "job.yaml";
   const fs::path dir = scratch("run_scan");
   const fs::path out = dir / "out";
-  const Result r = run("run " + job.string() + " --report none --out " + out.string(), dir);
+  const Result r = run("run " + job.string() + " --report none --out " + out.string() +
+                           " --log-json " + (dir / "progress.jsonl").string(),
+                       dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  // --log-json: one JSON object per progress event, every stage among them.
+  std::set<std::string> steps;
+  std::istringstream events(read(dir / "progress.jsonl"));
+  for (std::string line; std::getline(events, line);) {
+    const auto e = nlohmann::json::parse(line);
+    steps.insert(e["step"].get<std::string>());
+    EXPECT_LE(e["done"].get<size_t>(), e["total"].get<size_t>());
+  }
+  for (const char* step : {"raycast", "solve", "simulate", "fuse", "write"})
+    EXPECT_TRUE(steps.count(step)) << step;
   for (const char* f : {"toolpath.csv", "joints.csv", "poses.csv", "readings.csv", "truth.json",
                         "nde_points.ply", "nde_mesh.ply", "cscan.png", "cscan.npy", "scan.nde"})
     EXPECT_TRUE(fs::exists(out / f)) << f;

@@ -38,5 +38,19 @@ TEST(TerminalProgress, ThrottlesButAlwaysDrawsTheEnd) {
   EXPECT_EQ(text.back(), '\n');
 }
 
+TEST(JsonLinesProgress, OneObjectPerEventWithItsStepEscaped) {
+  std::ostringstream out;
+  JsonLinesProgress progress(out);
+  progress.update("raycast", 0, 2);
+  progress.update("raycast", 2, 2);
+  progress.update("a \"quoted\" step\\", 1, 1);
+  const std::string text = out.str();
+  EXPECT_EQ(count(text, "\n"), 3u) << text;
+  EXPECT_EQ(text.rfind("{\"step\": \"raycast\", \"done\": 0, \"total\": 2, \"elapsed_s\": ", 0), 0u)
+      << text;
+  EXPECT_NE(text.find("\"step\": \"a \\\"quoted\\\" step\\\\\", \"done\": 1"), std::string::npos)
+      << text;
+}
+
 }  // namespace
 }  // namespace nde5d

@@ -43,4 +43,33 @@ class TerminalProgress final : public Progress {
   std::chrono::steady_clock::time_point step_start_{}, last_draw_{};
 };
 
+/// One JSON object per event, one per line, for other programs
+/// (`nde5d --log-json FILE`):
+///   {"step": "register", "done": 3, "total": 15, "elapsed_s": 4.2}
+/// `elapsed_s` counts from the step's first event.
+class JsonLinesProgress final : public Progress {
+ public:
+  explicit JsonLinesProgress(std::ostream& out) : out_(out) {}
+  void update(std::string_view step, size_t done, size_t total) override;
+
+ private:
+  std::ostream& out_;
+  std::string step_;
+  std::chrono::steady_clock::time_point step_start_{};
+};
+
+/// Every event to both (either may be null).
+class TeeProgress final : public Progress {
+ public:
+  TeeProgress(Progress* a, Progress* b) : a_(a), b_(b) {}
+  void update(std::string_view step, size_t done, size_t total) override {
+    report_progress(a_, step, done, total);
+    report_progress(b_, step, done, total);
+  }
+
+ private:
+  Progress* a_;
+  Progress* b_;
+};
+
 }  // namespace nde5d
