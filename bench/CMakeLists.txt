@@ -35,3 +35,6 @@ add_executable(bench_fuse fuse_bench.cpp)
 target_link_libraries(bench_fuse PRIVATE nde5d::nde nde5d::plan nde5d::order nde5d::io
                       nde5d::pipeline
                       nde5d_fixtures TBB::tbb nde5d_warnings)
+
+add_executable(bench_viewer viewer_bench.cpp)
+target_link_libraries(bench_viewer PRIVATE nde5d::viz nlohmann_json::nlohmann_json nde5d_warnings)

@@ -316,6 +316,7 @@
   requestAnimationFrame(() => {
     renderer.render(scene, camera);
     requestAnimationFrame(() => {
+      state.ready_ms = Math.round(performance.now());  // from navigation start
       writeState();
       document.body.dataset.ready = '1';
     });
