@@ -53,6 +53,7 @@ struct JobFlags {
   std::vector<std::pair<std::string, std::string>> extra_flags;
   bool no_view = false;       ///< nde5d run --no-view
   std::string report = "md";  ///< nde5d run --report md|html|none
+  std::string from;           ///< nde5d run --from STAGE
 
   /// The overrides in the order the job decoder applies them. Throws OptionError.
   [[nodiscard]] std::vector<pipeline::Override> overrides() const;

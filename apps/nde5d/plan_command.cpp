@@ -2,6 +2,7 @@
 
 #include "commands.hpp"
 #include "job_flags.hpp"
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/pipeline/plan_stage.hpp"
 #include "nde5d/pipeline/run_stage.hpp"
 
@@ -69,7 +70,9 @@ void add_plan_command(CLI::App& app, Action& action) {
 
 void run_job(const JobFlags& f) {
   const pipeline::Job job = pipeline::load_job(f.job_file(), f.overrides());
-  const pipeline::RunSummary s = pipeline::run_job(job, f.out, terminal_progress().get());
+  pipeline::RunControl control;
+  if (!f.from.empty()) control.from = enum_from_name<pipeline::RunStage>(f.from);
+  const pipeline::RunSummary s = pipeline::run_job(job, f.out, terminal_progress().get(), control);
   if (s.reconstruct)
     spdlog::info("reconstructed: {} views used, {} refused; mesh of {} triangles",
                  s.reconstruct->views_used, s.reconstruct->views_refused,
@@ -103,6 +106,10 @@ void add_run_command(CLI::App& app, Action& action) {
   cmd->add_option("job", flags->job, "Job file (YAML)")->required()->check(CLI::ExistingFile);
   add_job_flags(*cmd, flags, {}, false);
   cmd->add_flag("--no-view", flags->no_view, "Do not write scene.html (the run's 3D view)");
+  cmd->add_option("--from", flags->from,
+                  "Rerun from this stage on; earlier stages unchanged since the last run in the "
+                  "folder are reused (by default every unchanged one is)")
+      ->check(CLI::IsMember({"reconstruct", "plan", "solve", "post", "simulate", "fuse", "view"}));
   cmd->add_option("--report", flags->report,
                   "The page a person reads: report.md with its pictures, report.html (one file), "
                   "or none")

@@ -1,9 +1,14 @@
 #include "nde5d/pipeline/run_stage.hpp"
 
+#include <xxhash.h>
+
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <map>
 
 #include "job_schema.hpp"
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/core/error.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
@@ -35,11 +40,97 @@ void write_text(const fs::path& path, const std::string& text) {
   if (!(f << text) || !f.flush()) throw FileError(path.string(), "write failed");
 }
 
+// Stage reuse. A reusable stage's key hashes what decides its files: its
+// options, the bytes of its inputs and the keys of the stages it takes
+// from. When the last run in the folder recorded the same key, its files
+// are still there and the stage comes before --from, they are linked into
+// this run's staging instead of being made again.
+std::string key_of(const std::vector<std::string>& parts) {
+  XXH3_state_t* state = XXH3_createState();
+  XXH3_64bits_reset(state);
+  for (const std::string& p : parts) {
+    const std::uint64_t n = p.size();  // each part's length first: no two splits collide
+    XXH3_64bits_update(state, &n, sizeof n);
+    XXH3_64bits_update(state, p.data(), p.size());
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx",
+                static_cast<unsigned long long>(XXH3_64bits_digest(state)));
+  XXH3_freeState(state);
+  return hex;
+}
+
+// Every file under `path` (or the file), by name and content hash.
+std::string tree_hash(const fs::path& path) {
+  if (!fs::exists(path)) return "missing:" + path.string();
+  if (!fs::is_directory(path)) return describe_input(path).value("xxh3_64", "");
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(path))
+    if (e.is_regular_file()) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::vector<std::string> parts;
+  for (const fs::path& f : files) {
+    parts.push_back(fs::relative(f, path).string());
+    parts.push_back(describe_input(f).value("xxh3_64", ""));
+  }
+  return key_of(parts);
+}
+
+class StageCache {
+ public:
+  StageCache(const fs::path& dir, std::optional<RunStage> from) : dir_(dir), from_(from) {
+    const fs::path file = dir / "report.json";
+    if (!fs::exists(file)) return;
+    try {
+      last_ = nlohmann::json::parse(io::read_text_file(file)).value("stages", nlohmann::json());
+    } catch (const nlohmann::json::exception&) {
+      last_ = nlohmann::json();  // not ours, or cut short: nothing is reused
+    }
+  }
+  /// The last run's record of `stage` if it can be reused with `key`.
+  [[nodiscard]] const nlohmann::json* reusable(RunStage stage, const std::string& key) const {
+    if (from_ && stage >= *from_) return nullptr;
+    const std::string name(enum_name(stage));
+    if (!last_.is_object() || !last_.contains(name)) return nullptr;
+    const nlohmann::json& r = last_[name];
+    if (r.value("key", "") != key || !r.contains("report") || !r.contains("files")) return nullptr;
+    for (const nlohmann::json& f : r["files"])
+      if (!f.is_string() || !fs::exists(dir_ / f.get<std::string>())) return nullptr;
+    return &r;
+  }
+  /// The last run's files of `record` into this run's staging (name ->
+  /// staged path): hard links where the file system allows, copies elsewhere.
+  void adopt(const nlohmann::json& record, io::StagedOutput& out,
+             std::map<std::string, fs::path>& staged) const {
+    for (const nlohmann::json& f : record["files"]) {
+      const std::string name = f.get<std::string>();
+      staged[name] = out.stage_path(name);
+      std::error_code ec;
+      fs::create_hard_link(dir_ / name, staged[name], ec);
+      if (ec) fs::copy_file(dir_ / name, staged[name], fs::copy_options::overwrite_existing);
+    }
+  }
+
+ private:
+  fs::path dir_;
+  std::optional<RunStage> from_;
+  nlohmann::json last_;
+};
+
+// What report.json keeps of a stage for the next run.
+nlohmann::json stage_record(const std::string& key, bool reused, const nlohmann::json& report,
+                            const std::vector<std::string>& files) {
+  nlohmann::json names = nlohmann::json::array();
+  for (const std::string& f : files)
+    if (f != "report.json") names.push_back(f);
+  return {{"key", key}, {"reused", reused}, {"files", names}, {"report", report}};
+}
+
 // simulate -> fuse on the planned path, each run as its command runs it, in
 // scratch folders whose files join the run's (all or none, as the rest).
-void scan_stages(const Job& job, const PlanOutcome& planned, io::StagedOutput& out,
-                 nlohmann::json& report, Timings& timings, Progress* progress,
-                 RunSummary& summary) {
+void scan_stages(const Job& job, const PlanOutcome& planned, const StageCache& cache,
+                 io::StagedOutput& out, nlohmann::json& report, Timings& timings,
+                 Progress* progress, RunSummary& summary) {
   if (!planned.mesh)
     throw OptionError(job.simulate ? "simulate" : "fuse",
                       "needs the part's mesh (mesh: or reconstruct:)");
@@ -55,57 +146,146 @@ void scan_stages(const Job& job, const PlanOutcome& planned, io::StagedOutput& o
   const fs::path toolpath = work / "toolpath.csv";
   write_text(toolpath, io::toolpath_to_csv(planned.summary.path));
   std::map<std::string, fs::path> staged;
+  const std::string mesh_hash = tree_hash(mesh.path), path_hash = tree_hash(toolpath);
+  const std::string robot_options =
+      job.robot ? to_json(robot_section_schema().encode(*job.robot)).dump() : "";
+  // The last run's files and report section of `stage` when its key is
+  // unchanged (recorded either way); null when the stage must run.
+  auto reuse = [&](RunStage stage, const std::string& key,
+                   const char* section) -> const nlohmann::json* {
+    const nlohmann::json* last = cache.reusable(stage, key);
+    if (!last) return nullptr;
+    cache.adopt(*last, out, staged);
+    report[section] = (*last)["report"];
+    std::vector<std::string> files;
+    for (const nlohmann::json& f : (*last)["files"]) files.push_back(f.get<std::string>());
+    report["stages"][std::string(enum_name(stage))] =
+        stage_record(key, true, report[section], files);
+    return last;
+  };
   std::optional<SimulateSummary> simulated;
+  std::string simulate_key;
   if (job.simulate) {
     timings.start("simulate");
-    SimulateJob s = *job.simulate;
-    s.mesh = mesh;
-    s.toolpath = toolpath;
-    s.robot = job.robot;
-    simulated = run_simulate(s, work / "simulate", progress);
-    report["simulate"] = adopt(work / "simulate", simulated->files, out, staged)["simulate"];
+    simulate_key =
+        key_of({"simulate", to_json(simulate_section_schema().encode(job.simulate->options)).dump(),
+                robot_options, mesh_hash, path_hash});
+    if (const nlohmann::json* last = reuse(RunStage::simulate, simulate_key, "simulate")) {
+      const nlohmann::json& r = report["simulate"];
+      SimulateSummary s;
+      s.poses = r.value("poses", size_t{0});
+      s.readings = r.value("readings", size_t{0});
+      s.defects = r.value("defects", size_t{0});
+      s.duration_s = r.value("duration_s", 0.0);
+      s.files = (*last)["files"].get<std::vector<std::string>>();
+      simulated = s;
+    } else {
+      SimulateJob s = *job.simulate;
+      s.mesh = mesh;
+      s.toolpath = toolpath;
+      s.robot = job.robot;
+      simulated = run_simulate(s, work / "simulate", progress);
+      report["simulate"] = adopt(work / "simulate", simulated->files, out, staged)["simulate"];
+      report["stages"]["simulate"] =
+          stage_record(simulate_key, false, report["simulate"], simulated->files);
+    }
     summary.simulate = simulated;
   }
   if (job.fuse) {
     timings.start("fuse");
-    FuseJob f = *job.fuse;
-    f.mesh = mesh;
-    f.toolpath = toolpath;
-    f.robot = job.robot;
-    if (simulated) {  // the logs just staged
-      f.poses = staged.at("poses.csv");
-      if (f.ascans) {
-        f.ascans->data = staged.at("ascans.npy");
-        f.ascans->times = staged.at("ascan_t.csv");
-      } else {
-        f.readings = staged.at("readings.csv");
-      }
+    // Its key: its options as the job gives them, and its logs: the
+    // simulation's (by its key) or the bytes of the files it names.
+    std::vector<std::string> parts = {"fuse",
+                                      to_json(fuse_section_schema().encode(*job.fuse)).dump(),
+                                      robot_options, mesh_hash, path_hash};
+    if (simulated) {
+      parts.push_back(simulate_key);
+    } else {
+      parts.push_back(tree_hash(job.fuse->poses));
+      if (job.fuse->readings) parts.push_back(tree_hash(*job.fuse->readings));
+      if (job.fuse->ascans)
+        parts.insert(parts.end(),
+                     {tree_hash(job.fuse->ascans->data), tree_hash(job.fuse->ascans->times)});
     }
-    const FuseSummary fused = run_fuse(f, work / "fuse", progress);
-    report["nde"] = adopt(work / "fuse", fused.files, out, staged)["nde"];
-    summary.fuse = fused;
+    const std::string key = key_of(parts);
+    if (const nlohmann::json* last = reuse(RunStage::fuse, key, "nde")) {
+      const nlohmann::json& r = report["nde"];
+      FuseSummary s;
+      s.readings_in = r.value("readings_in", size_t{0});
+      s.imaged = r.value("imaged", size_t{0});
+      s.set_aside = s.readings_in - s.imaged;
+      s.clock.offset_s = r.value("clock_offset_s", 0.0);
+      s.clock.uncertainty_s = r.value("clock_offset_uncertainty_s", 0.0);
+      if (r.contains("clock")) s.clock.method = r["clock"].value("method", "");
+      s.files = (*last)["files"].get<std::vector<std::string>>();
+      summary.fuse = s;
+    } else {
+      FuseJob f = *job.fuse;
+      f.mesh = mesh;
+      f.toolpath = toolpath;
+      f.robot = job.robot;
+      if (simulated) {  // the logs just staged
+        f.poses = staged.at("poses.csv");
+        if (f.ascans) {
+          f.ascans->data = staged.at("ascans.npy");
+          f.ascans->times = staged.at("ascan_t.csv");
+        } else {
+          f.readings = staged.at("readings.csv");
+        }
+      }
+      const FuseSummary fused = run_fuse(f, work / "fuse", progress);
+      report["nde"] = adopt(work / "fuse", fused.files, out, staged)["nde"];
+      report["stages"]["fuse"] = stage_record(key, false, report["nde"], fused.files);
+      summary.fuse = fused;
+    }
   }
 }
 
 }  // namespace
 
-RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progress* progress) {
+RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progress* progress,
+                   const RunControl& control) {
   Timings timings(progress);
   nlohmann::json report = {
       {"command", "run"}, {"software", software()}, {"options", to_json(encode_job(job))}};
   RunSummary summary;
+  const StageCache cache(out_dir, control.from);
+  report["stages"] = nlohmann::json::object();
   std::optional<ReconstructOutcome> reconstruction;
+  const nlohmann::json* reused_reconstruction = nullptr;
   if (job.reconstruct) {
-    nlohmann::json section = nlohmann::json::object();
-    reconstruction = reconstruct_part(*job.reconstruct, timings, section);
-    report["reconstruct"] = std::move(section);
-    summary.reconstruct = reconstruction->summary;
+    const ReconstructJob& r = *job.reconstruct;
+    std::vector<std::string> parts = {"reconstruct",
+                                      to_json(reconstruct_section_schema().encode(r)).dump(),
+                                      tree_hash(r.capture)};
+    if (r.empty_scene) parts.push_back(tree_hash(*r.empty_scene));
+    if (r.reference) parts.push_back(tree_hash(*r.reference));
+    const std::string key = key_of(parts);
+    reused_reconstruction = cache.reusable(RunStage::reconstruct, key);
+    if (reused_reconstruction) {
+      // The mesh as mesh.ply holds it (float coordinates).
+      timings.start("load");
+      ReconstructSummary s;
+      s.mesh = io::read_mesh(out_dir / "mesh.ply");
+      report["reconstruct"] = (*reused_reconstruction)["report"];
+      s.views_used = report["reconstruct"].value("views_used", size_t{0});
+      s.views_refused = report["reconstruct"].value("views_refused", size_t{0});
+      s.points = report["reconstruct"].value("points", size_t{0});
+      summary.reconstruct = std::move(s);
+    } else {
+      nlohmann::json section = nlohmann::json::object();
+      reconstruction = reconstruct_part(r, timings, section);
+      report["reconstruct"] = std::move(section);
+      summary.reconstruct = reconstruction->summary;
+    }
+    report["stages"]["reconstruct"] = stage_record(
+        key, reused_reconstruction != nullptr, report["reconstruct"], {"mesh.ply", "cloud.ply"});
   }
   std::optional<PlanOutcome> planned;
   if (job.plan) {
     // A job with its own mesh plans on that; otherwise on the reconstruction.
     std::optional<Mesh> mesh;
-    if (!job.plan->mesh && reconstruction) mesh = reconstruction->summary.mesh;
+    if (!job.plan->mesh && summary.reconstruct) mesh = summary.reconstruct->mesh;
     // With a robot, `order.weight: time` weighs moves by the arm's travel time.
     TimeWeight time_weight;
     if (job.robot)
@@ -141,12 +321,14 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
 
   write_outputs(out_dir, report, timings, [&](io::StagedOutput& out) {
     if (reconstruction) stage_reconstruction(out, *reconstruction);
+    std::map<std::string, fs::path> linked;
+    if (reused_reconstruction) cache.adopt(*reused_reconstruction, out, linked);
     if (planned) stage_toolpath(out, *planned);
     if (solution)
       out.stage("joints.csv", joints_csv(planned->summary.path, job.robot->robot, *solution));
     for (const auto& [name, text] : program) out.stage(name, text);
     if (job.simulate || job.fuse)
-      scan_stages(job, *planned, out, report, timings, progress, summary);
+      scan_stages(job, *planned, cache, out, report, timings, progress, summary);
   });
   return summary;
 }

@@ -429,6 +429,29 @@ plan:
   const nde5d::Toolpath path = nde5d::io::toolpath_from_csv(read(out / "toolpath.csv"), "csv");
   ASSERT_EQ(path.waypoints.size(), report["waypoints"].get<size_t>());
   for (const nde5d::Waypoint& w : path.waypoints) ASSERT_NEAR(w.position().z(), 0.055, 0.003);
+  EXPECT_FALSE(report["stages"]["reconstruct"]["reused"].get<bool>());
+  // Run again: the capture and its options are unchanged, so the
+  // reconstruction is reused (mesh.ply as written) and planned on again.
+  ASSERT_EQ(run("run " + (dir / "job.yaml").string() + " --report none --out " + out.string(), dir)
+                .exit_code,
+            0);
+  const auto again = nlohmann::json::parse(read(out / "report.json"));
+  EXPECT_TRUE(again["stages"]["reconstruct"]["reused"].get<bool>());
+  EXPECT_FALSE(again["timings"].contains("surface"));  // not recomputed
+  EXPECT_EQ(again["reconstruct"], report["reconstruct"]);
+  EXPECT_EQ(again["hits"], again["rays"]);
+  EXPECT_EQ(again["waypoints"], report["waypoints"]);
+  // A frame changed: reconstructed again.
+  fs::path frame;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "capture"))
+    if (e.path().extension() == ".png" && frame.empty()) frame = e.path();
+  ASSERT_FALSE(frame.empty());
+  std::ofstream(frame, std::ios::app | std::ios::binary) << '\0';  // trailing bytes change its hash
+  ASSERT_EQ(run("run " + (dir / "job.yaml").string() + " --report none --out " + out.string(), dir)
+                .exit_code,
+            0);
+  EXPECT_FALSE(nlohmann::json::parse(read(out / "report.json"))["stages"]["reconstruct"]["reused"]
+                   .get<bool>());
 }
 
 TEST(CliRunBadInput, NothingToRunOrNothingToPlanOn) {
@@ -717,6 +740,25 @@ TEST(CliRun, TheScanExampleRunsFromPlanToTheNdeImage) {
   EXPECT_TRUE(report["timings"].contains("simulate") && report["timings"].contains("fuse"));
   expect_reruns_identically("run", job.string(), dir, dir / "again",
                             {"toolpath.csv", "readings.csv", "nde_points.ply", "cscan.npy"});
+  // Into the same folder again: the scan and its image are reused, to the
+  // same bytes; --from fuse images it again; a changed simulate: option
+  // simulates (and so images) again.
+  auto stages_after = [&](const std::string& flags) {
+    const Result again =
+        run("run " + job.string() + " --report none --out " + out.string() + flags, dir);
+    EXPECT_EQ(again.exit_code, 0) << again.err;
+    const auto stages = nlohmann::json::parse(read(out / "report.json"))["stages"];
+    return std::make_pair(stages["simulate"]["reused"].get<bool>(),
+                          stages["fuse"]["reused"].get<bool>());
+  };
+  const std::string points = read(out / "nde_points.ply");
+  EXPECT_EQ(stages_after(""), std::make_pair(true, true));
+  EXPECT_EQ(read(out / "nde_points.ply"), points);
+  EXPECT_EQ(stages_after(" --from fuse"), std::make_pair(true, false));
+  EXPECT_EQ(read(out / "nde_points.ply"), points);
+  EXPECT_EQ(stages_after(" --set simulate.clock_offset=30ms"), std::make_pair(false, false));
+  EXPECT_EQ(stages_after(" --from simulate --set simulate.clock_offset=30ms"),
+            std::make_pair(false, false));
   // With simulate:, the logs are the simulation's: a job naming others is refused.
   write(dir / "logs.yaml", read(job) + "  poses: poses.csv\n");
   expect_bad_input(

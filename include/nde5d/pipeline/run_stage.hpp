@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "nde5d/core/enum_names.hpp"
 #include "nde5d/core/progress.hpp"
 #include "nde5d/pipeline/job.hpp"
 #include "nde5d/pipeline/nde_stage.hpp"
@@ -48,12 +49,38 @@ struct RunSummary {
   std::optional<FuseSummary> fuse;
 };
 
+/// The chain's stages, in order (`nde5d run --from STAGE`).
+enum class RunStage { reconstruct, plan, solve, post, simulate, fuse, view };
+
+struct RunControl {
+  /// Rerun from this stage on: earlier stages whose key is unchanged are
+  /// reused (reconstruct, simulate and fuse are; plan, solve and post are
+  /// always recomputed, in under a second on the examples). Unset: every
+  /// unchanged reusable stage is reused.
+  std::optional<RunStage> from;
+};
+
 /// Runs the chain and writes every stage's files (mesh.ply, cloud.ply,
 /// toolpath.csv, toolpath.json, joints.csv, the robot program) and one
 /// report.json (the plan's fields at the top, the other stages under
 /// "reconstruct", "robot", "post") into `out_dir`, all or none. Throws like
 /// the stages; a program with an unreachable waypoint is InputError.
+/// report.json's `stages` records each reusable stage's key, whether it
+/// was reused, its files and its report section, for the next run in the
+/// same folder.
 RunSummary run_job(const Job& job, const std::filesystem::path& out_dir,
-                   Progress* progress = nullptr);
+                   Progress* progress = nullptr, const RunControl& control = {});
 
 }  // namespace nde5d::pipeline
+
+template <>
+struct nde5d::EnumNames<nde5d::pipeline::RunStage> {
+  static constexpr std::array<std::pair<nde5d::pipeline::RunStage, std::string_view>, 7> names{
+      {{nde5d::pipeline::RunStage::reconstruct, "reconstruct"},
+       {nde5d::pipeline::RunStage::plan, "plan"},
+       {nde5d::pipeline::RunStage::solve, "solve"},
+       {nde5d::pipeline::RunStage::post, "post"},
+       {nde5d::pipeline::RunStage::simulate, "simulate"},
+       {nde5d::pipeline::RunStage::fuse, "fuse"},
+       {nde5d::pipeline::RunStage::view, "view"}}};
+};
