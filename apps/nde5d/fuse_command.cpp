@@ -55,6 +55,8 @@ void run_fuse(const JobFlags& f) {
                s.clock.offset_s, s.clock.uncertainty_s, s.clock.method, s.range.low, s.range.high,
                s.cscans);
   spdlog::info("wrote {} files to {}", s.files.size(), f.out);
+  if (s.imaged == 0)
+    spdlog::warn("no reading was imaged: every one was set aside (see report.json nde.set_aside)");
 }
 
 void run_simulate(const JobFlags& f) {

@@ -131,6 +131,10 @@ RobotModel load_robot(const std::string& name_or_path) {
     if (name_or_path == e.name) return e.make();
   std::error_code ec;
   if (std::filesystem::is_regular_file(name_or_path, ec)) return read_robot_yaml(name_or_path);
+  // A path (it has a folder or a file extension) that is not there.
+  const std::filesystem::path p = name_or_path;
+  if (p.has_parent_path() || p.has_extension())
+    throw FileError(name_or_path, "no such robot file (and not a preset name)");
   return robot_preset(name_or_path);  // throws, naming the presets
 }
 

@@ -14,10 +14,10 @@ namespace nde5d::nde {
 
 void Normalization::validate() const {
   if (!(low_percentile >= 0 && low_percentile < high_percentile && high_percentile <= 100))
-    throw OptionError("normalization.percentiles",
-                      "must be two percentiles 0 <= low < high <= 100");
+    throw OptionError("low_percentile",
+                      "and high_percentile must be two percentiles 0 <= low < high <= 100");
   if (limits == Limits::fixed && !(std::isfinite(low) && std::isfinite(high) && low < high))
-    throw OptionError("normalization.range", "must be two finite values, low < high");
+    throw OptionError("low", "and high must be two finite values, low < high (limits: fixed)");
 }
 
 size_t reservoir_slot(size_t seen, size_t cap) {

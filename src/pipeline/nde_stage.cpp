@@ -426,6 +426,9 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
                              {"readings_are", "element samples (reading rows x elements)"}};
     if (!toolpath) nde_report["cscans_skipped"] = "no toolpath: the C-scan needs its segments";
     report["nde"] = nde_report;
+    if (imaged == 0)
+      report["warnings"].push_back(
+          "no reading was imaged: every one was set aside (nde.set_aside says why)");
     report["inputs"]["poses"] = pose_hash.get();
     if (job.readings) report["inputs"]["readings"] = reading_hash.get();
 

@@ -662,6 +662,21 @@ TEST(CliNde, SimulatesThenFusesAndEveryReadingIsCounted) {
                             {"nde_points.ply", "nde_mesh.ply", "cscan.png", "cscan.npy"});
 }
 
+// Every reading set aside (the probe's standoff given wrong) is no error,
+// but it is said: on the terminal and in report.json's warnings.
+TEST(CliNde, AFusionThatImagesNothingSaysSo) {
+  const ScanFiles s = simulated_scan("nde_nothing");
+  const fs::path out = s.dir / "fused";
+  const Result r =
+      run("fuse --job " + s.job.string() + " --standoff '50 mm' --out " + out.string(), s.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("no reading was imaged"), std::string::npos) << r.err;
+  const auto report = nlohmann::json::parse(read(out / "report.json"));
+  EXPECT_EQ(report["nde"]["imaged"], 0);
+  ASSERT_EQ(report["warnings"].size(), 1u);
+  EXPECT_NE(report["warnings"][0].get<std::string>().find("set aside"), std::string::npos);
+}
+
 // nde5d fuse draws the points as it places them (no drift to take out) or
 // from its scratch file (with a drift); either way nde_points.ply holds the
 // image nde::fuse makes of the same logs in memory.

@@ -182,7 +182,19 @@ TEST_F(RobotFiles, EachBadYamlNamesFileAndField) {
   }
   EXPECT_NE(error_of([&] { read_robot_yaml((dir_ / "absent.yaml").string()); }).find("cannot open"),
             std::string::npos);
-  EXPECT_THROW(load_robot((dir_ / "absent.yaml").string()), OptionError);  // not a preset either
+  // A path that is not there is a missing file, named; a bare name not a
+  // preset is an unknown robot, with the presets listed.
+  EXPECT_NE(error_of([&] {
+              load_robot((dir_ / "absent.yaml").string());
+            }).find((dir_ / "absent.yaml").string() + ": no such robot file"),
+            std::string::npos);
+  EXPECT_THROW(load_robot((dir_ / "absent.yaml").string()), FileError);
+  try {
+    load_robot("robby");
+    ADD_FAILURE() << "robby loaded";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("use one of arcmate100ib"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(RobotFiles, EachBadUrdfIsAClearError) {

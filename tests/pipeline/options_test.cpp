@@ -189,6 +189,13 @@ TEST(Options, ModuleChecksNameTheJobField) {
       "reconstruct.filters.spatial.alpha");
   EXPECT_EQ(refused_field({{"motion.blend_radius", "0.5"}}), "motion.blend_radius");
   EXPECT_EQ(refused_field({{"robot.tool.rpy", "[0, 0, nan]"}}).rfind("robot.tool", 0), 0u);
+  // A check across two keys names the first of them, once.
+  EXPECT_EQ(refused_field({{"fuse.normalization.low_percentile", "99.5"}}),
+            "fuse.normalization.low_percentile");
+  EXPECT_EQ(refused_field({{"fuse.normalization.limits", "fixed"},
+                           {"fuse.normalization.low", "2"},
+                           {"fuse.normalization.high", "1"}}),
+            "fuse.normalization.low");
 }
 
 TEST(Options, ErrorsCarryTheirFileAndFieldApart) {
