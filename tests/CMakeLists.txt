@@ -81,3 +81,7 @@ nde5d_test(motion_tests
           motion/real_part_test.cpp
   LIBS nde5d::motion nde5d::plan nde5d::order nde5d::io)
 add_dependencies(motion_tests nde5d)
+
+# Regenerates examples/vice's capture and meshes (not a test).
+add_executable(make_vice_capture ${PROJECT_SOURCE_DIR}/examples/vice/make_capture.cpp)
+target_link_libraries(make_vice_capture PRIVATE nde5d_scenes nde5d::io nde5d_warnings)

@@ -158,11 +158,19 @@ std::vector<Section> sections(const Json& r) {
                                                   count(c.value("views_refused", Json()))});
     if (c.contains("mesh"))
       s.rows.push_back({"mesh triangles", count(c["mesh"].value("triangles", Json()))});
-    if (c.contains("accuracy")) {
+    if (c.contains("accuracy")) {  // against the reference: the mesh to it, and it to the mesh
       const Json& a = c["accuracy"];
-      for (const auto& [k, v] : a.items())
-        if (v.is_number())
-          s.rows.push_back({"accuracy: " + k, k.ends_with("_m") ? mm(v.get<double>()) : v.dump()});
+      auto distances = [&](const char* key, const char* label) {
+        if (a.contains(key) && a[key].contains("mean_m"))
+          s.rows.push_back({label, "mean " + mm(a[key]["mean_m"].get<double>()) + ", p95 " +
+                                       mm(a[key].value("p95_m", 0.0)) + ", max " +
+                                       mm(a[key].value("max_m", 0.0))});
+      };
+      distances("accuracy", "accuracy (mesh to reference)");
+      distances("completeness", "completeness (reference to mesh)");
+      if (a.contains("area_fraction_beyond_10mm"))
+        s.rows.push_back({"mesh area farther than 10 mm from the reference",
+                          fixed(100 * a["area_fraction_beyond_10mm"].get<double>(), 2) + " %"});
     }
     out.push_back(s);
   }
@@ -294,7 +302,7 @@ ReportPageSummary write_report_page(const fs::path& dir, ReportFormat format) {
       // The whole scene from the side, and the NDE image (or the path) from above.
       const bool has_nde = fs::exists(dir / "nde_points.ply");
       const std::vector<std::array<std::string, 3>> shots = {
-          {"report_iso.png", "?panels=0&view=iso", "the part and the path"},
+          {"report_iso.png", "?panels=0&view=iso&fit=part", "the part and the path"},
           {"report_top.png",
            has_nde ? "?panels=0&view=top&fit=nde_points&hide=toolpath,clearance,nde_mesh"
                    : "?panels=0&view=top&fit=toolpath",

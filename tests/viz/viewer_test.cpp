@@ -142,8 +142,8 @@ PageView open_page(const fs::path& page, const std::string& hide) {
   double sum = 0, sum2 = 0;
   size_t n = 0;
   const int c = img.num_of_channels_;
-  for (int y = img.height_ * 35 / 100; y < img.height_ * 80 / 100; ++y)
-    for (int x = img.width_ * 30 / 100; x < img.width_ * 60 / 100; ++x) {
+  for (int y = img.height_ * 40 / 100; y < img.height_ * 85 / 100; ++y)
+    for (int x = img.width_ * 35 / 100; x < img.width_ * 58 / 100; ++x) {
       const size_t i = (static_cast<size_t>(y) * img.width_ + x) * static_cast<size_t>(c);
       const double g = (img.data_[i] + img.data_[i + 1] + img.data_[i + 2]) / 3.0;
       sum += g;
@@ -163,8 +163,8 @@ void check_example_page(const std::string& example, const std::vector<std::strin
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path job = fs::path(NDE5D_SOURCE_DIR) / "examples" / example / "job.yaml";
-  ASSERT_EQ(shell(std::string(NDE5D_CLI) + " run " + job.string() + " --quiet --out " +
-                  (dir / "out").string() + " >/dev/null 2>&1"),
+  ASSERT_EQ(shell(std::string(NDE5D_CLI) + " run " + job.string() +
+                  " --quiet --report none --out " + (dir / "out").string() + " >/dev/null 2>&1"),
             0);
   const fs::path page = dir / "out" / "scene.html";
   ASSERT_TRUE(fs::exists(page));
@@ -185,6 +185,10 @@ void check_example_page(const std::string& example, const std::vector<std::strin
     EXPECT_EQ(state["layers"]["nde_points"]["count"], report["nde"]["imaged"]);
   }
   EXPECT_GT(state["layers"]["part"]["count"].get<size_t>(), 1000u);
+  if (report.contains("reconstruct")) {
+    EXPECT_EQ(state["layers"]["part"]["count"], report["reconstruct"]["mesh"]["triangles"]);
+    EXPECT_EQ(state["layers"]["cameras"]["count"], report["reconstruct"]["views_used"]);
+  }
 
   EXPECT_GT(shown.spread, 5.0) << "a blank picture";
   std::string all;
@@ -203,8 +207,9 @@ TEST(ViewerPage, TheScanExampleShowsItsNdeImage) {
   check_example_page("scan", {"part", "toolpath", "clearance", "nde_points", "nde_mesh", "cscan"});
 }
 
-TEST(ViewerPage, TheCellExampleShowsThePartTableAndPath) {
-  check_example_page("cell", {"part", "obstacles", "toolpath", "clearance"});
+TEST(ViewerPage, TheViceExampleShowsEveryLayer) {
+  check_example_page("vice", {"part", "obstacles", "cameras", "toolpath", "clearance", "nde_points",
+                              "nde_mesh", "cscan"});
 }
 
 // report.md beside report.json, with its pictures; --report html the same
