@@ -178,8 +178,9 @@ namespace {
 void decode_scan_sections(const Value& root, const schema::Context& ctx, Job& job) {
   const Value* s = root.find("simulate");
   const Value* f = root.find("fuse");
-  if ((s || f) && !job.plan)
-    throw OptionError(s ? "simulate" : "fuse", "needs a plan: section (the path it scans)");
+  if ((s || f) && !job.plan && !job.toolpath)
+    throw OptionError(s ? "simulate" : "fuse",
+                      "needs a plan: or toolpath: section (the path it scans)");
   if (s) {
     job.simulate.emplace();
     job.simulate->options = simulate_section_schema().decode(*s, "simulate", ctx);
@@ -217,16 +218,26 @@ Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override
   const auto [root, ctx] = load_tree(job_file, overrides);
   Job job = decode_naming_file(job_file, [&] {
     Job job;
-    if (root.has("toolpath"))
+    // The chain starts at the capture (reconstruct:), at the part (plan:),
+    // or at a planned path (toolpath:, with the part's mesh: to simulate or
+    // fuse on it).
+    const bool given_path = root.has("toolpath");
+    if (given_path && (root.has("plan") || root.has("reconstruct")))
       throw OptionError("toolpath",
-                        "is the input of nde5d check, solve and post; nde5d run "
-                        "plans its own");
-    if (!root.has("plan") && !root.has("reconstruct"))
-      throw OptionError("job", "has neither a reconstruct: nor a plan: section; nothing to run");
+                        "nde5d run plans a path (plan:) or takes one (toolpath:), not both");
+    if (!root.has("plan") && !root.has("reconstruct") && !given_path)
+      throw OptionError("job", "has no reconstruct:, plan: or toolpath: section; nothing to run");
     if (const Value* r = root.find("reconstruct"))
       job.reconstruct = reconstruct_section_schema().decode(*r, "reconstruct", ctx);
     if (root.has("plan")) {
       job.plan = decode_plan(root, ctx, job.reconstruct.has_value());
+    } else if (given_path) {
+      schema::check_keys(root, "", {"toolpath", "mesh", "robot", "post", "simulate", "fuse"});
+      job.toolpath = decode_toolpath(root, ctx);
+      if (const Value* m = root.find("mesh"))
+        job.mesh = mesh_source_schema().decode(*m, "mesh", ctx);
+      if ((root.has("simulate") || root.has("fuse")) && !job.mesh)
+        throw OptionError("mesh.path", "is required to simulate or fuse on the given toolpath");
     } else {
       schema::check_keys(root, "", {"reconstruct"});  // the other sections need a plan
     }

@@ -390,6 +390,8 @@ const Schema<nde::SimulateOptions>& simulate_section_schema() {
 
 Value encode_job(const Job& job) {
   Value out = job.plan ? encode_plan_job(*job.plan) : Value::map();
+  if (job.toolpath) out.set("toolpath", Value::text(job.toolpath->string()));
+  if (job.mesh) out.set("mesh", mesh_source_schema().encode(*job.mesh));
   if (job.reconstruct)
     out.set("reconstruct", reconstruct_section_schema().encode(*job.reconstruct));
   if (job.robot) out.set("robot", robot_section_schema().encode(*job.robot));
@@ -423,8 +425,8 @@ std::vector<std::pair<std::string, std::vector<schema::Doc>>> job_options() {
           {"simulate", simulate_section_schema().docs("simulate")},
           {"toolpath",
            {{"toolpath", "path", "", "",
-             "nde5d check, solve, post, simulate and fuse: the toolpath.csv to read (nde5d run "
-             "plans its own)",
+             "nde5d check, solve, post, simulate and fuse: the toolpath.csv to read (nde5d run: "
+             "instead of plan:, to start at that path)",
              Range::any()}}}};
 }
 

@@ -10,6 +10,7 @@
 #include "job_schema.hpp"
 #include "nde5d/core/enum_names.hpp"
 #include "nde5d/core/error.hpp"
+#include "nde5d/core/units.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
 #include "nde5d/post/from_path.hpp"
@@ -137,8 +138,8 @@ void scan_stages(const Job& job, const PlanOutcome& planned, const StageCache& c
   const fs::path work = out.scratch_path("scan");
   fs::create_directories(work);
   MeshSource mesh;
-  if (job.plan->mesh) {
-    mesh = *job.plan->mesh;
+  if (const auto& given = job.plan ? job.plan->mesh : job.mesh) {
+    mesh = *given;
   } else {  // the reconstruction's
     mesh.path = work / "part.ply";
     io::write_mesh_ply(*planned.mesh, mesh.path);
@@ -282,6 +283,19 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
         key, reused_reconstruction != nullptr, report["reconstruct"], {"mesh.ply", "cloud.ply"});
   }
   std::optional<PlanOutcome> planned;
+  if (job.toolpath) {  // a path planned before: the chain starts here
+    timings.start("load");
+    PlanOutcome given;
+    given.summary.path =
+        io::toolpath_from_csv(io::read_text_file(*job.toolpath), job.toolpath->string());
+    report["inputs"]["toolpath"] = describe_input(*job.toolpath);
+    if (job.mesh) {
+      given.mesh = io::read_mesh(job.mesh->path, {units::length_scale(job.mesh->units)});
+      report["inputs"]["mesh"] = describe_input(job.mesh->path);
+    }
+    report["waypoints"] = given.summary.path.waypoints.size();
+    planned = std::move(given);
+  }
   if (job.plan) {
     // A job with its own mesh plans on that; otherwise on the reconstruction.
     std::optional<Mesh> mesh;

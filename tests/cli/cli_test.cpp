@@ -774,6 +774,30 @@ TEST(CliRun, TheScanExampleRunsFromPlanToTheNdeImage) {
   EXPECT_EQ(stages_after(" --set simulate.clock_offset=30ms"), std::make_pair(false, false));
   EXPECT_EQ(stages_after(" --from simulate --set simulate.clock_offset=30ms"),
             std::make_pair(false, false));
+  // The chain can start at a planned path: a real scan's logs (here the
+  // simulation's) fused on the given toolpath give the same image.
+  write(
+      dir / "logs_job.yaml",
+      "mesh: {path: " + (fs::path(NDE5D_SOURCE_DIR) / "examples" / "panel" / "panel.ply").string() +
+          "}\ntoolpath: " + (out / "toolpath.csv").string() + "\nfuse: {poses: " +
+          (out / "poses.csv").string() + ", readings: " + (out / "readings.csv").string() +
+          ", value: ec_amp, clock_offset: estimate}\n");
+  const fs::path from_logs = dir / "from_logs";
+  const Result logs =
+      run("run " + (dir / "logs_job.yaml").string() + " --report none --out " + from_logs.string(),
+          dir);
+  ASSERT_EQ(logs.exit_code, 0) << logs.err;
+  EXPECT_EQ(read(from_logs / "nde_points.ply"), read(out / "nde_points.ply"));
+  EXPECT_TRUE(fs::exists(from_logs / "toolpath.csv"));  // drawn by its scene
+  write(dir / "both.yaml", read(job) + "toolpath: " + (out / "toolpath.csv").string() + "\n");
+  expect_bad_input(
+      run("run " + (dir / "both.yaml").string() + " --out " + (dir / "x").string(), dir),
+      "toolpath: nde5d run plans a path (plan:) or takes one (toolpath:), not both", dir / "x");
+  write(dir / "nomesh.yaml", "toolpath: " + (out / "toolpath.csv").string() +
+                                 "\nfuse: {poses: p.csv, readings: r.csv}\n");
+  expect_bad_input(
+      run("run " + (dir / "nomesh.yaml").string() + " --out " + (dir / "x").string(), dir),
+      "mesh.path", dir / "x");
   // With simulate:, the logs are the simulation's: a job naming others is refused.
   write(dir / "logs.yaml", read(job) + "  poses: poses.csv\n");
   expect_bad_input(

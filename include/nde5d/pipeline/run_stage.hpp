@@ -30,6 +30,10 @@ struct Job {
   /// `fuse:` images the simulated scan, or with no `simulate:` the logs it
   /// names, on the planned path.
   std::optional<FuseJob> fuse;
+  /// `toolpath:` instead of planning: the chain starts at that path (with
+  /// `mesh:`, the part it was planned on, to simulate and fuse on).
+  std::optional<std::filesystem::path> toolpath;
+  std::optional<MeshSource> mesh;
 };
 
 /// Reads every section of the job file (and overrides). Throws like
