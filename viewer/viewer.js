@@ -22,7 +22,8 @@
     const bin = atob(a.b64);
     const bytes = new Uint8Array(bin.length);
     for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
-    const T = { f32: Float32Array, u32: Uint32Array, i32: Int32Array, u8: Uint8Array }[a.dtype];
+    const T = { f64: Float64Array, f32: Float32Array, u32: Uint32Array, i32: Int32Array,
+      u8: Uint8Array }[a.dtype];
     return new T(bytes.buffer);
   }
 
@@ -255,8 +256,11 @@
     const cb = D.colorbar;
     const rgb = decode(cb.colors);
     const stops = [];
-    for (let i = 0; i < rgb.length / 3; i += 16)
+    const n = rgb.length / 3;
+    for (let k = 0; k <= 16; ++k) {  // 17 stops, both ends included
+      const i = Math.round((k * (n - 1)) / 16);
       stops.push('rgb(' + rgb[3 * i] + ',' + rgb[3 * i + 1] + ',' + rgb[3 * i + 2] + ')');
+    }
     document.getElementById('colorbar-ramp').style.background =
       'linear-gradient(to right,' + stops.join(',') + ')';
     document.getElementById('colorbar-low').textContent = cb.low.toPrecision(4);

@@ -93,6 +93,8 @@ void run_job(const JobFlags& f) {
     spdlog::info("NDE image: {} readings, {} imaged, {} set aside; clock offset {:.4f} s ({})",
                  s.fuse->readings_in, s.fuse->imaged, s.fuse->set_aside, s.fuse->clock.offset_s,
                  s.fuse->clock.method);
+  if (s.fuse && s.fuse->imaged == 0)
+    spdlog::warn("no reading was imaged: every one was set aside (see report.json nde.set_aside)");
   spdlog::info("wrote {}/report.json", f.out);
   if (!f.no_view) write_view(f.out);
   write_report(f.out, f.report);

@@ -134,7 +134,8 @@ NdePointsFile read_nde_points_ply(const std::string& bytes, const std::string& s
   const Element& v = element(f, "vertex", source);
   if (f.elements.size() != 1 || v.is_face_list)
     throw FileError(source, "is not an nde_points.ply (one vertex element)");
-  if (bytes.size() - f.body != v.count * v.record)
+  if (v.record == 0 || v.count > (bytes.size() - f.body) / v.record ||
+      bytes.size() - f.body != v.count * v.record)
     throw FileError(source, "holds " + std::to_string(bytes.size() - f.body) +
                                 " bytes of points; " + std::to_string(v.count) + " points of " +
                                 std::to_string(v.record) + " bytes need " +
@@ -162,8 +163,11 @@ NdeMeshFile read_nde_mesh_ply(const std::string& bytes, const std::string& sourc
   const Element& faces = element(f, "face", source);
   if (f.elements.size() != 2 || &v != &f.elements[0] || !faces.is_face_list)
     throw FileError(source, "is not an nde_mesh.ply (vertices, then a face list)");
+  if (v.record == 0 || v.is_face_list || v.count > (bytes.size() - f.body) / v.record)
+    throw FileError(source, "its size does not match " + std::to_string(v.count) + " vertices");
   const size_t face_start = f.body + v.count * v.record;
-  if (bytes.size() < face_start || bytes.size() - face_start != faces.count * 13)
+  if (faces.count > (bytes.size() - face_start) / 13 ||
+      bytes.size() - face_start != faces.count * 13)
     throw FileError(source, "its size does not match " + std::to_string(v.count) +
                                 " vertices and " + std::to_string(faces.count) + " triangles");
   NdeMeshFile out;

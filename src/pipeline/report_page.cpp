@@ -300,7 +300,7 @@ ReportPageSummary write_report_page(const fs::path& dir, ReportFormat format) {
       summary.warnings.push_back("no rendered views: chromium not found (set NDE5D_CHROMIUM)");
     } else {
       // The whole scene from the side, and the NDE image (or the path) from above.
-      const bool has_nde = fs::exists(dir / "nde_points.ply");
+      const bool has_nde = r.contains("nde") && fs::exists(dir / "nde_points.ply");
       const std::vector<std::array<std::string, 3>> shots = {
           {"report_iso.png", "?panels=0&view=iso&fit=part", "the part and the path"},
           {"report_top.png",

@@ -36,6 +36,12 @@ nlohmann::json adopt(const fs::path& from, const std::vector<std::string>& files
   return nlohmann::json::parse(io::read_text_file(from / "report.json"));
 }
 
+// A stage's warnings join the run's.
+void take_warnings(const nlohmann::json& stage_report, nlohmann::json& report) {
+  if (stage_report.contains("warnings"))
+    for (const nlohmann::json& w : stage_report["warnings"]) report["warnings"].push_back(w);
+}
+
 void write_text(const fs::path& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   if (!(f << text) || !f.flush()) throw FileError(path.string(), "write failed");
@@ -46,7 +52,8 @@ void write_text(const fs::path& path, const std::string& text) {
 // from. When the last run in the folder recorded the same key, its files
 // are still there and the stage comes before --from, they are linked into
 // this run's staging instead of being made again.
-std::string key_of(const std::vector<std::string>& parts) {
+std::string key_of(std::vector<std::string> parts) {
+  parts.push_back(software().dump());  // another build makes its files again
   XXH3_state_t* state = XXH3_createState();
   XXH3_64bits_reset(state);
   for (const std::string& p : parts) {
@@ -94,7 +101,11 @@ class StageCache {
     const std::string name(enum_name(stage));
     if (!last_.is_object() || !last_.contains(name)) return nullptr;
     const nlohmann::json& r = last_[name];
-    if (r.value("key", "") != key || !r.contains("report") || !r.contains("files")) return nullptr;
+    // A record of another shape (an edited report) is not reused.
+    if (!r.is_object() || !r.contains("key") || !r["key"].is_string() ||
+        r["key"].get<std::string>() != key || !r.contains("report") || !r.contains("files") ||
+        !r["files"].is_array())
+      return nullptr;
     for (const nlohmann::json& f : r["files"])
       if (!f.is_string() || !fs::exists(dir_ / f.get<std::string>())) return nullptr;
     return &r;
@@ -108,7 +119,8 @@ class StageCache {
       staged[name] = out.stage_path(name);
       std::error_code ec;
       fs::create_hard_link(dir_ / name, staged[name], ec);
-      if (ec) fs::copy_file(dir_ / name, staged[name], fs::copy_options::overwrite_existing);
+      if (ec) fs::copy_file(dir_ / name, staged[name], fs::copy_options::overwrite_existing, ec);
+      if (ec) throw FileError((dir_ / name).string(), "cannot reuse (" + ec.message() + ")");
     }
   }
 
@@ -147,9 +159,16 @@ void scan_stages(const Job& job, const PlanOutcome& planned, const StageCache& c
   const fs::path toolpath = work / "toolpath.csv";
   write_text(toolpath, io::toolpath_to_csv(planned.summary.path));
   std::map<std::string, fs::path> staged;
-  const std::string mesh_hash = tree_hash(mesh.path), path_hash = tree_hash(toolpath);
-  const std::string robot_options =
-      job.robot ? to_json(robot_section_schema().encode(*job.robot)).dump() : "";
+  // The part as read (its bytes and units), the path, and the robot (its
+  // options and, from a file, the file's bytes).
+  const std::string mesh_hash =
+      tree_hash(mesh.path) + to_json(mesh_source_schema().encode(mesh)).dump();
+  const std::string path_hash = tree_hash(toolpath);
+  std::string robot_options;
+  if (job.robot) {
+    robot_options = to_json(robot_section_schema().encode(*job.robot)).dump();
+    if (fs::is_regular_file(job.robot->model)) robot_options += tree_hash(job.robot->model);
+  }
   // The last run's files and report section of `stage` when its key is
   // unchanged (recorded either way); null when the stage must run.
   auto reuse = [&](RunStage stage, const std::string& key,
@@ -186,7 +205,9 @@ void scan_stages(const Job& job, const PlanOutcome& planned, const StageCache& c
       s.toolpath = toolpath;
       s.robot = job.robot;
       simulated = run_simulate(s, work / "simulate", progress);
-      report["simulate"] = adopt(work / "simulate", simulated->files, out, staged)["simulate"];
+      const nlohmann::json sub = adopt(work / "simulate", simulated->files, out, staged);
+      report["simulate"] = sub["simulate"];
+      take_warnings(sub, report);
       report["stages"]["simulate"] =
           stage_record(simulate_key, false, report["simulate"], simulated->files);
     }
@@ -235,7 +256,9 @@ void scan_stages(const Job& job, const PlanOutcome& planned, const StageCache& c
         }
       }
       const FuseSummary fused = run_fuse(f, work / "fuse", progress);
-      report["nde"] = adopt(work / "fuse", fused.files, out, staged)["nde"];
+      const nlohmann::json sub = adopt(work / "fuse", fused.files, out, staged);
+      report["nde"] = sub["nde"];
+      take_warnings(sub, report);
       report["stages"]["fuse"] = stage_record(key, false, report["nde"], fused.files);
       summary.fuse = fused;
     }

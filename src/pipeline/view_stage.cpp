@@ -87,7 +87,11 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
       dir.filename().empty() ? dir.parent_path().filename().string() : dir.filename().string();
   s.title += " (nde5d " + report.value("command", std::string("run")) + ")";
 
-  if (fs::exists(dir / "mesh.ply"))
+  // A layer is drawn when the report says its stage ran: a folder run into
+  // again keeps the files of stages the last run left out.
+  const bool reconstructed =
+      report.contains("reconstruct") || report.value("command", "") == "reconstruct";
+  if (reconstructed && fs::exists(dir / "mesh.ply"))
     s.part = mesh_layer(io::read_mesh(dir / "mesh.ply"));
   else if (options.contains("mesh"))
     s.part = named_mesh(options["mesh"], summary);
@@ -108,7 +112,7 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
       }
     if (!cams.positions.empty()) s.cameras = std::move(cams);
   }
-  if (fs::exists(dir / "toolpath.csv")) {
+  if (report.contains("waypoints") && fs::exists(dir / "toolpath.csv")) {
     const Toolpath path = io::toolpath_from_csv(io::read_text_file(dir / "toolpath.csv"),
                                                 (dir / "toolpath.csv").string());
     viz::PathLayer p;
@@ -119,11 +123,11 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
       p.kinds.push_back(static_cast<std::uint8_t>(w.kind));
       p.rows.push_back(w.row);
     }
-    if (fs::exists(dir / "joints.csv"))
+    if (report.contains("robot") && fs::exists(dir / "joints.csv"))
       p.reachable = reachable(dir / "joints.csv", p.positions.size());
     s.toolpath = std::move(p);
   }
-  if (fs::exists(dir / "certificate.json")) {
+  if (report.contains("certificate") && fs::exists(dir / "certificate.json")) {
     const auto c = parse_json(dir / "certificate.json");
     if (c.contains("min_clearance") && c["min_clearance"].contains("point")) {
       const nlohmann::json& m = c["min_clearance"];
@@ -136,7 +140,7 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
     }
   }
   const nlohmann::json nde = report.value("nde", nlohmann::json::object());
-  if (fs::exists(dir / "nde_points.ply")) {
+  if (report.contains("nde") && fs::exists(dir / "nde_points.ply")) {
     nde::NdePointsFile f = nde::read_nde_points_ply(io::read_text_file(dir / "nde_points.ply"),
                                                     (dir / "nde_points.ply").string());
     s.nde_points = viz::NdePointsLayer{nde.value("value", std::string("value")),
@@ -146,7 +150,7 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
                                        std::move(f.uncertainty_m),
                                        std::move(f.times_s)};
   }
-  if (fs::exists(dir / "nde_mesh.ply")) {
+  if (report.contains("nde") && fs::exists(dir / "nde_mesh.ply")) {
     nde::NdeMeshFile f = nde::read_nde_mesh_ply(io::read_text_file(dir / "nde_mesh.ply"),
                                                 (dir / "nde_mesh.ply").string());
     s.nde_mesh = viz::MeshLayer{std::move(f.vertices), std::move(f.triangles), std::move(f.colors),

@@ -90,12 +90,6 @@ size_t share(size_t layer, size_t total, size_t budget) {
   return std::max<size_t>(1, static_cast<size_t>(static_cast<double>(layer) * budget / total));
 }
 
-void replace(std::string& page, std::string_view key, std::string_view with) {
-  const size_t at = page.find(key);
-  NDE5D_ASSERT(at != std::string::npos);
-  page.replace(at, key.size(), with);
-}
-
 std::string html_text(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -230,12 +224,11 @@ std::string scene_html(const Scene& s, const Budget& budget) {
       drawn.times_s.push_back(p.times_s[k]);
       drawn.uncertainty_m.push_back(p.uncertainty_m[k]);
     }
-    std::vector<float> times(drawn.times_s.begin(), drawn.times_s.end());
     d["nde_points"] = {{"value", p.value},
                        {"positions", typed("f32", flat(drawn.positions))},
                        {"colors", typed("u8", flat(drawn.colors))},
                        {"values", typed("f32", drawn.values)},
-                       {"times", typed("f32", times)},
+                       {"times", typed("f64", drawn.times_s)},  // epoch times need f64
                        {"uncertainty", typed("f32", drawn.uncertainty_m)},
                        {"count", n}};
     if (stride > 1)
@@ -261,31 +254,41 @@ std::string scene_html(const Scene& s, const Budget& budget) {
   for (size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3)
     data.replace(at, 2, "<\\/");  // never a closing tag inside the script
 
-  // Filled in the template's order, so nothing inserted is searched again.
-  std::string page(page_template());
-  const std::string title = html_text(s.title);
-  replace(page, "@TITLE@", title);
-  replace(page, "@TITLE@", title);
-  replace(page, "@NOTE@", html_text(note));
-  const size_t at_data = page.find("@DATA@");
-  std::string tail = page.substr(at_data + 6);
-  page.resize(at_data);
-  replace(tail, "@THREE@", "\x01");
-  replace(tail, "@CONTROLS@", "\x02");
-  replace(tail, "@VIEWER@", "\x03");
+  // One pass over the template: nothing inserted is searched again.
+  const std::string title = html_text(s.title), note_text = html_text(note);
+  const std::string_view page = page_template();
   std::string out;
-  out.reserve(page.size() + data.size() + tail.size() + three_js().size() + 200000);
-  out += page;
-  out += data;
-  for (char c : tail) {
-    if (c == '\x01')
-      out += three_js();
-    else if (c == '\x02')
-      out += orbit_controls_js();
-    else if (c == '\x03')
-      out += viewer_js();
-    else
-      out += c;
+  out.reserve(page.size() + data.size() + three_js().size() + orbit_controls_js().size() +
+              viewer_js().size());
+  for (size_t at = 0; at < page.size();) {
+    const size_t open = page.find('@', at);
+    const size_t close = open == std::string_view::npos ? open : page.find('@', open + 1);
+    if (close == std::string_view::npos) {
+      out += page.substr(at);
+      break;
+    }
+    const std::string_view key = page.substr(open + 1, close - open - 1);
+    std::string_view with;
+    if (key == "TITLE")
+      with = title;
+    else if (key == "NOTE")
+      with = note_text;
+    else if (key == "DATA")
+      with = data;
+    else if (key == "THREE")
+      with = three_js();
+    else if (key == "CONTROLS")
+      with = orbit_controls_js();
+    else if (key == "VIEWER")
+      with = viewer_js();
+    else {  // an '@' that starts no placeholder
+      out += page.substr(at, open + 1 - at);
+      at = open + 1;
+      continue;
+    }
+    out += page.substr(at, open - at);
+    out += with;
+    at = close + 1;
   }
   return out;
 }

@@ -454,6 +454,24 @@ plan:
                    .get<bool>());
 }
 
+// A folder run into again keeps files of stages the last run left out: the
+// view draws what this run's report says ran, not every file it finds.
+TEST(CliView, LeftoverFilesOfAnEarlierRunAreNotDrawn) {
+  const Fixture f = make_fixture("view_leftovers");
+  ASSERT_EQ(run(f.flags, f.dir).exit_code, 0);
+  write(f.out / "joints.csv", "index,kind,segment,row,reachable\n0,surface,0,0,1\n");  // 1 row
+  write(f.out / "nde_points.ply", "ply\nformat ascii 1.0\nend_header\n");
+  const Result r = run("view " + f.out.string(), f.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string page = read(f.out / "scene.html");
+  const std::string open = "<script id=\"nde5d-data\" type=\"application/json\">";
+  const size_t a = page.find(open) + open.size();
+  const auto data = nlohmann::json::parse(page.substr(a, page.find("</script>", a) - a));
+  EXPECT_TRUE(data.contains("toolpath"));
+  EXPECT_FALSE(data["toolpath"].contains("reachable"));
+  EXPECT_FALSE(data.contains("nde_points"));
+}
+
 TEST(CliRunBadInput, NothingToRunOrNothingToPlanOn) {
   const fs::path dir = scratch("runbad");
   const fs::path out = dir / "out";

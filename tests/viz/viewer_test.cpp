@@ -71,8 +71,8 @@ TEST(Viewer, DecimationMeetsTheBudgetAndKeepsTheShape) {
 
 TEST(Viewer, ThePageEmbedsEveryLayerWithItsWrittenCount) {
   viz::Scene s;
-  s.title = "a </script> title";
-  s.part = grid_mesh(100);  // 20,000 triangles
+  s.title = "a </script> title @DATA@ @TITLE@";  // placeholders in it are text
+  s.part = grid_mesh(100);                       // 20,000 triangles
   viz::NdePointsLayer p;
   p.value = "ec_amp";
   for (int k = 0; k < 5000; ++k) {
@@ -92,6 +92,9 @@ TEST(Viewer, ThePageEmbedsEveryLayerWithItsWrittenCount) {
   EXPECT_EQ(d["part"]["count"], 20000);
   EXPECT_LE(d["part"]["drawn"].get<size_t>(), 5000u);
   EXPECT_EQ(d["nde_points"]["count"], 5000);
+  EXPECT_EQ(d["nde_points"]["times"]["dtype"], "f64");  // epoch times keep their milliseconds
+  EXPECT_NE(page.find("<title>a &lt;/script&gt; title @DATA@ @TITLE@ — nde5d</title>"),
+            std::string::npos);
   // 1,000 points of 3 floats, base64: 4 characters per 3 bytes.
   EXPECT_EQ(d["nde_points"]["positions"]["b64"].get<std::string>().size(), 16000u);
   EXPECT_NE(page.find("thinned"), std::string::npos);        // the page says so
