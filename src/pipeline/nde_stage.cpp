@@ -79,7 +79,8 @@ class BinaryFile {
 };
 
 // Colours nde_points.ply's `count` records in place, a block at a time, by
-// their stored values, and writes its final header over the placeholder.
+// their stored values, and writes the header with the final count over the
+// fixed-length one written first.
 void colour_points_file(const fs::path& path, const std::string& name, const std::string& header,
                         size_t count, size_t record, const nde::Normalization& n,
                         const nde::ValueRange& range) {

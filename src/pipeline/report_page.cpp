@@ -286,7 +286,12 @@ ReportPageSummary write_report_page(const fs::path& dir, ReportFormat format) {
   const fs::path report_file = dir / "report.json";
   if (!fs::exists(report_file))
     throw FileError(dir.string(), "has no report.json: not an nde5d output folder");
-  const Json r = Json::parse(io::read_text_file(report_file));
+  Json r;
+  try {
+    r = Json::parse(io::read_text_file(report_file));
+  } catch (const Json::exception& e) {
+    throw FileError(report_file.string(), std::string("is not JSON: ") + e.what());
+  }
   std::vector<Section> page = sections(r);
   io::StagedOutput out(dir);
   // The pictures made here: files beside report.md, inlined in report.html.

@@ -130,13 +130,19 @@ class StageCache {
   nlohmann::json last_;
 };
 
-// What report.json keeps of a stage for the next run.
+// What report.json keeps of a stage for the next run: its section and
+// its warnings.
 nlohmann::json stage_record(const std::string& key, bool reused, const nlohmann::json& report,
-                            const std::vector<std::string>& files) {
+                            const std::vector<std::string>& files,
+                            const nlohmann::json& warnings = nlohmann::json::array()) {
   nlohmann::json names = nlohmann::json::array();
   for (const std::string& f : files)
     if (f != "report.json") names.push_back(f);
-  return {{"key", key}, {"reused", reused}, {"files", names}, {"report", report}};
+  return {{"key", key},
+          {"reused", reused},
+          {"files", names},
+          {"report", report},
+          {"warnings", warnings}};
 }
 
 // simulate -> fuse on the planned path, each run as its command runs it, in
@@ -177,10 +183,11 @@ void scan_stages(const Job& job, const PlanOutcome& planned, const StageCache& c
     if (!last) return nullptr;
     cache.adopt(*last, out, staged);
     report[section] = (*last)["report"];
+    take_warnings(*last, report);
     std::vector<std::string> files;
     for (const nlohmann::json& f : (*last)["files"]) files.push_back(f.get<std::string>());
-    report["stages"][std::string(enum_name(stage))] =
-        stage_record(key, true, report[section], files);
+    report["stages"][std::string(enum_name(stage))] = stage_record(
+        key, true, report[section], files, last->value("warnings", nlohmann::json::array()));
     return last;
   };
   std::optional<SimulateSummary> simulated;
@@ -209,7 +216,8 @@ void scan_stages(const Job& job, const PlanOutcome& planned, const StageCache& c
       report["simulate"] = sub["simulate"];
       take_warnings(sub, report);
       report["stages"]["simulate"] =
-          stage_record(simulate_key, false, report["simulate"], simulated->files);
+          stage_record(simulate_key, false, report["simulate"], simulated->files,
+                       sub.value("warnings", nlohmann::json::array()));
     }
     summary.simulate = simulated;
   }
@@ -259,7 +267,8 @@ void scan_stages(const Job& job, const PlanOutcome& planned, const StageCache& c
       const nlohmann::json sub = adopt(work / "fuse", fused.files, out, staged);
       report["nde"] = sub["nde"];
       take_warnings(sub, report);
-      report["stages"]["fuse"] = stage_record(key, false, report["nde"], fused.files);
+      report["stages"]["fuse"] = stage_record(key, false, report["nde"], fused.files,
+                                              sub.value("warnings", nlohmann::json::array()));
       summary.fuse = fused;
     }
   }
