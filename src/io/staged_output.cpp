@@ -1,6 +1,8 @@
 #include "nde5d/io/staged_output.hpp"
 
+#include <algorithm>
 #include <random>
+#include <stdexcept>
 #include <system_error>
 
 #include "atomic_write.hpp"
@@ -30,6 +32,12 @@ void StagedOutput::create_staging() {
 fs::path StagedOutput::stage_path(const std::string& name) {
   create_staging();
   names_.push_back(name);
+  return staging_ / name;
+}
+
+fs::path StagedOutput::staged(const std::string& name) const {
+  if (std::find(names_.begin(), names_.end(), name) == names_.end())
+    throw std::logic_error("nothing staged as " + name);
   return staging_ / name;
 }
 

@@ -42,11 +42,10 @@ nlohmann::json mesh_json(const io::MeshReport& r, const Mesh& mesh) {
 }  // namespace
 
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
-                      const TimeWeight& time_weight, Timings& timings, nlohmann::json& report,
-                      bool keep_mesh) {
+                      const TimeWeight& time_weight, Timings& timings, nlohmann::json& report) {
   timings.start("load");
   PlanOutcome outcome;
-  std::optional<Mesh>& mesh = outcome.mesh;
+  std::optional<Mesh> mesh;
   std::optional<raycast::Scene> scene;
   if (given_mesh) {
     mesh = std::move(given_mesh);
@@ -88,8 +87,7 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
       report["inputs"]["obstacles"].push_back(describe_input(o.path));
     }
     timings.start("cell");  // the part's and obstacles' scenes for linking and checking
-    const motion::Cell cell(keep_mesh ? Mesh(*mesh) : std::move(*mesh), std::move(obstacles));
-    if (!keep_mesh) mesh.reset();
+    const motion::Cell cell(std::move(*mesh), std::move(obstacles));
     motion::SafetyOptions safety;
     safety.standoff_m = job.plan.standoff_m;
     if (job.motion) safety = job.motion->link.safety;

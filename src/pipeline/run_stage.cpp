@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
+#include <functional>
 #include <map>
 
 #include "job_schema.hpp"
@@ -40,11 +40,6 @@ nlohmann::json adopt(const fs::path& from, const std::vector<std::string>& files
 void take_warnings(const nlohmann::json& stage_report, nlohmann::json& report) {
   if (stage_report.contains("warnings"))
     for (const nlohmann::json& w : stage_report["warnings"]) report["warnings"].push_back(w);
-}
-
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  if (!(f << text) || !f.flush()) throw FileError(path.string(), "write failed");
 }
 
 // Stage reuse. A reusable stage's key hashes what decides its files: its
@@ -145,36 +140,54 @@ nlohmann::json stage_record(const std::string& key, bool reused, const nlohmann:
           {"warnings", warnings}};
 }
 
+// The plan's part of report.json (its counts, the mesh's, the order's,
+// the links' and the certificate's sections) joins the run's at the top.
+void merge_plan_section(const nlohmann::json& section, nlohmann::json& report) {
+  for (const auto& [name, value] : section.items()) {
+    if (name == "inputs")
+      for (const auto& [input, description] : value.items()) report["inputs"][input] = description;
+    else
+      report[name] = value;
+  }
+}
+
+// A reused plan's summary: its path as toolpath.csv holds it, its counts
+// as its report section gives them.
+PlanSummary reused_plan_summary(const nlohmann::json& section, Toolpath path) {
+  PlanSummary s;
+  s.path = std::move(path);
+  s.length = path_length(s.path);
+  s.rays = section.value("rays", 0L);
+  s.hits = section.value("hits", 0L);
+  s.misses = section.value("misses", 0L);
+  s.back_faces = section.value("back_faces", 0L);
+  s.is_linked = section.contains("link");
+  s.is_checked = section.contains("certificate");
+  if (s.is_checked) s.violations = section["certificate"].value("violation_count", size_t{0});
+  return s;
+}
+
 // simulate -> fuse on the planned path, each run as its command runs it, in
 // scratch folders whose files join the run's (all or none, as the rest).
-void scan_stages(const Job& job, const PlanOutcome& planned, const StageCache& cache,
+void scan_stages(const Job& job, const std::string& robot_options, const StageCache& cache,
                  io::StagedOutput& out, nlohmann::json& report, Timings& timings,
                  Progress* progress, RunSummary& summary) {
-  if (!planned.mesh)
+  if (job.plan ? !job.plan->mesh && !job.reconstruct : !job.mesh)
     throw OptionError(job.simulate ? "simulate" : "fuse",
                       "needs the part's mesh (mesh: or reconstruct:)");
   const fs::path work = out.scratch_path("scan");
   fs::create_directories(work);
   MeshSource mesh;
-  if (const auto& given = job.plan ? job.plan->mesh : job.mesh) {
+  if (const auto& given = job.plan ? job.plan->mesh : job.mesh)
     mesh = *given;
-  } else {  // the reconstruction's
-    mesh.path = work / "part.ply";
-    io::write_mesh_ply(*planned.mesh, mesh.path);
-  }
-  const fs::path toolpath = work / "toolpath.csv";
-  write_text(toolpath, io::toolpath_to_csv(planned.summary.path));
+  else  // the reconstruction's, as mesh.ply holds it
+    mesh.path = out.staged("mesh.ply");
+  const fs::path toolpath = out.staged("toolpath.csv");
   std::map<std::string, fs::path> staged;
-  // The part as read (its bytes and units), the path, and the robot (its
-  // options and, from a file, the file's bytes).
-  const std::string mesh_hash =
-      tree_hash(mesh.path) + to_json(mesh_source_schema().encode(mesh)).dump();
+  // The part as read (its bytes and units, not where it is), the path,
+  // and the robot (its options and, from a file, the file's bytes).
+  const std::string mesh_hash = tree_hash(mesh.path) + mesh.units;
   const std::string path_hash = tree_hash(toolpath);
-  std::string robot_options;
-  if (job.robot) {
-    robot_options = to_json(robot_section_schema().encode(*job.robot)).dump();
-    if (fs::is_regular_file(job.robot->model)) robot_options += tree_hash(job.robot->model);
-  }
   // The last run's files and report section of `stage` when its key is
   // unchanged (recorded either way); null when the stage must run.
   auto reuse = [&](RunStage stage, const std::string& key,
@@ -284,8 +297,24 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
   RunSummary summary;
   const StageCache cache(out_dir, control.from);
   report["stages"] = nlohmann::json::object();
+  // The robot's options and, from a file, the file's bytes: part of every
+  // key the robot decides.
+  std::string robot_options;
+  if (job.robot) {
+    robot_options = to_json(robot_section_schema().encode(*job.robot)).dump();
+    if (fs::is_regular_file(job.robot->model)) robot_options += tree_hash(job.robot->model);
+  }
+  // Each stage's files: made by this run, or the last run's when reused.
+  std::vector<std::function<void(io::StagedOutput&, std::map<std::string, fs::path>&)>> files;
+  auto adopt_later = [&](const nlohmann::json& record) {
+    files.emplace_back(
+        [&cache, &record](io::StagedOutput& out, std::map<std::string, fs::path>& staged) {
+          cache.adopt(record, out, staged);
+        });
+  };
+
   std::optional<ReconstructOutcome> reconstruction;
-  const nlohmann::json* reused_reconstruction = nullptr;
+  std::string reconstruct_key;
   if (job.reconstruct) {
     const ReconstructJob& r = *job.reconstruct;
     std::vector<std::string> parts = {"reconstruct",
@@ -293,88 +322,152 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
                                       tree_hash(r.capture)};
     if (r.empty_scene) parts.push_back(tree_hash(*r.empty_scene));
     if (r.reference) parts.push_back(tree_hash(*r.reference));
-    const std::string key = key_of(parts);
-    reused_reconstruction = cache.reusable(RunStage::reconstruct, key);
-    if (reused_reconstruction) {
+    reconstruct_key = key_of(parts);
+    const nlohmann::json* last = cache.reusable(RunStage::reconstruct, reconstruct_key);
+    if (last) {
       // The mesh as mesh.ply holds it (float coordinates).
       timings.start("load");
       ReconstructSummary s;
       s.mesh = io::read_mesh(out_dir / "mesh.ply");
-      report["reconstruct"] = (*reused_reconstruction)["report"];
+      report["reconstruct"] = (*last)["report"];
       s.views_used = report["reconstruct"].value("views_used", size_t{0});
       s.views_refused = report["reconstruct"].value("views_refused", size_t{0});
       s.points = report["reconstruct"].value("points", size_t{0});
       summary.reconstruct = std::move(s);
+      adopt_later(*last);
     } else {
       nlohmann::json section = nlohmann::json::object();
       reconstruction = reconstruct_part(r, timings, section);
       report["reconstruct"] = std::move(section);
       summary.reconstruct = reconstruction->summary;
+      files.emplace_back([&reconstruction](io::StagedOutput& out, auto&) {
+        stage_reconstruction(out, *reconstruction);
+      });
     }
     report["stages"]["reconstruct"] = stage_record(
-        key, reused_reconstruction != nullptr, report["reconstruct"], {"mesh.ply", "cloud.ply"});
+        reconstruct_key, last != nullptr, report["reconstruct"], {"mesh.ply", "cloud.ply"});
   }
+
   std::optional<PlanOutcome> planned;
-  if (job.toolpath) {  // a path planned before: the chain starts here
+  std::string path_key;  // what the path is: the plan's key, or the given file's bytes
+  if (job.toolpath) {    // a path planned before: the chain starts here
     timings.start("load");
     PlanOutcome given;
     given.summary.path =
         io::toolpath_from_csv(io::read_text_file(*job.toolpath), job.toolpath->string());
     report["inputs"]["toolpath"] = describe_input(*job.toolpath);
-    if (job.mesh) {
-      given.mesh = io::read_mesh(job.mesh->path, {units::length_scale(job.mesh->units)});
-      report["inputs"]["mesh"] = describe_input(job.mesh->path);
-    }
+    if (job.mesh) report["inputs"]["mesh"] = describe_input(job.mesh->path);
     report["waypoints"] = given.summary.path.waypoints.size();
     planned = std::move(given);
+    path_key = tree_hash(*job.toolpath);
+    files.emplace_back([&planned](io::StagedOutput& out, auto&) { stage_toolpath(out, *planned); });
   }
   if (job.plan) {
-    // A job with its own mesh plans on that; otherwise on the reconstruction.
-    std::optional<Mesh> mesh;
-    if (!job.plan->mesh && summary.reconstruct) mesh = summary.reconstruct->mesh;
-    // With a robot, `order.weight: time` weighs moves by the arm's travel time.
-    TimeWeight time_weight;
-    if (job.robot)
-      time_weight = [&r = *job.robot](const Toolpath& rows) {
-        return kin::time_weight(r.robot, r.cell, rows, r.solve, r.timing);
-      };
-    // The scan stages simulate and fuse on the part after planning.
-    planned = plan_part(*job.plan, std::move(mesh), time_weight, timings, report,
-                        job.simulate || job.fuse);
+    const PlanJob& p = *job.plan;
+    std::vector<std::string> parts = {"plan", to_json(encode_plan_job(p)).dump()};
+    parts.push_back(p.mesh ? tree_hash(p.mesh->path) : reconstruct_key);
+    for (const MeshSource& o : p.obstacles) parts.push_back(tree_hash(o.path));
+    const bool timed = p.organize && p.organize->weight == order::Weight::time && job.robot;
+    if (timed) parts.push_back(robot_options);
+    path_key = key_of(parts);
+    nlohmann::json section = nlohmann::json::object();
+    if (const nlohmann::json* last = cache.reusable(RunStage::plan, path_key)) {
+      // The path as toolpath.csv holds it; the counts as the last run reported them.
+      timings.start("load");
+      PlanOutcome reused;
+      reused.summary = reused_plan_summary(
+          (*last)["report"], io::toolpath_from_csv(io::read_text_file(out_dir / "toolpath.csv"),
+                                                   (out_dir / "toolpath.csv").string()));
+      planned = std::move(reused);
+      section = (*last)["report"];
+      take_warnings(*last, report);
+      report["stages"]["plan"] =
+          stage_record(path_key, true, section, (*last)["files"].get<std::vector<std::string>>(),
+                       last->value("warnings", nlohmann::json::array()));
+      adopt_later(*last);
+    } else {
+      // A job with its own mesh plans on that; otherwise on the reconstruction.
+      std::optional<Mesh> mesh;
+      if (!p.mesh && summary.reconstruct) mesh = summary.reconstruct->mesh;
+      // With a robot, `order.weight: time` weighs moves by the arm's travel time.
+      TimeWeight time_weight;
+      if (job.robot)
+        time_weight = [&r = *job.robot](const Toolpath& rows) {
+          return kin::time_weight(r.robot, r.cell, rows, r.solve, r.timing);
+        };
+      planned = plan_part(p, std::move(mesh), time_weight, timings, section);
+      const nlohmann::json warnings = section.value("warnings", nlohmann::json::array());
+      section.erase("warnings");
+      take_warnings({{"warnings", warnings}}, report);
+      std::vector<std::string> names = {"toolpath.csv", "toolpath.json"};
+      if (!planned->certificate_json.empty()) names.push_back("certificate.json");
+      report["stages"]["plan"] = stage_record(path_key, false, section, names, warnings);
+      files.emplace_back(
+          [&planned](io::StagedOutput& out, auto&) { stage_toolpath(out, *planned); });
+    }
+    merge_plan_section(section, report);
     summary.plan = planned->summary;
   }
 
+  // solve -> post. A reused solve gives no joint solution to post from, so
+  // it is reused only with its program (or without a post: section).
   std::optional<kin::PathSolution> solution;
-  if (job.robot && planned) {
-    timings.start("solve");
-    const RobotJob& r = *job.robot;
-    const Toolpath& path = planned->summary.path;
-    solution = kin::solve_path(r.robot, r.cell, path, r.solve);
-    const kin::ScanTime time = kin::estimate_time(r.robot, path, *solution, r.timing);
-    report["robot"] = solve_json(path, r.robot, *solution, time);
-    report["robot"]["model"] = r.model;
-    summary.robot = true;
-    summary.scan_time_s = time.total_s();
-    summary.unreachable = solution->unreachable.size();
-  }
-
   post::ProgramFiles program;
-  if (job.post && solution) {
-    timings.start("post");
-    program = write_robot_program(planned->summary.path, *solution, *job.robot, *job.post);
-    report["post"] = program_report(*job.post, program);
+  if (job.robot && planned) {
+    const std::string solve_key = key_of({"solve", robot_options, path_key});
+    std::string post_key;
+    const nlohmann::json* last_post = nullptr;
+    if (job.post) {
+      post_key =
+          key_of({"post", to_json(post_section_schema().encode(*job.post)).dump(), solve_key});
+      last_post = cache.reusable(RunStage::post, post_key);
+    }
+    const nlohmann::json* last_solve = cache.reusable(RunStage::solve, solve_key);
+    if (job.post && !last_post) last_solve = nullptr;
+    if (last_solve) {
+      report["robot"] = (*last_solve)["report"];
+      adopt_later(*last_solve);
+    } else {
+      timings.start("solve");
+      const RobotJob& r = *job.robot;
+      const Toolpath& path = planned->summary.path;
+      solution = kin::solve_path(r.robot, r.cell, path, r.solve);
+      const kin::ScanTime time = kin::estimate_time(r.robot, path, *solution, r.timing);
+      report["robot"] = solve_json(path, r.robot, *solution, time);
+      report["robot"]["model"] = r.model;
+      files.emplace_back([&](io::StagedOutput& out, auto&) {
+        out.stage("joints.csv", joints_csv(planned->summary.path, job.robot->robot, *solution));
+      });
+    }
+    report["stages"]["solve"] =
+        stage_record(solve_key, last_solve != nullptr, report["robot"], {"joints.csv"});
+    summary.robot = true;
+    summary.scan_time_s = report["robot"]["time"].value("total_s", 0.0);
+    summary.unreachable = report["robot"].value("unreachable_count", size_t{0});
+    if (last_post) {
+      report["post"] = (*last_post)["report"];
+      adopt_later(*last_post);
+    } else if (job.post) {
+      timings.start("post");
+      program = write_robot_program(planned->summary.path, *solution, *job.robot, *job.post);
+      report["post"] = program_report(*job.post, program);
+      files.emplace_back([&program](io::StagedOutput& out, auto&) {
+        for (const auto& [name, text] : program) out.stage(name, text);
+      });
+    }
+    if (job.post) {
+      std::vector<std::string> names;
+      for (const nlohmann::json& f : report["post"]["files"]) names.push_back(f.get<std::string>());
+      report["stages"]["post"] =
+          stage_record(post_key, last_post != nullptr, report["post"], names);
+    }
   }
 
   write_outputs(out_dir, report, timings, [&](io::StagedOutput& out) {
-    if (reconstruction) stage_reconstruction(out, *reconstruction);
-    std::map<std::string, fs::path> linked;
-    if (reused_reconstruction) cache.adopt(*reused_reconstruction, out, linked);
-    if (planned) stage_toolpath(out, *planned);
-    if (solution)
-      out.stage("joints.csv", joints_csv(planned->summary.path, job.robot->robot, *solution));
-    for (const auto& [name, text] : program) out.stage(name, text);
+    std::map<std::string, fs::path> staged;
+    for (const auto& stage_files : files) stage_files(out, staged);
     if (job.simulate || job.fuse)
-      scan_stages(job, *planned, cache, out, report, timings, progress, summary);
+      scan_stages(job, robot_options, cache, out, report, timings, progress, summary);
   });
   return summary;
 }

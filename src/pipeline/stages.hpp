@@ -22,7 +22,6 @@ using TimeWeight = std::function<order::Cost::Function(const Toolpath&)>;
 
 struct PlanOutcome {
   PlanSummary summary;
-  std::optional<Mesh> mesh;      ///< the part planned on: during planning, or kept (keep_mesh)
   std::string certificate_json;  ///< the path's certificate (empty without a mesh)
 };
 
@@ -31,7 +30,7 @@ struct PlanOutcome {
 /// the part and the obstacles, adding counts, lengths, the order's
 /// candidates, the linking moves and the certificate's summary to `report`.
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> mesh, const TimeWeight& time_weight,
-                      Timings& timings, nlohmann::json& report, bool keep_mesh = false);
+                      Timings& timings, nlohmann::json& report);
 
 /// toolpath.csv, toolpath.json and certificate.json.
 void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned);

@@ -431,7 +431,7 @@ plan:
   for (const nde5d::Waypoint& w : path.waypoints) ASSERT_NEAR(w.position().z(), 0.055, 0.003);
   EXPECT_FALSE(report["stages"]["reconstruct"]["reused"].get<bool>());
   // Run again: the capture and its options are unchanged, so the
-  // reconstruction is reused (mesh.ply as written) and planned on again.
+  // reconstruction and the plan on it are reused (mesh.ply and toolpath.csv as written).
   ASSERT_EQ(run("run " + (dir / "job.yaml").string() + " --report none --out " + out.string(), dir)
                 .exit_code,
             0);
@@ -773,25 +773,38 @@ TEST(CliRun, TheScanExampleRunsFromPlanToTheNdeImage) {
   EXPECT_TRUE(report["timings"].contains("simulate") && report["timings"].contains("fuse"));
   expect_reruns_identically("run", job.string(), dir, dir / "again",
                             {"toolpath.csv", "readings.csv", "nde_points.ply", "cscan.npy"});
-  // Into the same folder again: the scan and its image are reused, to the
-  // same bytes; --from fuse images it again; a changed simulate: option
-  // simulates (and so images) again.
-  auto stages_after = [&](const std::string& flags) {
+  // Into the same folder again: every stage is reused, to the same bytes;
+  // --from STAGE makes that stage and the later ones again; a changed
+  // option makes its stage and the ones that take from it again.
+  auto reused_after = [&](const std::string& flags) {
     const Result again =
         run("run " + job.string() + " --report none --out " + out.string() + flags, dir);
     EXPECT_EQ(again.exit_code, 0) << again.err;
     const auto stages = nlohmann::json::parse(read(out / "report.json"))["stages"];
-    return std::make_pair(stages["simulate"]["reused"].get<bool>(),
-                          stages["fuse"]["reused"].get<bool>());
+    std::string reused;
+    for (const auto& [stage, record] : stages.items())
+      if (record["reused"].get<bool>()) reused += (reused.empty() ? "" : " ") + stage;
+    return reused;
   };
-  const std::string points = read(out / "nde_points.ply");
-  EXPECT_EQ(stages_after(""), std::make_pair(true, true));
+  const std::string points = read(out / "nde_points.ply"), joints = read(out / "joints.csv");
+  EXPECT_EQ(reused_after(""), "fuse plan simulate solve");
   EXPECT_EQ(read(out / "nde_points.ply"), points);
-  EXPECT_EQ(stages_after(" --from fuse"), std::make_pair(true, false));
+  EXPECT_EQ(read(out / "joints.csv"), joints);
+  EXPECT_EQ(reused_after(" --from fuse"), "plan simulate solve");
   EXPECT_EQ(read(out / "nde_points.ply"), points);
-  EXPECT_EQ(stages_after(" --set simulate.clock_offset=30ms"), std::make_pair(false, false));
-  EXPECT_EQ(stages_after(" --from simulate --set simulate.clock_offset=30ms"),
-            std::make_pair(false, false));
+  EXPECT_EQ(reused_after(" --set simulate.clock_offset=30ms"), "plan solve");
+  EXPECT_EQ(reused_after(" --from simulate --set simulate.clock_offset=30ms"), "plan solve");
+  EXPECT_EQ(reused_after(" --from solve"), "plan");
+  EXPECT_EQ(read(out / "joints.csv"), joints);  // solved again on the path as toolpath.csv holds it
+  EXPECT_EQ(reused_after(" --set robot.scan_speed=40mm/s"), "plan");
+  EXPECT_EQ(reused_after(" --set plan.standoff=6mm"), "");
+  EXPECT_EQ(reused_after(""), "");  // the options are the job's again: planned again
+  // A program is reused with its joint solution; another format is posted
+  // (and so solved) again.
+  EXPECT_EQ(reused_after(" --set post.format=fanuc-ls"), "fuse plan simulate");
+  EXPECT_EQ(reused_after(" --set post.format=fanuc-ls"), "fuse plan post simulate solve");
+  EXPECT_EQ(reused_after(" --set post.format=kuka-krl"), "fuse plan simulate");
+  EXPECT_TRUE(fs::exists(out / "NDE_SCAN.src"));
   // The chain can start at a planned path: a real scan's logs (here the
   // simulation's) fused on the given toolpath give the same image.
   write(

@@ -25,6 +25,9 @@ class StagedOutput {
   /// write itself (an output too large to hold in memory).
   std::filesystem::path stage_path(const std::string& name);
 
+  /// Where the staged `dir/name` is until commit (for a later stage to
+  /// read). Throws std::logic_error if nothing was staged under `name`.
+  [[nodiscard]] std::filesystem::path staged(const std::string& name) const;
   /// The path of a scratch file in the staging folder: never committed,
   /// removed with it.
   std::filesystem::path scratch_path(const std::string& name);

@@ -58,9 +58,8 @@ enum class RunStage { reconstruct, plan, solve, post, simulate, fuse, view };
 
 struct RunControl {
   /// Rerun from this stage on: earlier stages whose key is unchanged are
-  /// reused (reconstruct, simulate and fuse are; plan, solve and post are
-  /// always recomputed, in under a second on the examples). Unset: every
-  /// unchanged reusable stage is reused.
+  /// reused (solve only together with post, whose program needs its joint
+  /// solution). Unset: every unchanged stage is reused.
   std::optional<RunStage> from;
 };
 
