@@ -102,9 +102,10 @@ nde5d_module(plan
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
 nde5d_module(motion
-  SOURCES src/motion/safety.cpp src/motion/cell.cpp src/motion/check.cpp src/motion/link.cpp
-          src/motion/options_schema.cpp
-  PUBLIC nde5d::core nde5d::raycast
+  SOURCES src/motion/arm.cpp src/motion/arm_check.cpp src/motion/cell.cpp src/motion/check.cpp
+          src/motion/commanded.cpp src/motion/link.cpp src/motion/options_schema.cpp
+          src/motion/safety.cpp
+  PUBLIC nde5d::core nde5d::raycast nde5d::kin
   PRIVATE TBB::tbb spdlog::spdlog)
 nde5d_module(recon
   SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/isolate.cpp
@@ -133,7 +134,7 @@ nde5d_module(post
           src/post/from_path.cpp src/post/options_schema.cpp src/post/program.cpp
           src/post/program_csv.cpp src/post/robodk.cpp
           src/post/urscript.cpp
-  PUBLIC nde5d::core nde5d::kin)
+  PUBLIC nde5d::core nde5d::kin nde5d::motion)
 # The viewer's page inlines three.js from Debian's libjs-three (r111, with
 # its classic OrbitControls); viewer/ holds the page and its script.
 find_file(THREE_JS three.min.js PATHS /usr/share/javascript/three/build NO_DEFAULT_PATH REQUIRED)

@@ -77,9 +77,9 @@ nde5d_test(kin_tests
   LIBS nde5d::kin nde5d::io)
 add_dependencies(kin_tests nde5d)
 nde5d_test(motion_tests
-  SOURCES motion/check_test.cpp motion/link_test.cpp motion/check_cli_test.cpp
-          motion/real_part_test.cpp
-  LIBS nde5d::motion nde5d::plan nde5d::order nde5d::io)
+  SOURCES motion/arm_check_test.cpp motion/check_test.cpp motion/link_test.cpp
+          motion/check_cli_test.cpp motion/real_part_test.cpp
+  LIBS nde5d::motion nde5d::plan nde5d::order nde5d::io nde5d::kin)
 add_dependencies(motion_tests nde5d)
 
 # Regenerates examples/vice's capture and meshes (not a test).

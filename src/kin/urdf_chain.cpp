@@ -66,10 +66,62 @@ UrdfChain read_urdf_chain(const std::string& path, const std::string& base_link,
   return chain;
 }
 
-Pose urdf_forward(const UrdfChain& chain, const Joints& q) {
+namespace {
+
+void require_six(const UrdfChain& chain) {
   if (chain.actuated_count() != 6)
     throw InputError("URDF chain has " + std::to_string(chain.actuated_count()) +
                      " actuated joints, expected 6");
+}
+
+}  // namespace
+
+UrdfChain opw_chain(const OpwParameters& p) {
+  // theta = sign * q - offset: turning by sign * q about the axis, then by
+  // -offset about the same axis (the two commute).
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), y = Eigen::Vector3d::UnitY();
+  const std::array<Eigen::Vector3d, 6> axes = {z, y, y, z, y, z};
+  const std::array<Eigen::Vector3d, 6> origins = {
+      Eigen::Vector3d::Zero(),       Eigen::Vector3d(p.a1_m, p.b_m, p.c1_m),
+      Eigen::Vector3d(0, 0, p.c2_m), Eigen::Vector3d(p.a2_m, 0, p.c3_m),
+      Eigen::Vector3d::Zero(),       Eigen::Vector3d::Zero()};
+  UrdfChain chain;
+  for (int k = 0; k < 6; ++k) {
+    UrdfJoint j;
+    j.name = "joint_" + std::to_string(k + 1);
+    j.T_parent_joint = Pose::Identity();
+    j.T_parent_joint.translation() = origins[k];
+    j.T_parent_joint.linear() = Eigen::AngleAxisd(-p.offsets_rad[k], axes[k]).toRotationMatrix();
+    j.axis = p.sign_corrections[k] * axes[k];
+    chain.joints.push_back(j);
+  }
+  UrdfJoint flange;
+  flange.name = "joint_6-flange";
+  flange.is_fixed = true;
+  flange.T_parent_joint.translation() = Eigen::Vector3d(0, 0, p.c4_m);
+  chain.joints.push_back(flange);
+  return chain;
+}
+
+std::vector<Pose> urdf_link_poses(const UrdfChain& chain, const Joints& q) {
+  require_six(chain);
+  std::vector<Pose> links;
+  links.reserve(7);
+  Pose T = Pose::Identity();
+  int i = 0;
+  for (const UrdfJoint& j : chain.joints) {
+    T = T * j.T_parent_joint;
+    if (!j.is_fixed) {
+      T = T * Eigen::AngleAxisd(q[i++], j.axis);
+      links.push_back(T);
+    }
+  }
+  links.push_back(T);
+  return links;
+}
+
+Pose urdf_forward(const UrdfChain& chain, const Joints& q) {
+  require_six(chain);
   Pose T = Pose::Identity();
   int i = 0;
   for (const UrdfJoint& j : chain.joints) {

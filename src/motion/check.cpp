@@ -9,6 +9,9 @@
 #include <cmath>
 #include <tuple>
 
+#include "nde5d/core/error.hpp"
+#include "nde5d/motion/arm_check.hpp"
+
 namespace nde5d::motion {
 
 std::string_view to_string(ViolationKind kind) {
@@ -25,14 +28,23 @@ std::string_view to_string(ViolationKind kind) {
       return "off_surface";
     case ViolationKind::outside_workspace:
       return "outside_workspace";
+    case ViolationKind::link_collision:
+      return "link_collision";
+    case ViolationKind::link_clearance:
+      return "link_clearance";
+    case ViolationKind::self_collision:
+      return "self_collision";
+    case ViolationKind::unreachable_motion:
+      return "unreachable_motion";
   }
   return "unknown";
 }
 
 std::string to_string(const Violation& v) {
-  return fmt::format("{} {} (segment {} row {}): {} {:.6g} m against {}",
+  return fmt::format("{} {} (segment {} row {}): {} {:.6g} m{} against {}",
                      v.is_move ? "move after waypoint" : "waypoint", v.waypoint, v.segment, v.row,
-                     to_string(v.kind), v.distance_m, v.against);
+                     to_string(v.kind), v.distance_m, v.link.empty() ? "" : ": " + v.link,
+                     v.against);
 }
 
 std::array<size_t, kViolationKinds> Certificate::counts() const {
@@ -74,6 +86,7 @@ Probe sample_axis(const SafetyOptions& o) {
 struct Tally {
   std::vector<Violation> violations;
   MinClearance min;
+  std::vector<MinClearance> link_min;  // per arm link, with a commanded path
   size_t poses = 0;
   size_t queries = 0;
   size_t on_surface = 0;
@@ -89,13 +102,16 @@ struct Worst {
 class Checker {
  public:
   Checker(const Toolpath& path, const Cell& cell, const SafetyOptions& o,
-          unsigned char* is_on_surface)
+          const CommandedPath* commanded, unsigned char* is_on_surface)
       : path_(path),
         cell_(cell),
         o_(o),
         probe_(sample_axis(o)),
         bodies_(cell.body_count()),
-        is_on_surface_(is_on_surface) {}
+        commanded_(commanded),
+        is_on_surface_(is_on_surface) {
+    if (commanded_) arm_.emplace(commanded_->arm, cell, o, commanded_->arm_spacing_m);
+  }
 
   void check_waypoint_and_move(size_t i, Tally& t) const {
     const Waypoint& w = path_.waypoints[i];
@@ -123,7 +139,17 @@ class Checker {
       add(t, i, false, ViolationKind::waypoint_inside_part, depth, tcp, "part");
     }
     emit_body(t, i, false, worst);
-    if (i + 1 < path_.waypoints.size()) check_move(i, inside, t);
+    if (commanded_ && commanded_->q[i]) {
+      ArmWorst arm;
+      check_arm(*commanded_->q[i], {i, false}, arm, t);
+      emit_arm(t, i, false, arm);
+    }
+    if (i + 1 < path_.waypoints.size()) {
+      if (commanded_)
+        check_commanded_move(i, t);
+      else
+        check_move(i, inside, t);
+    }
   }
 
  private:
@@ -217,6 +243,77 @@ class Checker {
       check_scan_line(i, a.T_world_tool.translation(), b.T_world_tool.translation(), t);
   }
 
+  // The move as the program commands it: the probe's rules and the arm's
+  // links at every sample (arm.hpp).
+  void check_commanded_move(size_t i, Tally& t) const {
+    const Waypoint& a = path_.waypoints[i];
+    const Waypoint& b = path_.waypoints[i + 1];
+    const SampledMove m = sample_commanded_move(*commanded_, i, o_.sample_spacing_m(), o_.probe);
+    if (!m.failure.empty()) {
+      add(t, i, true, ViolationKind::unreachable_motion, 0.0, m.where, m.failure);
+      return;
+    }
+    const std::vector<Pose>& poses = m.samples.T_world_tool;
+    // The chains start afresh: a blended move does not start at waypoint i.
+    std::vector<char> inside(bodies_);
+    const Eigen::Vector3d back = -poses.front().linear().col(2);
+    for (int body = 0; body < bodies_; ++body)
+      inside[body] = cell_.is_inside(body, poses.front().translation(), back) ? 1 : 0;
+    t.queries += bodies_;
+    const bool contact = is_contact_move(a, b);
+    Worst worst;
+    ArmWorst arm;
+    for (size_t k = 0; k < poses.size(); ++k) {
+      sample_pose(poses[k], contact, inside, worst, nullptr, t, {i, true});
+      check_arm(m.samples.q[k], {i, true}, arm, t);
+    }
+    emit_body(t, i, true, worst);
+    emit_arm(t, i, true, arm);
+    if (is_scan_move(a, b))
+      check_scan_line(i, a.T_world_tool.translation(), b.T_world_tool.translation(), t);
+  }
+
+  // The worst approach of each link over one waypoint or one move.
+  struct ArmWorst {
+    std::vector<LinkApproach> cell, self;
+  };
+
+  void check_arm(const kin::Joints& q, At at, ArmWorst& worst, Tally& t) const {
+    std::vector<LinkApproach> cell, self;
+    arm_->check(q, cell, self, t.queries);
+    const size_t n = cell.size();
+    if (worst.cell.empty()) {
+      worst.cell.resize(n);
+      worst.self.resize(n);
+    }
+    if (t.link_min.empty()) t.link_min.resize(n);
+    for (size_t l = 0; l < n; ++l) {
+      if (cell[l].clearance_m < worst.cell[l].clearance_m) worst.cell[l] = cell[l];
+      if (self[l].clearance_m < worst.self[l].clearance_m) worst.self[l] = self[l];
+      if (cell[l].body >= 0 &&
+          std::tie(cell[l].clearance_m, at.waypoint, at.is_move) <
+              std::tie(t.link_min[l].distance_m, t.link_min[l].waypoint, t.link_min[l].is_move))
+        t.link_min[l] = {cell[l].clearance_m, at.waypoint, at.is_move, cell[l].where,
+                         cell_.name(cell[l].body)};
+    }
+  }
+
+  void emit_arm(Tally& t, size_t i, bool is_move, const ArmWorst& worst) const {
+    const std::vector<ArmLink>& links = commanded_->arm.links;
+    for (size_t l = 0; l < worst.cell.size(); ++l) {
+      const LinkApproach& c = worst.cell[l];
+      if (c.body >= 0 && c.clearance_m < o_.clearance_m)
+        add(t, i, is_move,
+            c.clearance_m < 0.0 ? ViolationKind::link_collision : ViolationKind::link_clearance,
+            c.clearance_m, c.where, cell_.name(c.body), links[l].name);
+      const LinkApproach& s = worst.self[l];
+      // Each pair once: from its first link.
+      if (s.other > static_cast<int>(l) && s.clearance_m < 0.0)
+        add(t, i, is_move, ViolationKind::self_collision, s.clearance_m, s.where,
+            links[static_cast<size_t>(s.other)].name, links[l].name);
+    }
+  }
+
   // A scan move's TCP line: it must not cross the part, and no point of it
   // may come nearer the part than standoff - tolerance.
   void check_scan_line(size_t i, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
@@ -252,9 +349,10 @@ class Checker {
   }
 
   void add(Tally& t, size_t i, bool is_move, ViolationKind kind, double distance,
-           const Eigen::Vector3d& where, const std::string& against) const {
+           const Eigen::Vector3d& where, const std::string& against,
+           const std::string& link = "") const {
     const Waypoint& w = path_.waypoints[i];
-    t.violations.push_back({i, w.segment, w.row, kind, is_move, distance, where, against});
+    t.violations.push_back({i, w.segment, w.row, kind, is_move, distance, where, against, link});
   }
 
   const Toolpath& path_;
@@ -262,17 +360,25 @@ class Checker {
   const SafetyOptions& o_;
   const Probe probe_;
   const int bodies_;
+  const CommandedPath* commanded_;
+  std::optional<ArmChecker> arm_;
   unsigned char* is_on_surface_;  // one flag per waypoint; each task writes its own
 };
 
 }  // namespace
 
-Certificate check_path(const Toolpath& path, const Cell& cell, const SafetyOptions& options) {
+Certificate check_path(const Toolpath& path, const Cell& cell, const SafetyOptions& options,
+                       const CommandedPath* commanded) {
   validate(options);
   const size_t n = path.waypoints.size();
+  if (commanded && (commanded->q.size() != n || commanded->moves.size() != n))
+    throw InputError("check: the joint solution has " + std::to_string(commanded->q.size()) +
+                     " waypoints, the path " + std::to_string(n));
+  if (commanded && !(commanded->arm_spacing_m > 0.0))
+    throw OptionError("motion.arm.sample_spacing", "must be > 0");
   Certificate cert;
   cert.is_on_surface.assign(n, 0);
-  const Checker checker(path, cell, options, cert.is_on_surface.data());
+  const Checker checker(path, cell, options, commanded, cert.is_on_surface.data());
   tbb::enumerable_thread_specific<Tally> tallies;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& r) {
     Tally& t = tallies.local();
@@ -293,6 +399,21 @@ Certificate check_path(const Toolpath& path, const Cell& cell, const SafetyOptio
     cert.violations.insert(cert.violations.end(), t.violations.begin(), t.violations.end());
   }
   cert.in_air = n - cert.on_surface;
+  if (commanded) {
+    ArmReport arm;
+    arm.geometry = commanded->arm.geometry;
+    arm.sampling_bound_m = commanded->arm_spacing_m;
+    arm.moves = commanded->moves;
+    for (size_t i = 1; i < n; ++i) {
+      ++(commanded->moves[i].move == MoveType::joint ? arm.joint_moves : arm.linear_moves);
+      if (commanded->moves[i].zone_m > 0.0) ++arm.blended;
+    }
+    for (const ArmLink& link : commanded->arm.links) arm.links.push_back({link.name, {}});
+    for (Tally& t : tallies)
+      for (size_t l = 0; l < t.link_min.size(); ++l)
+        if (key(t.link_min[l]) < key(arm.links[l].min)) arm.links[l].min = t.link_min[l];
+    cert.arm = std::move(arm);
+  }
   std::sort(cert.violations.begin(), cert.violations.end(),
             [](const Violation& a, const Violation& b) {
               return std::make_tuple(a.waypoint, a.is_move, static_cast<int>(a.kind)) <

@@ -50,7 +50,11 @@ std::vector<Step> plan_steps(const Program& program, const PostOptions& options,
   for (std::size_t i = 0; i < targets.size(); ++i) {
     check_target(targets[i], i);
     const Target& t = targets[i];
-    const KindMotion& m = options.motion[static_cast<std::size_t>(t.kind)];
+    const bool is_first = i == 0 || !same_row(targets[i - 1], t);
+    const bool is_last = i + 1 == targets.size() || !same_row(t, targets[i + 1]);
+    // The table the certificate assumed (motion/commanded.hpp).
+    const KindMotion m =
+        motion::commanded_motion(t.kind, is_first || is_last, options.motion, has_output);
     Step s;
     s.target = &t;
     s.number = static_cast<int>(i) + 1;
@@ -71,14 +75,8 @@ std::vector<Step> plan_steps(const Program& program, const PostOptions& options,
         break;
     }
     if (t.kind == WaypointKind::surface && has_output) {
-      const bool is_first = i == 0 || !same_row(targets[i - 1], t);
-      const bool is_last = i + 1 == targets.size() || !same_row(t, targets[i + 1]);
       s.set_output_on_after = is_first;
       s.set_output_off_after = is_last;
-      if (is_first || is_last) {
-        s.blend_m = 0.0;
-        s.fanuc_cnt = -1;
-      }
     }
     s.is_output_on = is_on;
     if (s.set_output_on_after) is_on = true;

@@ -13,6 +13,7 @@
 #include "nde5d/kin/presets.hpp"
 #include "nde5d/kin/robot.hpp"
 #include "nde5d/kin/robot_yaml.hpp"
+#include "nde5d/kin/urdf_chain.hpp"
 
 namespace nde5d::kin {
 namespace {
@@ -170,3 +171,26 @@ TEST(RobotModel, ValidateNamesTheField) {
 
 }  // namespace
 }  // namespace nde5d::kin
+
+// The chain built from a preset's OPW lengths (what the certificate poses
+// the arm's links with) agrees with the closed-form FK to 1e-12 m, on every
+// preset over random joints, and its last link pose is the flange.
+TEST(OpwChain, AgreesWithTheClosedFormOnEveryPreset) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  for (const std::string& name : nde5d::kin::robot_preset_names()) {
+    const nde5d::kin::RobotModel robot = nde5d::kin::robot_preset(name);
+    const nde5d::kin::UrdfChain chain = nde5d::kin::opw_chain(robot.opw);
+    ASSERT_EQ(chain.actuated_count(), 6) << name;
+    for (int trial = 0; trial < 1000; ++trial) {
+      nde5d::kin::Joints q;
+      for (double& v : q) v = angle(rng);
+      const nde5d::Pose closed = nde5d::kin::forward(robot, q);
+      const std::vector<nde5d::Pose> links = nde5d::kin::urdf_link_poses(chain, q);
+      ASSERT_EQ(links.size(), 7u);
+      ASSERT_LT((links.back().matrix() - closed.matrix()).cwiseAbs().maxCoeff(), 1e-12)
+          << name << " trial " << trial;
+      ASSERT_LT((nde5d::kin::urdf_forward(chain, q).matrix() - closed.matrix()).norm(), 1e-12);
+    }
+  }
+}

@@ -7,6 +7,7 @@
 
 #include "nde5d/core/toolpath.hpp"
 #include "nde5d/kin/joints.hpp"
+#include "nde5d/kin/opw.hpp"
 
 namespace nde5d::kin {
 
@@ -31,6 +32,17 @@ struct UrdfChain {
 /// not revolute or fixed.
 UrdfChain read_urdf_chain(const std::string& path, const std::string& base_link = "base_link",
                           const std::string& tip_link = "tool0");
+
+/// The chain of an OPW arm built from its seven lengths and joint
+/// convention: joint k's frame sits on axis k (axis 4's at the wrist
+/// centre, as 5's and 6's), the tip is the flange. An FK computed along it
+/// shares no code with the closed-form opw_forward it must agree with.
+UrdfChain opw_chain(const OpwParameters& p);
+
+/// T_base_link for each actuated joint's child link (the frame right after
+/// the joint turned by q[k]), then the tip: seven poses.
+/// Requires actuated_count() == 6 (throws InputError otherwise).
+std::vector<Pose> urdf_link_poses(const UrdfChain& chain, const Joints& q);
 
 /// T_base_tip for the chain's actuated joints taking `q` in order (radians).
 /// Requires actuated_count() == 6 (throws InputError otherwise).

@@ -5,11 +5,13 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "nde5d/core/toolpath.hpp"
+#include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/cell.hpp"
 #include "nde5d/motion/safety.hpp"
 
@@ -22,8 +24,12 @@ enum class ViolationKind {
   segment_cuts_part,     ///< a scan move's straight line passes through or into the part
   off_surface,           ///< a surface waypoint whose part is not at standoff ± tolerance
   outside_workspace,     ///< the TCP leaves the workspace box or sphere
+  link_collision,        ///< a link of the arm penetrates the part or an obstacle
+  link_clearance,        ///< a link comes closer than `clearance` (but does not touch)
+  self_collision,        ///< two links (or a link and the probe) touch
+  unreachable_motion,    ///< the arm cannot make the commanded move (no IK, a joint jump)
 };
-inline constexpr int kViolationKinds = 6;
+inline constexpr int kViolationKinds = 10;
 
 std::string_view to_string(ViolationKind kind);
 
@@ -42,7 +48,8 @@ struct Violation {
   /// axis) for off_surface; how far outside for outside_workspace.
   double distance_m = 0.0;
   Eigen::Vector3d where = Eigen::Vector3d::Zero();  ///< world point of the worst sample
-  std::string against;                              ///< "part" or the obstacle's name
+  std::string against;  ///< "part", the obstacle's name, or the other link (self_collision)
+  std::string link;     ///< the arm's link for link_* and self_collision, else empty (the probe)
 };
 
 /// One line: "move after waypoint 12 (segment 0 row 3): body_collision -0.0025 m against vice".
@@ -55,6 +62,22 @@ struct MinClearance {
   bool is_move = false;
   Eigen::Vector3d where = Eigen::Vector3d::Zero();
   std::string against;
+};
+
+/// A link's nearest approach to the part or an obstacle over the whole
+/// commanded motion.
+struct LinkMinClearance {
+  std::string link;
+  MinClearance min;
+};
+
+/// What a certificate of the commanded motion adds.
+struct ArmReport {
+  std::string geometry;           ///< how the links were made
+  double sampling_bound_m = 0.0;  ///< no link point moves more between samples
+  size_t joint_moves = 0, linear_moves = 0, blended = 0;
+  std::vector<CommandedMove> moves;     ///< as assumed, one per waypoint (the move into it)
+  std::vector<LinkMinClearance> links;  ///< per link, the probe last (self-collision only)
 };
 
 struct Certificate {
@@ -71,6 +94,8 @@ struct Certificate {
   /// Sorted by (waypoint, is_move, kind).
   std::vector<Violation> violations;
 
+  /// With a commanded path: the motion as assumed and the arm's clearances.
+  std::optional<ArmReport> arm;
   [[nodiscard]] bool ok() const { return violations.empty(); }
   [[nodiscard]] std::array<size_t, kViolationKinds> counts() const;
 };
@@ -84,6 +109,14 @@ struct Certificate {
 ///   nearer to it than standoff - tolerance.
 /// Runs in parallel over waypoints (TBB). Validates `options` (throws
 /// OptionError); never throws on a violation: violations are the value.
-Certificate check_path(const Toolpath& path, const Cell& cell, const SafetyOptions& options);
+///
+/// With `commanded` (a solved path and its program's motion table), moves
+/// are sampled as the program commands them (arm.hpp: joint moves in joint
+/// space, linear ones by inverse kinematics, blends through their corner)
+/// and the arm's links are checked at every sample against the cell and
+/// each other; without it, moves are straight lines and only the probe is
+/// checked.
+Certificate check_path(const Toolpath& path, const Cell& cell, const SafetyOptions& options,
+                       const CommandedPath* commanded = nullptr);
 
 }  // namespace nde5d::motion

@@ -23,6 +23,7 @@
 #include "nde5d/core/enum_names.hpp"
 #include "nde5d/core/toolpath.hpp"
 #include "nde5d/kin/joints.hpp"
+#include "nde5d/motion/commanded.hpp"
 
 namespace nde5d::post {
 
@@ -36,9 +37,11 @@ Format format_from_string(std::string_view name, const std::string& field);
 /// Every format, in the order of the enum (for contract tests and help texts).
 std::vector<Format> all_formats();
 
-/// How the controller interpolates the move into a target.
-enum class MoveType { joint, linear };
-
+/// How the controller interpolates the move into a target, and the motion
+/// of each waypoint kind: one table shared with the certificate
+/// (motion/commanded.hpp), so a program moves as it was certified.
+using motion::KindMotion;
+using motion::MoveType;
 std::string_view to_string(MoveType move);
 /// "joint" or "linear". Throws OptionError naming `field` otherwise.
 MoveType move_type_from_string(std::string_view name, const std::string& field);
@@ -64,18 +67,6 @@ struct Program {
   std::vector<Target> targets;
 };
 
-/// Motion settings of one waypoint kind. In the job file under
-/// `post.<kind>.` (e.g. `post.surface.blend`).
-struct KindMotion {
-  MoveType move = MoveType::linear;  ///< `move`
-  /// Blend distance, metres; 0 stops exactly at the target. KUKA $APO.CDIS
-  /// (and $APO.CPTP in percent for PTP), ABB's largest predefined zone not
-  /// above it, UR's blend radius r, RoboDK's setRounding. `blend`.
-  double blend_m = 0.0;
-  /// Fanuc termination: -1 is FINE, 0..100 is CNTn. `fanuc_cnt`.
-  int fanuc_cnt = -1;
-};
-
 /// Options of every writer; `post:` in the job file. Field names in
 /// comments are the job-file keys under `post.`.
 struct PostOptions {
@@ -99,13 +90,7 @@ struct PostOptions {
   double joint_acceleration_radps2 = 1.4;  ///< joint_acceleration (UR, RoboDK)
 
   /// Per kind, indexed by WaypointKind: surface, approach, retract, transit, home.
-  std::array<KindMotion, 5> motion = {
-      KindMotion{MoveType::linear, 0.001, 100},  // surface: keep moving along the row
-      KindMotion{MoveType::linear, 0.0, -1},     // approach: arrive exactly at the standoff
-      KindMotion{MoveType::linear, 0.005, 50},   // retract
-      KindMotion{MoveType::joint, 0.01, 100},    // transit
-      KindMotion{MoveType::joint, 0.0, -1},      // home
-  };
+  motion::MotionTable motion = motion::kDefaultMotionTable;
 
   /// digital_output: the output that marks data acquisition, or -1 for none.
   /// Set after arriving at each surface row's first waypoint and reset after
@@ -168,9 +153,4 @@ struct nde5d::EnumNames<nde5d::post::Format> {
        {nde5d::post::Format::urscript, "urscript"},
        {nde5d::post::Format::robodk, "robodk"},
        {nde5d::post::Format::csv, "csv"}}};
-};
-template <>
-struct nde5d::EnumNames<nde5d::post::MoveType> {
-  static constexpr std::array<std::pair<nde5d::post::MoveType, std::string_view>, 2> names{
-      {{nde5d::post::MoveType::joint, "joint"}, {nde5d::post::MoveType::linear, "linear"}}};
 };

@@ -1,0 +1,254 @@
+// The certificate of the commanded motion: joint moves in joint space,
+// blend corners, the arm's links against the cell and each other. Each
+// planted fault passes the straight-line probe check and must be found here.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "fixtures/shapes.hpp"
+#include "nde5d/kin/presets.hpp"
+#include "nde5d/motion/arm.hpp"
+#include "nde5d/motion/arm_check.hpp"
+#include "nde5d/motion/check.hpp"
+
+namespace nde5d::motion {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+using V = Eigen::Vector3d;
+
+// The probe pointing straight down with its TCP at p.
+Pose down_at(const V& p) {
+  Pose T = Pose::Identity();
+  T.linear() = Eigen::AngleAxisd(kPi, V::UnitX()).toRotationMatrix();  // tool z = -world z
+  T.translation() = p;
+  return T;
+}
+
+Waypoint waypoint(const Pose& T, WaypointKind kind) {
+  Waypoint w;
+  w.T_world_tool = T;
+  w.kind = kind;
+  return w;
+}
+
+struct ArmCell {
+  kin::RobotModel robot = kin::robot_preset("arcmate100ib");
+  kin::CellFrames frames;
+  SafetyOptions safety;
+  ArmCell() {
+    frames.T_flange_tool.translation() = V(0, 0, 0.15);
+    safety.probe = {0.01, 0.15, 0.0};
+    safety.clearance_m = 0.005;
+  }
+
+  // IK nearest `seed`, front-up-noflip by default.
+  [[nodiscard]] kin::Joints joints(const Pose& T_world_tool,
+                                   const kin::Joints& seed = {0, 0, 0, 0, -1.0, 0}) const {
+    kin::IkSolutions s;
+    kin::inverse(robot, kin::base_flange_target(frames, T_world_tool), s);
+    EXPECT_GT(s.count, 0);
+    int best = 0;
+    double d_best = 1e9;
+    for (int k = 0; k < s.count; ++k) {
+      double d = 0;
+      for (int j = 0; j < 6; ++j) d += std::abs(s.q[k][j] - seed[j]);
+      if (d < d_best) {
+        d_best = d;
+        best = k;
+      }
+    }
+    return s.q[best];
+  }
+
+  [[nodiscard]] CommandedPath commanded(const Toolpath& path, const MotionTable& table,
+                                        std::vector<kin::Joints> q) const {
+    CommandedPath c;
+    c.arm = arm_from_kinematics(robot, frames, safety.probe);
+    c.robot = robot;
+    for (const kin::Joints& j : q) c.q.emplace_back(j);
+    c.moves = commanded_moves(path, table, false, ZoneRule::distance);
+    return c;
+  }
+};
+
+// The part under test: a plate far below everything the tests move.
+Mesh floor_plate() { return fixtures::box(V(0.4, -0.6, -0.42), V(1.2, 0.6, -0.40)); }
+
+bool has(const Certificate& c, ViolationKind kind) {
+  for (const Violation& v : c.violations)
+    if (v.kind == kind) return true;
+  return false;
+}
+
+std::string listed(const Certificate& c) {
+  std::string s;
+  for (const Violation& v : c.violations) s += to_string(v) + "\n";
+  return s;
+}
+
+// The case: a home and a transit on either side of the robot, a
+// joint move between them. Its TCP swings out on an arc around axis 1.
+struct Swing {
+  Pose a = down_at(V(0.7, -0.45, 0.35));
+  Pose b = down_at(V(0.7, 0.45, 0.35));
+  Toolpath path;
+  Swing() {
+    path.waypoints = {waypoint(a, WaypointKind::home), waypoint(b, WaypointKind::transit)};
+  }
+};
+
+TEST(CommandedMotion, AJointMoveThatSwingsIntoAViceIsFound) {
+  const ArmCell s;
+  const Swing swing;
+  // The vice stands beyond the straight line (x = 0.7) but on the arc
+  // (radius hypot(0.7, 0.45) = 0.83 m at y = 0).
+  const Cell cell(floor_plate(), {{"vice", fixtures::box(V(0.77, -0.05, 0.2), V(0.9, 0.05, 0.5))}});
+  const Certificate straight = check_path(swing.path, cell, s.safety);
+  EXPECT_TRUE(straight.ok()) << listed(straight);  // today's check: passes
+  const CommandedPath c =
+      s.commanded(swing.path, kDefaultMotionTable, {s.joints(swing.a), s.joints(swing.b)});
+  ASSERT_EQ(c.moves[1].move, MoveType::joint);
+  const Certificate commanded = check_path(swing.path, cell, s.safety, &c);
+  ASSERT_FALSE(commanded.ok());
+  bool found = false;
+  for (const Violation& v : commanded.violations)
+    found |= v.is_move && v.waypoint == 0 && v.against == "vice" &&
+             (v.kind == ViolationKind::body_collision || v.kind == ViolationKind::link_collision);
+  EXPECT_TRUE(found) << listed(commanded);
+  ASSERT_TRUE(commanded.arm);
+  EXPECT_EQ(commanded.arm->joint_moves, 1u);
+}
+
+TEST(CommandedMotion, ACleanCellCertifiesCleanWithTheArm) {
+  const ArmCell s;
+  const Swing swing;
+  const Cell cell(floor_plate(), {{"vice", fixtures::box(V(1.0, -0.05, 0.2), V(1.1, 0.05, 0.5))}});
+  const CommandedPath c =
+      s.commanded(swing.path, kDefaultMotionTable, {s.joints(swing.a), s.joints(swing.b)});
+  const Certificate commanded = check_path(swing.path, cell, s.safety, &c);
+  EXPECT_TRUE(commanded.ok()) << listed(commanded);
+  ASSERT_TRUE(commanded.arm);
+  EXPECT_EQ(commanded.arm->links.size(), 5u);
+  EXPECT_GT(commanded.poses_sampled, 100u);  // the swing is sampled, not two ends
+}
+
+TEST(CommandedMotion, AnElbowThatHitsAPostIsFoundWhileTheProbeIsClear) {
+  const ArmCell s;
+  const Pose T = down_at(V(0.9, 0.0, 0.3));
+  const kin::Joints q = s.joints(T);
+  const ArmModel arm = arm_from_kinematics(s.robot, s.frames, s.safety.probe);
+  // The post stands beside the elbow (axis 3), 30 mm from its axis.
+  const V elbow = world_link_poses(arm, q)[2].translation();
+  const Mesh post = fixtures::box(elbow + V(-0.05, 0.03, -0.6), elbow + V(0.05, 0.13, 0.3));
+  Toolpath path;
+  path.waypoints = {waypoint(T, WaypointKind::home),
+                    waypoint(down_at(V(0.9, 0.0, 0.31)), WaypointKind::home)};
+  const Cell cell(floor_plate(), {{"post", post}});
+  const Certificate straight = check_path(path, cell, s.safety);
+  EXPECT_TRUE(straight.ok()) << listed(straight);
+  const CommandedPath c =
+      s.commanded(path, kDefaultMotionTable, {q, s.joints(path.waypoints[1].T_world_tool, q)});
+  const Certificate commanded = check_path(path, cell, s.safety, &c);
+  bool found = false;
+  for (const Violation& v : commanded.violations)
+    found |= v.kind == ViolationKind::link_collision && v.against == "post" &&
+             (v.link == "link_2" || v.link == "link_3");
+  EXPECT_TRUE(found) << listed(commanded);
+}
+
+TEST(CommandedMotion, AWristFoldedIntoTheForearmIsASelfCollision) {
+  const ArmCell s;
+  // J5 at 139 degrees (the ARC Mate's limit is 140): the flange comes 67 mm
+  // from the forearm's axis, inside its 62 mm capsule plus the probe's 10 mm.
+  const kin::Joints folded = {0.0, 0.3, 0.0, 0.0, 2.42, 0.0};
+  const kin::Joints straight_wrist = {0.0, 0.3, 0.0, 0.0, 0.6, 0.0};
+  const ArmModel arm = arm_from_kinematics(s.robot, s.frames, s.safety.probe);
+  for (const auto& [q, expect] : {std::pair(folded, true), std::pair(straight_wrist, false)}) {
+    const Pose T = world_tool_pose(arm, q);
+    Toolpath path;
+    path.waypoints = {waypoint(T, WaypointKind::home)};
+    const Cell cell(floor_plate(), {});
+    const CommandedPath c = s.commanded(path, kDefaultMotionTable, {q});
+    const Certificate cert = check_path(path, cell, s.safety, &c);
+    EXPECT_EQ(has(cert, ViolationKind::self_collision), expect) << listed(cert);
+  }
+}
+
+TEST(CommandedMotion, ABlendZoneLargerThanTheGapToAnEdgeIsFound) {
+  ArmCell s;
+  s.safety.probe = {0.003, 0.15, 0.0};
+  s.safety.clearance_m = 0.001;
+  // An L-shaped corner: along +x into w, then along +y. A post's vertical
+  // edge stands 6 mm from w inside the corner; the straight moves pass
+  // 4.24 mm from it (clearance 1.24 mm), a 10 mm blend cuts 3.5 mm toward it.
+  const V w(0.8, 0.0, 0.3);
+  const V edge = w + 0.006 * V(-1, 1, 0).normalized();
+  const Mesh post = fixtures::box(V(edge.x() - 0.05, edge.y(), 0.0),
+                                  V(edge.x(), edge.y() + 0.05, 0.38));  // the wrist passes over it
+  Toolpath path;
+  path.waypoints = {waypoint(down_at(w - V(0.1, 0, 0)), WaypointKind::approach),
+                    waypoint(down_at(w), WaypointKind::approach),
+                    waypoint(down_at(w + V(0, 0.1, 0)), WaypointKind::approach)};
+  const Cell cell(floor_plate(), {{"post", post}});
+  std::vector<kin::Joints> q = {s.joints(path.waypoints[0].T_world_tool)};
+  for (size_t k = 1; k < 3; ++k) q.push_back(s.joints(path.waypoints[k].T_world_tool, q.back()));
+  MotionTable exact = kDefaultMotionTable, blended = kDefaultMotionTable;
+  exact[static_cast<size_t>(WaypointKind::approach)] = {MoveType::linear, 0.0, -1};
+  blended[static_cast<size_t>(WaypointKind::approach)] = {MoveType::linear, 0.010, 100};
+  const CommandedPath stop = s.commanded(path, exact, q), round = s.commanded(path, blended, q);
+  EXPECT_TRUE(check_path(path, cell, s.safety, &stop).ok())
+      << listed(check_path(path, cell, s.safety, &stop));
+  ASSERT_NEAR(round.moves[1].zone_m, 0.010, 1e-12);
+  const Certificate cert = check_path(path, cell, s.safety, &round);
+  EXPECT_TRUE(has(cert, ViolationKind::body_collision) || has(cert, ViolationKind::clearance))
+      << listed(cert);
+}
+
+// What sampling can miss is bounded: a brute force at 10x the samples of a
+// joint move never finds a link nearer than the reported clearance minus
+// the sampling bound.
+TEST(CommandedMotion, TheSamplingBoundIsHonoured) {
+  const ArmCell s;
+  const Swing swing;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> at(-0.2, 0.2);
+  for (int trial = 0; trial < 2; ++trial) {
+    const V centre(0.9 + at(rng) * 0.3, at(rng), 0.35 + at(rng));
+    const Cell cell(
+        floor_plate(),
+        {{"block", fixtures::box(centre - V(0.05, 0.05, 0.05), centre + V(0.05, 0.05, 0.05))}});
+    CommandedPath c =
+        s.commanded(swing.path, kDefaultMotionTable, {s.joints(swing.a), s.joints(swing.b)});
+    SafetyOptions far = s.safety;
+    far.report_distance_m = 1.0;  // every distance measured exactly
+    const Certificate cert = check_path(swing.path, cell, far, &c);
+    ASSERT_TRUE(cert.arm);
+    const ArmChecker checker(c.arm, cell, far, c.arm_spacing_m / 2);
+    const SampledMove m = sample_commanded_move(c, 0, far.sample_spacing_m(), far.probe);
+    ASSERT_TRUE(m.failure.empty()) << m.failure;
+    const size_t n = m.samples.q.size() * 10;
+    for (size_t l = 0; l + 1 < c.arm.links.size(); ++l) {
+      double brute = std::numeric_limits<double>::infinity();
+      for (size_t k = 0; k <= n; ++k) {
+        kin::Joints q;
+        const double t = static_cast<double>(k) / n;
+        for (int j = 0; j < 6; ++j) q[j] = (1 - t) * (*c.q[0])[j] + t * (*c.q[1])[j];
+        std::vector<LinkApproach> cell_a, self_a;
+        size_t queries = 0;
+        checker.check(q, cell_a, self_a, queries);
+        brute = std::min(brute, cell_a[l].clearance_m);
+      }
+      const double reported = cert.arm->links[l].min.distance_m;
+      if (std::isinf(brute)) continue;
+      EXPECT_GE(brute, reported - c.arm_spacing_m - 1e-9)
+          << c.arm.links[l].name << " trial " << trial;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace nde5d::motion
