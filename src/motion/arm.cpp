@@ -83,6 +83,12 @@ ArmModel arm_from_kinematics(const kin::RobotModel& robot, const kin::CellFrames
   return arm;
 }
 
+bool is_arm_link_name(const std::string& name) {
+  for (const char* link : {"link_1", "link_2", "link_3", "link_5", "probe"})
+    if (name == link) return true;
+  return false;
+}
+
 std::vector<Pose> world_link_poses(const ArmModel& arm, const kin::Joints& q) {
   std::vector<Pose> poses = kin::urdf_link_poses(arm.chain, q);
   for (Pose& T : poses) T = arm.frames.T_world_base * T;

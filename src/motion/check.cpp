@@ -409,6 +409,7 @@ Certificate check_path(const Toolpath& path, const Cell& cell, const SafetyOptio
       if (commanded->moves[i].zone_m > 0.0) ++arm.blended;
     }
     for (const ArmLink& link : commanded->arm.links) arm.links.push_back({link.name, {}});
+    arm.links.back().min = cert.min_clearance;  // the probe: its own rules' nearest approach
     for (Tally& t : tallies)
       for (size_t l = 0; l < t.link_min.size(); ++l)
         if (key(t.link_min[l]) < key(arm.links[l].min)) arm.links[l].min = t.link_min[l];

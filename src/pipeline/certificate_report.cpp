@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "nde5d/core/enum_names.hpp"
+
 #include "certificate_json.hpp"
 
 namespace nde5d::pipeline {
@@ -33,6 +35,36 @@ nlohmann::ordered_json options_json(const motion::SafetyOptions& o) {
     j["workspace"] = {{"sphere", {{"centre", point(w.centre_m)}, {"radius", w.radius_m}}}};
   else
     j["workspace"] = nullptr;
+  return j;
+}
+
+// What the certificate of the commanded motion adds: the arm, its sampling
+// bound and nearest approach per link, and the motion it assumed per move.
+nlohmann::ordered_json commanded_motion_json(const motion::ArmReport& arm) {
+  nlohmann::ordered_json j;
+  j["links"] = arm.geometry;
+  j["sampling_bound"] = arm.sampling_bound_m;
+  j["joint_moves"] = arm.joint_moves;
+  j["linear_moves"] = arm.linear_moves;
+  j["blended"] = arm.blended;
+  nlohmann::ordered_json links = nlohmann::ordered_json::array();
+  for (const motion::LinkMinClearance& l : arm.links)
+    links.push_back({{"link", l.link},
+                     {"distance", length_or_null(l.min.distance_m)},
+                     {"waypoint", l.min.waypoint},
+                     {"move", l.min.is_move},
+                     {"point", point(l.min.where)},
+                     {"against", l.min.against}});
+  j["min_clearance_per_link"] = links;
+  // Per waypoint, the move into it as assumed (post writes the same).
+  nlohmann::ordered_json moves = nlohmann::ordered_json::array(),
+                         zones = nlohmann::ordered_json::array();
+  for (const motion::CommandedMove& m : arm.moves) {
+    moves.push_back(enum_name(m.move));
+    zones.push_back(m.zone_m);
+  }
+  j["move"] = moves;
+  j["zone"] = zones;
   return j;
 }
 
@@ -73,8 +105,11 @@ nlohmann::ordered_json certificate_json(const motion::Certificate& c,
                     {"move", v.is_move},
                     {"distance", length_or_null(v.distance_m)},
                     {"point", point(v.where)},
-                    {"against", v.against}});
+                    {"against", v.against},
+                    {"link", v.link.empty() ? nlohmann::ordered_json(nullptr)
+                                            : nlohmann::ordered_json(v.link)}});
   j["violations"] = list;
+  if (c.arm) j["commanded_motion"] = commanded_motion_json(*c.arm);
   return j;
 }
 

@@ -4,6 +4,7 @@
 #include "nde5d/depth/options_schema.hpp"
 #include "nde5d/kin/options_schema.hpp"
 #include "nde5d/kin/presets.hpp"
+#include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/options_schema.hpp"
 #include "nde5d/nde/options_schema.hpp"
 #include "nde5d/order/options_schema.hpp"
@@ -143,6 +144,40 @@ const Schema<RobotJob>& robot_section_schema() {
     t.merge(&RobotJob::cell, kin::cell_frames_schema());
     t.merge(&RobotJob::solve, kin::path_solve_options_schema());
     t.merge(&RobotJob::timing, kin::timing_options_schema());
+    t.length("arm_sample_spacing", &RobotJob::arm_sample_spacing_m, schema::Range::above(0.0),
+             "The certificate's sampling bound for the arm: no point of a link moves more "
+             "between two checked samples of a move");
+    t.field({"allowed_collisions", "list of [link, link]", "",
+             "Link pairs the certificate never checks against each other (of link_1, link_2, "
+             "link_3, link_5, probe; pairs fewer than three joints apart never are)",
+             [](const Value& v, RobotJob& j, const std::string& field, const schema::Context&) {
+               if (!v.is_list()) throw OptionError(field, "expected a list of [link, link] pairs");
+               j.allowed_collisions.clear();
+               for (size_t k = 0; k < v.items().size(); ++k) {
+                 const std::string item = field + "[" + std::to_string(k) + "]";
+                 const Value& pair = v.items()[k];
+                 if (!pair.is_list() || pair.items().size() != 2)
+                   throw OptionError(item, "expected a pair [link, link]");
+                 std::array<std::string, 2> names;
+                 for (int e = 0; e < 2; ++e) {
+                   names[e] = schema::scalar_text(pair.items()[e], item);
+                   if (!motion::is_arm_link_name(names[e]))
+                     throw OptionError(item, "no link '" + names[e] +
+                                                 "' (link_1, link_2, link_3, link_5, probe)");
+                 }
+                 j.allowed_collisions.emplace_back(names[0], names[1]);
+               }
+             },
+             [](const RobotJob& j) -> std::optional<Value> {
+               Value list = Value::list();
+               for (const auto& [a, b] : j.allowed_collisions) {
+                 Value pair = Value::list();
+                 pair.items().push_back(Value::text(a));
+                 pair.items().push_back(Value::text(b));
+                 list.items().push_back(pair);
+               }
+               return list;
+             }});
     return t;
   }();
   return s;

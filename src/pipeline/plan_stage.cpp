@@ -39,10 +39,88 @@ nlohmann::json mesh_json(const io::MeshReport& r, const Mesh& mesh) {
           {"bounds_m", {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}}}};
 }
 
+// The plan's counts and lengths, after it is ordered, linked and (or not) certified.
+PlanOutcome finish(PlanOutcome& outcome, const plan::PlanResult& planned, nlohmann::json& report) {
+  PlanSummary& summary = outcome.summary;
+  summary.length = path_length(summary.path);
+
+  nlohmann::json approaches = nlohmann::json::array();
+  for (const plan::ApproachStats& s : planned.approaches) {
+    summary.rays += s.rays;
+    summary.hits += s.hits;
+    summary.misses += s.misses;
+    summary.back_faces += s.back_faces;
+    approaches.push_back({{"rays", s.rays},
+                          {"hits", s.hits},
+                          {"misses", s.misses},
+                          {"back_faces", s.back_faces},
+                          {"grazing_hits", s.grazing_hits},
+                          {"misses_per_row", s.misses_per_row}});
+  }
+  report["rays"] = summary.rays;
+  report["hits"] = summary.hits;
+  report["misses"] = summary.misses;
+  report["back_faces"] = summary.back_faces;
+  report["waypoints"] = summary.path.waypoints.size();
+  report["path_length_m"] = {{"surface", summary.length.surface_m},
+                             {"transit", summary.length.transit_m},
+                             {"total", summary.length.total_m()}};
+  report["approaches"] = approaches;
+  if (summary.back_faces > 0 && summary.hits == 0)
+    report["warnings"].push_back(
+        "every hit was on a back face: the mesh's normals may face away from the approaches "
+        "(set plan.back_faces: keep, or check the winding)");
+  return std::move(outcome);
+}
+
 }  // namespace
 
+void record_certificate(const motion::Certificate& c, const PlanJob& job, PlanOutcome& outcome,
+                        nlohmann::json& report) {
+  const nlohmann::ordered_json certificate_file = certificate_json(c, safety_of(job));
+  outcome.certificate_json = certificate_file.dump(2) + "\n";
+  PlanSummary& summary = outcome.summary;
+  summary.is_checked = true;
+  summary.violations = c.violations.size();
+  // Keys sorted like the rest of report.json; certificate.json keeps its
+  // order and has every violation and every move's assumed motion.
+  nlohmann::json certificate = certificate_file;
+  certificate.erase("violations");
+  if (certificate.contains("commanded_motion")) {
+    certificate["commanded_motion"].erase("move");
+    certificate["commanded_motion"].erase("zone");
+  }
+  certificate["violation_count"] = c.violations.size();
+  certificate["probe"] = job.motion ? "motion.probe" : "default (no motion: section)";
+  certificate["motion"] = c.arm ? "as commanded, with the arm (robot: and post:)"
+                                : "straight moves of the probe (no robot: section)";
+  report["certificate"] = std::move(certificate);
+  if (!c.ok() && !summary.is_linked)
+    report["warnings"].push_back(
+        "the path is not linked (no motion: section, or motion.link: false): its row changes "
+        "and transits are straight moves, and the certificate lists where they are unsafe");
+}
+
+motion::SafetyOptions safety_of(const PlanJob& job) {
+  if (job.motion) return job.motion->link.safety;
+  motion::SafetyOptions safety;
+  safety.standoff_m = job.plan.standoff_m;
+  return safety;
+}
+
+motion::Cell part_cell(const PlanJob& job, Mesh part, Timings& timings) {
+  std::vector<motion::NamedMesh> obstacles;
+  if (!job.obstacles.empty()) timings.start("load");
+  for (const MeshSource& o : job.obstacles)
+    obstacles.push_back(
+        {o.path.filename().string(), io::read_mesh(o.path, {units::length_scale(o.units)})});
+  timings.start("cell");  // the part's and obstacles' scenes for linking and checking
+  return motion::Cell(std::move(part), std::move(obstacles));
+}
+
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
-                      const TimeWeight& time_weight, Timings& timings, nlohmann::json& report) {
+                      const TimeWeight& time_weight, Timings& timings, nlohmann::json& report,
+                      bool certify) {
   timings.start("load");
   PlanOutcome outcome;
   std::optional<Mesh> mesh;
@@ -79,18 +157,10 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
     // Link the rows into a path the robot can run, and certify it: the
     // checker re-derives every distance from the meshes.
     scene.reset();
-    std::vector<motion::NamedMesh> obstacles;
-    for (const MeshSource& o : job.obstacles) {
-      timings.start("load");
-      obstacles.push_back(
-          {o.path.filename().string(), io::read_mesh(o.path, {units::length_scale(o.units)})});
+    for (const MeshSource& o : job.obstacles)
       report["inputs"]["obstacles"].push_back(describe_input(o.path));
-    }
-    timings.start("cell");  // the part's and obstacles' scenes for linking and checking
-    const motion::Cell cell(std::move(*mesh), std::move(obstacles));
-    motion::SafetyOptions safety;
-    safety.standoff_m = job.plan.standoff_m;
-    if (job.motion) safety = job.motion->link.safety;
+    const motion::Cell cell = part_cell(job, std::move(*mesh), timings);
+    const motion::SafetyOptions safety = safety_of(job);
     if (job.motion && job.motion->is_linked) {
       timings.start("link");
       motion::LinkResult linked = motion::link_toolpath(summary.path, cell, job.motion->link);
@@ -106,53 +176,13 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
                         {"row_gaps", l.row_gaps},
                         {"transit_length_m", l.transit_length_m}};
     }
-    timings.start("check");
-    const motion::Certificate c = motion::check_path(summary.path, cell, safety);
-    const nlohmann::ordered_json certificate_file = certificate_json(c, safety);
-    outcome.certificate_json = certificate_file.dump(2) + "\n";
-    summary.is_checked = true;
     summary.is_linked = job.motion && job.motion->is_linked;
-    summary.violations = c.violations.size();
-    // Keys sorted like the rest of report.json; certificate.json keeps its order.
-    nlohmann::json certificate = certificate_file;
-    certificate.erase("violations");  // all of them are in certificate.json
-    certificate["violation_count"] = c.violations.size();
-    certificate["probe"] = job.motion ? "motion.probe" : "default (no motion: section)";
-    report["certificate"] = std::move(certificate);
-    if (!c.ok() && !summary.is_linked)
-      report["warnings"].push_back(
-          "the path is not linked (no motion: section, or motion.link: false): its row changes "
-          "and transits are straight moves, and the certificate lists where they are unsafe");
+    if (certify) {
+      timings.start("check");
+      record_certificate(motion::check_path(summary.path, cell, safety), job, outcome, report);
+    }
   }
-  summary.length = path_length(summary.path);
-
-  nlohmann::json approaches = nlohmann::json::array();
-  for (const plan::ApproachStats& s : planned.approaches) {
-    summary.rays += s.rays;
-    summary.hits += s.hits;
-    summary.misses += s.misses;
-    summary.back_faces += s.back_faces;
-    approaches.push_back({{"rays", s.rays},
-                          {"hits", s.hits},
-                          {"misses", s.misses},
-                          {"back_faces", s.back_faces},
-                          {"grazing_hits", s.grazing_hits},
-                          {"misses_per_row", s.misses_per_row}});
-  }
-  report["rays"] = summary.rays;
-  report["hits"] = summary.hits;
-  report["misses"] = summary.misses;
-  report["back_faces"] = summary.back_faces;
-  report["waypoints"] = summary.path.waypoints.size();
-  report["path_length_m"] = {{"surface", summary.length.surface_m},
-                             {"transit", summary.length.transit_m},
-                             {"total", summary.length.total_m()}};
-  report["approaches"] = approaches;
-  if (summary.back_faces > 0 && summary.hits == 0)
-    report["warnings"].push_back(
-        "every hit was on a back face: the mesh's normals may face away from the approaches "
-        "(set plan.back_faces: keep, or check the winding)");
-  return outcome;
+  return finish(outcome, planned, report);
 }
 
 void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned) {

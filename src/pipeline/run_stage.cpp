@@ -13,6 +13,8 @@
 #include "nde5d/core/units.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/motion/arm.hpp"
+#include "nde5d/motion/check.hpp"
 #include "nde5d/post/from_path.hpp"
 #include "solve_json.hpp"
 #include "stages.hpp"
@@ -149,6 +151,24 @@ void merge_plan_section(const nlohmann::json& section, nlohmann::json& report) {
     else
       report[name] = value;
   }
+}
+
+// What the program will command along the solved path: the arm standing
+// in the cell, the joints, and post's motion table.
+motion::CommandedPath commanded_path(const RobotJob& r, const post::PostOptions& post,
+                                     const Toolpath& path, const kin::PathSolution& solution,
+                                     const motion::SafetyOptions& safety) {
+  motion::CommandedPath c;
+  c.arm = motion::arm_from_kinematics(r.robot, r.cell, safety.probe, r.allowed_collisions);
+  c.robot = r.robot;
+  for (const kin::WaypointJoints& w : solution.waypoints)
+    c.q.push_back(w.is_reachable ? std::optional(w.q) : std::nullopt);
+  const motion::ZoneRule zones = post.format == post::Format::fanuc_ls ? motion::ZoneRule::fanuc_cnt
+                                 : post.format == post::Format::csv ? motion::ZoneRule::exact_stop
+                                                                    : motion::ZoneRule::distance;
+  c.moves = motion::commanded_moves(path, post.motion, post.digital_output >= 0, zones);
+  c.arm_spacing_m = r.arm_sample_spacing_m;
+  return c;
 }
 
 // A reused plan's summary: its path as toolpath.csv holds it, its counts
@@ -369,6 +389,9 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     for (const MeshSource& o : p.obstacles) parts.push_back(tree_hash(o.path));
     const bool timed = p.organize && p.organize->weight == order::Weight::time && job.robot;
     if (timed) parts.push_back(robot_options);
+    // With a robot, the certificate is of the commanded motion, made after solving.
+    const bool certify = !job.robot;
+    parts.push_back(certify ? "certified" : "certified after solving");
     path_key = key_of(parts);
     nlohmann::json section = nlohmann::json::object();
     if (const nlohmann::json* last = cache.reusable(RunStage::plan, path_key)) {
@@ -395,15 +418,19 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
         time_weight = [&r = *job.robot](const Toolpath& rows) {
           return kin::time_weight(r.robot, r.cell, rows, r.solve, r.timing);
         };
-      planned = plan_part(p, std::move(mesh), time_weight, timings, section);
+      planned = plan_part(p, std::move(mesh), time_weight, timings, section, certify);
       const nlohmann::json warnings = section.value("warnings", nlohmann::json::array());
       section.erase("warnings");
       take_warnings({{"warnings", warnings}}, report);
       std::vector<std::string> names = {"toolpath.csv", "toolpath.json"};
       if (!planned->certificate_json.empty()) names.push_back("certificate.json");
       report["stages"]["plan"] = stage_record(path_key, false, section, names, warnings);
-      files.emplace_back(
-          [&planned](io::StagedOutput& out, auto&) { stage_toolpath(out, *planned); });
+      files.emplace_back([&planned, certify](io::StagedOutput& out, auto&) {
+        out.stage("toolpath.csv", io::toolpath_to_csv(planned->summary.path));
+        out.stage("toolpath.json", io::toolpath_to_json(planned->summary.path));
+        if (certify && !planned->certificate_json.empty())
+          out.stage("certificate.json", planned->certificate_json);
+      });
     }
     merge_plan_section(section, report);
     summary.plan = planned->summary;
@@ -414,7 +441,11 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
   std::optional<kin::PathSolution> solution;
   post::ProgramFiles program;
   if (job.robot && planned) {
-    const std::string solve_key = key_of({"solve", robot_options, path_key});
+    const post::PostOptions post_options = job.post ? *job.post : post::PostOptions{};
+    // The commanded motion (what post writes) decides the certificate.
+    const std::string solve_key =
+        key_of({"solve", robot_options, path_key,
+                to_json(post_section_schema().encode(post_options)).dump()});
     std::string post_key;
     const nlohmann::json* last_post = nullptr;
     if (job.post) {
@@ -424,8 +455,20 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     }
     const nlohmann::json* last_solve = cache.reusable(RunStage::solve, solve_key);
     if (job.post && !last_post) last_solve = nullptr;
+    // The solve's files: joints.csv and, with a part to certify against,
+    // the certificate of the commanded motion.
+    const bool certify = job.plan && (job.plan->mesh || summary.reconstruct);
+    std::vector<std::string> names = {"joints.csv"};
+    if (certify) names.push_back("certificate.json");
+    nlohmann::json section;
     if (last_solve) {
-      report["robot"] = (*last_solve)["report"];
+      section = (*last_solve)["report"];
+      report["robot"] = section["robot"];
+      if (section.contains("certificate")) {
+        report["certificate"] = section["certificate"];
+        summary.plan->is_checked = true;
+        summary.plan->violations = section["certificate"].value("violation_count", size_t{0});
+      }
       adopt_later(*last_solve);
     } else {
       timings.start("solve");
@@ -435,12 +478,42 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
       const kin::ScanTime time = kin::estimate_time(r.robot, path, *solution, r.timing);
       report["robot"] = solve_json(path, r.robot, *solution, time);
       report["robot"]["model"] = r.model;
-      files.emplace_back([&](io::StagedOutput& out, auto&) {
+      section["robot"] = report["robot"];
+      if (certify) {
+        timings.start("load");
+        Mesh part = job.plan->mesh ? io::read_mesh(job.plan->mesh->path,
+                                                   {units::length_scale(job.plan->mesh->units)})
+                                   : summary.reconstruct->mesh;
+        const motion::Cell cell = part_cell(*job.plan, std::move(part), timings);
+        timings.start("check");
+        const motion::SafetyOptions safety = safety_of(*job.plan);
+        const motion::CommandedPath commanded =
+            commanded_path(r, post_options, path, *solution, safety);
+        // The probe body runs from its face back to the flange: a tool frame
+        // that puts the flange elsewhere makes one of the two wrong.
+        const double flange_a = -r.cell.T_flange_tool.inverse().translation().z();
+        const double body_end = safety.probe.tcp_offset_m + safety.probe.length_m;
+        if (std::abs(flange_a - body_end) > 0.005) {
+          char text[300];
+          std::snprintf(text, sizeof text,
+                        "the probe body (motion.probe.tcp_offset + length = %.0f mm) does not end "
+                        "at the flange, which robot.tool puts %.0f mm behind the TCP: the "
+                        "certificate checks the body as given",
+                        body_end * 1e3, flange_a * 1e3);
+          report["warnings"].push_back(text);
+        }
+        record_certificate(motion::check_path(path, cell, safety, &commanded), *job.plan, *planned,
+                           report);
+        summary.plan->is_checked = true;
+        summary.plan->violations = planned->summary.violations;
+        section["certificate"] = report["certificate"];
+      }
+      files.emplace_back([&, certify](io::StagedOutput& out, auto&) {
         out.stage("joints.csv", joints_csv(planned->summary.path, job.robot->robot, *solution));
+        if (certify) out.stage("certificate.json", planned->certificate_json);
       });
     }
-    report["stages"]["solve"] =
-        stage_record(solve_key, last_solve != nullptr, report["robot"], {"joints.csv"});
+    report["stages"]["solve"] = stage_record(solve_key, last_solve != nullptr, section, names);
     summary.robot = true;
     summary.scan_time_s = report["robot"]["time"].value("total_s", 0.0);
     summary.unreachable = report["robot"].value("unreachable_count", size_t{0});

@@ -8,6 +8,9 @@
 #include <optional>
 
 #include "nde5d/io/staged_output.hpp"
+#include "nde5d/motion/cell.hpp"
+#include "nde5d/motion/check.hpp"
+#include "nde5d/motion/safety.hpp"
 #include "nde5d/order/cost.hpp"
 #include "nde5d/pipeline/plan_stage.hpp"
 #include "nde5d/pipeline/reconstruct_stage.hpp"
@@ -26,11 +29,26 @@ struct PlanOutcome {
 };
 
 /// Plans on `mesh` (or the job's mesh file when not given), orders rows,
-/// organizes, links (with a motion: section) and certifies the path against
-/// the part and the obstacles, adding counts, lengths, the order's
-/// candidates, the linking moves and the certificate's summary to `report`.
+/// organizes, links (with a motion: section) and, with `certify`, certifies
+/// the path as straight moves of the probe against the part and the
+/// obstacles, adding counts, lengths, the order's candidates, the linking
+/// moves and the certificate's summary to `report`. (With a robot, the run
+/// certifies the commanded motion after solving instead.)
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> mesh, const TimeWeight& time_weight,
-                      Timings& timings, nlohmann::json& report);
+                      Timings& timings, nlohmann::json& report, bool certify = true);
+
+/// The part and the job's obstacles (read), each with its scene.
+motion::Cell part_cell(const PlanJob& job, Mesh part, Timings& timings);
+
+/// A certificate of the job's path: certificate.json's text into
+/// `outcome`, its verdict into the summary, its summary (without the
+/// violations) into report.json's `certificate`.
+void record_certificate(const motion::Certificate& certificate, const PlanJob& job,
+                        PlanOutcome& outcome, nlohmann::json& report);
+
+/// The safety rules the job's path is certified with: motion.* or, without
+/// a motion: section, the default probe at plan.standoff.
+motion::SafetyOptions safety_of(const PlanJob& job);
 
 /// toolpath.csv, toolpath.json and certificate.json.
 void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned);

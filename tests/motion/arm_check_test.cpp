@@ -9,6 +9,7 @@
 #include <random>
 
 #include "fixtures/shapes.hpp"
+#include "nde5d/core/error.hpp"
 #include "nde5d/kin/presets.hpp"
 #include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/arm_check.hpp"
@@ -176,6 +177,22 @@ TEST(CommandedMotion, AWristFoldedIntoTheForearmIsASelfCollision) {
     const Certificate cert = check_path(path, cell, s.safety, &c);
     EXPECT_EQ(has(cert, ViolationKind::self_collision), expect) << listed(cert);
   }
+}
+
+TEST(CommandedMotion, AnAllowedPairIsNotChecked) {
+  const ArmCell s;
+  const kin::Joints folded = {0.0, 0.3, 0.0, 0.0, 2.42, 0.0};
+  const ArmModel arm =
+      arm_from_kinematics(s.robot, s.frames, s.safety.probe, {{"probe", "link_3"}});
+  for (const auto& [a, b] : arm.self_pairs)
+    EXPECT_FALSE(arm.links[a].name == "link_3" && arm.links[b].name == "probe");
+  std::vector<LinkApproach> cell_a, self_a;
+  size_t queries = 0;
+  const Cell cell(floor_plate(), {});
+  ArmChecker(arm, cell, s.safety, 0.005).check(folded, cell_a, self_a, queries);
+  EXPECT_GT(self_a[static_cast<size_t>(arm.probe())].clearance_m, 0.0);
+  EXPECT_THROW(arm_from_kinematics(s.robot, s.frames, s.safety.probe, {{"probe", "elbow"}}),
+               OptionError);
 }
 
 TEST(CommandedMotion, ABlendZoneLargerThanTheGapToAnEdgeIsFound) {

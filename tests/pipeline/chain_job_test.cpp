@@ -52,6 +52,7 @@ motion:
 robot:
   model: arcmate100ib
   base: {xyz: [-0.8, 0, 0]}
+  tool: {xyz: [0, 0, 0.12]}  # the probe's face, 120 mm out of the flange
   scan_speed: 40 mm/s
 post:
   format: fanuc-ls
@@ -164,10 +165,20 @@ TEST(ChainJobBadInput, ErrorsNameTheField) {
   EXPECT_NE(error_of(replaced(job, "  - {path: table.ply}", "  - {file: table.ply}"))
                 .find("obstacles[0]"),
             std::string::npos);
+  // An allowed collision must name two of the arm's links.
+  for (const char* bad : {"[[link_3, elbow]]", "[[link_3]]", "link_3"})
+    EXPECT_NE(error_of(replaced(job, "  scan_speed: 40 mm/s\n",
+                                "  scan_speed: 40 mm/s\n  allowed_collisions: " + std::string(bad) +
+                                    "\n"))
+                  .find("robot.allowed_collisions"),
+              std::string::npos)
+        << bad;
   // post: without robot:, and a time weight without a robot to time it.
-  const std::string no_robot = replaced(
-      job, "robot:\n  model: arcmate100ib\n  base: {xyz: [-0.8, 0, 0]}\n  scan_speed: 40 mm/s\n",
-      "");
+  const std::string no_robot =
+      replaced(job,
+               "robot:\n  model: arcmate100ib\n  base: {xyz: [-0.8, 0, 0]}\n  tool: {xyz: [0, 0, "
+               "0.12]}  # the probe's face, 120 mm out of the flange\n  scan_speed: 40 mm/s\n",
+               "");
   EXPECT_NE(error_of(no_robot).find("post"), std::string::npos);
   const std::string no_post = no_robot.substr(0, no_robot.find("post:"));
   EXPECT_NE(error_of(no_post + "order: {weight: time}\n").find("order.weight"), std::string::npos);

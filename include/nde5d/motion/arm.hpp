@@ -76,6 +76,10 @@ ArmModel arm_from_kinematics(const kin::RobotModel& robot, const kin::CellFrames
                              const ProbeModel& probe,
                              const std::vector<std::pair<std::string, std::string>>& allowed = {});
 
+/// Whether `name` is one of the links arm_from_kinematics makes (link_1,
+/// link_2, link_3, link_5, probe).
+bool is_arm_link_name(const std::string& name);
+
 /// World poses of the chain's frames (kin::urdf_link_poses, then placed by
 /// the base): seven poses, the flange last.
 std::vector<Pose> world_link_poses(const ArmModel& arm, const kin::Joints& q);

@@ -3,6 +3,8 @@
 // post, simulate and fuse.
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "nde5d/kin/frames.hpp"
 #include "nde5d/kin/path_solve.hpp"
@@ -18,6 +20,11 @@ struct RobotJob {
   kin::CellFrames cell;  ///< base in the part's frame, probe TCP on the flange
   kin::PathSolveOptions solve;
   kin::TimingOptions timing;
+  /// robot.allowed_collisions: link pairs never checked against each other.
+  std::vector<std::pair<std::string, std::string>> allowed_collisions;
+  /// robot.arm_sample_spacing: no point of a link moves more than this
+  /// between two checked samples of a move (m, > 0).
+  double arm_sample_spacing_m = 0.005;
 };
 
 }  // namespace nde5d::pipeline
