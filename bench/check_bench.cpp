@@ -2,6 +2,8 @@
 // 1M-triangle part plus a table and a vice, beside the bare cost of the same
 // number of Scene::closest_point queries (same radius, same points, TBB over
 // the same ranges) measured in the same process. Target: <= 5 s on 2 cores.
+// Then the same path solved for an ARC Mate 100iB and certified as its
+// program commands it, with the arm's links (target <= 10 s).
 //
 //   build/bench/bench_check [--benchmark_repetitions=N] [google-benchmark flags]
 
@@ -18,6 +20,9 @@
 #include "fixtures/cell.hpp"
 #include "fixtures/shapes.hpp"
 #include "interleaved.hpp"
+#include "nde5d/kin/path_solve.hpp"
+#include "nde5d/kin/presets.hpp"
+#include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/check.hpp"
 #include "nde5d/motion/link.hpp"
 #include "nde5d/order/raster_order.hpp"
@@ -51,6 +56,8 @@ struct Setup {
   motion::LinkReport link_report;
   double link_seconds = 0.0;
   std::vector<Eigen::Vector3d> query_points;  // the probe axis samples of every waypoint
+  motion::CommandedPath commanded;            // the path as an arm's program commands it
+  size_t unreachable = 0;
 
   Setup() {
     options.safety.probe = {0.01, 0.1, 0.0};
@@ -78,6 +85,20 @@ struct Setup {
       for (int k = 0; k <= n; ++k)
         query_points.push_back(
             motion::axis_point(w.T_world_tool, options.safety.probe.length_m * k / n));
+    // The arm stands 0.35 m off the sheet's edge; the probe's face is 0.1 m
+    // out of the flange.
+    kin::CellFrames frames;
+    frames.T_world_base.translation() = Eigen::Vector3d(-0.75, 0.0, -0.1);
+    frames.T_flange_tool.translation() = Eigen::Vector3d(0.0, 0.0, 0.1);
+    const kin::RobotModel robot = kin::robot_preset("arcmate100ib");
+    const kin::PathSolution solution = kin::solve_path(robot, frames, path, {});
+    commanded.arm = motion::arm_from_kinematics(robot, frames, options.safety.probe);
+    commanded.robot = robot;
+    for (const kin::WaypointJoints& w : solution.waypoints)
+      commanded.q.push_back(w.is_reachable ? std::optional(w.q) : std::nullopt);
+    unreachable = solution.unreachable.size();
+    commanded.moves = motion::commanded_moves(path, motion::kDefaultMotionTable, true,
+                                              motion::ZoneRule::distance);
   }
 };
 
@@ -123,8 +144,24 @@ void BM_BareClosestPoints(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<long>(s.path.waypoints.size()));
 }
 
+// The path as the program commands it, with the arm's links.
+motion::Certificate commanded_certificate;
+
+void BM_CheckCommanded(benchmark::State& state) {
+  Setup& s = setup();
+  motion::Certificate& cert = commanded_certificate;
+  for (auto _ : state) {
+    cert = motion::check_path(s.path, s.cell, s.options.safety, &s.commanded);
+    benchmark::DoNotOptimize(cert.violations.data());
+  }
+  state.counters["violations"] = static_cast<double>(cert.violations.size());
+  state.counters["poses"] = static_cast<double>(cert.poses_sampled);
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.path.waypoints.size()));
+}
+
 BENCHMARK(BM_BareClosestPoints)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_CheckPath)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CheckCommanded)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Keeps the median seconds per iteration of each benchmark.
 class MedianReporter : public benchmark::ConsoleReporter {
@@ -166,6 +203,18 @@ int main(int argc, char** argv) {
   std::printf("%-44s %10.3f %9.2fx\n", "bare closest_point, axis samples x 3 bodies", bare, 1.0);
   std::printf("%-44s %10.3f %9.2fx   (target <= 5 s; %g violations)\n", "motion::check_path", check,
               bare > 0 ? check / bare : 0.0, reporter.violations["BM_CheckPath"]);
+  const double commanded = reporter.seconds["BM_CheckCommanded"];
+  std::printf("%-44s %10.3f %9.2fx   (target <= 10 s; %g violations, %zu unreachable)\n",
+              "as commanded, with the arm (ARC Mate 100iB)", commanded,
+              bare > 0 ? commanded / bare : 0.0, reporter.violations["BM_CheckCommanded"],
+              s.unreachable);
+  const auto counts = commanded_certificate.counts();
+  for (int k = 0; k < motion::kViolationKinds; ++k)
+    if (counts[k] > 0)
+      std::printf("  %s: %zu\n", std::string(motion::to_string(motion::ViolationKind(k))).c_str(),
+                  counts[k]);
+  if (!commanded_certificate.ok())
+    std::printf("  first: %s\n", motion::to_string(commanded_certificate.violations[0]).c_str());
   benchmark::Shutdown();
   return 0;
 }

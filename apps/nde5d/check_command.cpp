@@ -30,6 +30,14 @@ constexpr FieldFlag kCheckFields[] = {
     {"--standoff", "plan.standoff", FieldFlag::value},
     {"--standoff-tolerance", "motion.standoff_tolerance", FieldFlag::value},
     {"--sample-fraction", "motion.sample_fraction", FieldFlag::value},
+    // With a robot, the motion the program commands, with the arm.
+    {"--robot", "robot.model", FieldFlag::value},
+    {"--base-xyz", "robot.base.xyz", FieldFlag::list},
+    {"--base-rpy", "robot.base.rpy", FieldFlag::list},
+    {"--tool-xyz", "robot.tool.xyz", FieldFlag::list},
+    {"--tool-rpy", "robot.tool.rpy", FieldFlag::list},
+    {"--joints", "joints", FieldFlag::value},
+    {"--format", "post.format", FieldFlag::value},
 };
 
 // Flags that are not one field each: every mesh's units, a repeatable

@@ -106,6 +106,10 @@ Toolpath toolpath_from_csv(const std::string& text, const std::string& source) {
       const Eigen::Quaterniond q(parse<double>(f[8], where, "qw"), parse<double>(f[9], where, "qx"),
                                  parse<double>(f[10], where, "qy"),
                                  parse<double>(f[11], where, "qz"));
+      for (int k = 0; k < 3; ++k)
+        if (std::abs(p[k]) > kMaxCoordinate_m)
+          throw InputError(where + ": field '" + "xyz"[k] + "' is " + std::string(f[5 + k]) +
+                           " m, beyond the 1000 m any cell lies within");
       if (std::abs(q.norm() - 1.0) > 1e-6)
         throw InputError(where + ": quaternion is not unit length");
       w.T_world_tool.linear() = q.normalized().toRotationMatrix();

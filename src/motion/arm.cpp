@@ -116,7 +116,9 @@ double joint_distance(const kin::Joints& a, const kin::Joints& b) {
 class MoveSampler {
  public:
   MoveSampler(const CommandedPath& c, double probe_spacing_m, const ProbeModel& probe)
-      : c_(c), h_probe_(probe_spacing_m), lever_(probe.tcp_offset_m + probe.length_m) {}
+      : c_(c), h_probe_(probe_spacing_m), lever_(probe.tcp_offset_m + probe.length_m) {
+    poses_.reserve(4);  // references into it stay valid
+  }
 
   SampledMove sample(size_t i) {
     SampledMove out;
@@ -129,6 +131,8 @@ class MoveSampler {
     // straight part, the first half of the corner at i + 1.
     std::vector<std::function<bool(double, const kin::Joints&, State&)>> pieces;
     const double z0 = corner_zone(i), z1 = corner_zone(i + 1);
+    out.starts_at_waypoint = z0 <= 0.0;
+    out.ends_at_waypoint = z1 <= 0.0;
     const double length = tcp_length(i);
     if (z0 > 0.0)
       pieces.push_back([this, i](double s, const kin::Joints& seed, State& x) {
@@ -157,8 +161,14 @@ class MoveSampler {
   [[nodiscard]] double tcp_length(size_t i) const {
     return std::max(1e-12, (pose(i + 1).translation() - pose(i).translation()).norm());
   }
-  // The commanded target of waypoint k: the solved joints' tool pose.
-  [[nodiscard]] Pose pose(size_t k) const { return world_tool_pose(c_.arm, *c_.q[k]); }
+  // The commanded target of waypoint k: the solved joints' tool pose (a
+  // move needs the poses of i - 1 .. i + 2 only, each many times).
+  [[nodiscard]] const Pose& pose(size_t k) const {
+    for (const auto& [index, T] : poses_)
+      if (index == k) return T;
+    poses_.emplace_back(k, world_tool_pose(c_.arm, *c_.q[k]));
+    return poses_.back().second;
+  }
 
   // The zone at waypoint k when both its neighbours can be reached.
   [[nodiscard]] double corner_zone(size_t k) const {
@@ -280,6 +290,7 @@ class MoveSampler {
   const CommandedPath& c_;
   double h_probe_;
   double lever_;
+  mutable std::vector<std::pair<size_t, Pose>> poses_;
 };
 
 }  // namespace

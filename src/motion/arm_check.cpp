@@ -83,10 +83,19 @@ void ArmChecker::check(const kin::Joints& q, std::vector<LinkApproach>& cell_app
         // the query radius, so no face lies unseen between them).
         bool inside = cell_.is_inside(b, c.a, -direction);
         ++queries;
+        double radius = reach;
+        const double step = length / steps;
         for (int k = 0; k <= steps; ++k) {
           const Eigen::Vector3d x = c.a + axis * (static_cast<double>(k) / steps);
-          const SignedDistance sd = cell_.signed_distance(b, x, reach);
+          // 1-Lipschitz: the nearest face is at most the last distance plus
+          // the step away, so a smaller ball finds it (fewer triangles).
+          SignedDistance sd = cell_.signed_distance(b, x, radius);
           ++queries;
+          if (!sd.is_near && radius < reach) {  // round-off at the rim
+            sd = cell_.signed_distance(b, x, reach);
+            ++queries;
+          }
+          radius = sd.is_near ? std::min(reach, sd.distance_m + step + 1e-6) : reach;
           if (sd.side != 0) inside = sd.side < 0;
           const double magnitude = sd.is_near ? sd.distance_m : reach;
           const double clearance = (inside ? -magnitude : magnitude) - c.radius_m;

@@ -104,6 +104,13 @@ SignedDistance Cell::signed_distance(int body, const Eigen::Vector3d& p, double 
         }
       }
   }
+  // At an edge or a vertex (a ridge's crest, a fold) the sample itself
+  // decides, by a ray from it away from its closest point: from inside it
+  // runs through the solid and meets a face from behind. (A side carried
+  // along a chain of samples goes wrong where the chain leaves the part
+  // through a convex ridge.)
+  if (out.side == 0 && c.distance > 1e-7)
+    out.side = is_inside(body, p, (p - c.point) / c.distance) ? -1 : 1;
   return out;
 }
 

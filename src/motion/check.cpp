@@ -205,8 +205,9 @@ class Checker {
           ++t.queries;
         }
         radius = sd.is_near ? sd.distance_m : probe_.query_radius_m;
-        // Signed distance: the closest face's side when the closest point is
-        // inside a face, else the side carried along the chain.
+        // Signed distance: the sample's own side when a face is near (the
+        // cell decides it at edges and vertices too), else the side carried
+        // along the chain.
         if (sd.side != 0) state = sd.side < 0 ? 1 : 0;
         const double magnitude = sd.is_near ? sd.distance_m : probe_.query_radius_m;
         const double s = state != 0 ? -magnitude : magnitude;
@@ -228,7 +229,18 @@ class Checker {
     }
   }
 
+  // A move longer than the workspace's diagonal leaves it whatever its
+  // path: reported at once, not sampled.
+  bool leaves_workspace(size_t i, Tally& t) const {
+    const Eigen::Vector3d a = path_.waypoints[i].position(), b = path_.waypoints[i + 1].position();
+    const double diagonal = o_.workspace.diagonal_m();
+    if (!((b - a).norm() > diagonal)) return false;
+    add(t, i, true, ViolationKind::outside_workspace, (b - a).norm() - diagonal, b, "workspace");
+    return true;
+  }
+
   void check_move(size_t i, std::vector<char> inside, Tally& t) const {
+    if (leaves_workspace(i, t)) return;
     const Waypoint& a = path_.waypoints[i];
     const Waypoint& b = path_.waypoints[i + 1];
     const bool contact = is_contact_move(a, b);
@@ -239,13 +251,14 @@ class Checker {
       sample_pose(T, contact, inside, worst, nullptr, t, {i, true});
     }
     emit_body(t, i, true, worst);
-    if (is_scan_move(a, b))
+    if (is_scan_move(a, b) || is_row_change(a, b))
       check_scan_line(i, a.T_world_tool.translation(), b.T_world_tool.translation(), t);
   }
 
   // The move as the program commands it: the probe's rules and the arm's
   // links at every sample (arm.hpp).
   void check_commanded_move(size_t i, Tally& t) const {
+    if (leaves_workspace(i, t)) return;
     const Waypoint& a = path_.waypoints[i];
     const Waypoint& b = path_.waypoints[i + 1];
     const SampledMove m = sample_commanded_move(*commanded_, i, o_.sample_spacing_m(), o_.probe);
@@ -263,13 +276,16 @@ class Checker {
     const bool contact = is_contact_move(a, b);
     Worst worst;
     ArmWorst arm;
-    for (size_t k = 0; k < poses.size(); ++k) {
+    // An end that is a waypoint was checked as one, under its own rules.
+    const size_t first = m.starts_at_waypoint ? 1 : 0;
+    const size_t last = poses.size() - (m.ends_at_waypoint ? 1 : 0);
+    for (size_t k = first; k < last; ++k) {
       sample_pose(poses[k], contact, inside, worst, nullptr, t, {i, true});
       check_arm(m.samples.q[k], {i, true}, arm, t);
     }
     emit_body(t, i, true, worst);
     emit_arm(t, i, true, arm);
-    if (is_scan_move(a, b))
+    if (is_scan_move(a, b) || is_row_change(a, b))
       check_scan_line(i, a.T_world_tool.translation(), b.T_world_tool.translation(), t);
   }
 
@@ -314,7 +330,7 @@ class Checker {
     }
   }
 
-  // A scan move's TCP line: it must not cross the part, and no point of it
+  // A scan move's (or a row change's) TCP line: it must not cross the part, and no point of it
   // may come nearer the part than standoff - tolerance.
   void check_scan_line(size_t i, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
                        Tally& t) const {
@@ -375,7 +391,13 @@ Certificate check_path(const Toolpath& path, const Cell& cell, const SafetyOptio
     throw InputError("check: the joint solution has " + std::to_string(commanded->q.size()) +
                      " waypoints, the path " + std::to_string(n));
   if (commanded && !(commanded->arm_spacing_m > 0.0))
-    throw OptionError("motion.arm.sample_spacing", "must be > 0");
+    throw OptionError("robot.arm_sample_spacing", "must be > 0");
+  for (size_t i = 0; i < n; ++i)
+    if (!(path.waypoints[i].position().cwiseAbs().maxCoeff() <= kMaxCoordinate_m))
+      throw InputError("check: waypoint " + std::to_string(i) + " lies " +
+                       std::to_string(path.waypoints[i].position().norm()) +
+                       " m from the origin, beyond the " + std::to_string(int(kMaxCoordinate_m)) +
+                       " m any cell lies within");
   Certificate cert;
   cert.is_on_surface.assign(n, 0);
   const Checker checker(path, cell, options, commanded, cert.is_on_surface.data());

@@ -21,6 +21,18 @@ bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 }  // namespace
 
+double Workspace::diagonal_m() const {
+  switch (shape) {
+    case Shape::box:
+      return (max_m - min_m).norm();
+    case Shape::sphere:
+      return 2.0 * radius_m;
+    case Shape::none:
+      break;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
 double Workspace::outside_by(const Eigen::Vector3d& p) const {
   switch (shape) {
     case Shape::none:
@@ -102,9 +114,15 @@ bool is_scan_move(const Waypoint& a, const Waypoint& b) {
          a.segment == b.segment && a.row == b.row && std::abs(a.col - b.col) <= 1;
 }
 
+bool is_row_change(const Waypoint& a, const Waypoint& b) {
+  return a.kind == WaypointKind::surface && b.kind == WaypointKind::surface &&
+         a.segment == b.segment && std::abs(a.row - b.row) == 1;
+}
+
 bool is_contact_move(const Waypoint& a, const Waypoint& b) {
   using K = WaypointKind;
-  if (a.kind == K::surface && b.kind == K::surface) return is_scan_move(a, b);
+  if (a.kind == K::surface && b.kind == K::surface)
+    return is_scan_move(a, b) || is_row_change(a, b);
   return (a.kind == K::surface && b.kind == K::retract) ||
          (a.kind == K::approach && b.kind == K::surface);
 }

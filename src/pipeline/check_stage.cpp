@@ -6,7 +6,9 @@
 #include "nde5d/core/units.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/kin/path_solve.hpp"
 #include "nde5d/motion/cell.hpp"
+#include "nde5d/pipeline/solve_report.hpp"
 #include "stages.hpp"
 
 namespace nde5d::pipeline {
@@ -16,7 +18,7 @@ namespace fs = std::filesystem;
 CheckJob load_check_job(const std::optional<fs::path>& job_file,
                         const std::vector<Override>& overrides) {
   const auto [root, ctx] = load_tree(job_file, overrides);
-  return decode_naming_file(job_file, [&] {
+  CheckJob job = decode_naming_file(job_file, [&] {
     CheckJob job;
     job.toolpath = decode_toolpath(root, ctx);
     const Value* m = root.find("mesh");
@@ -34,8 +36,19 @@ CheckJob load_check_job(const std::optional<fs::path>& job_file,
       motion_section_schema().decode_into(*motion, job.motion, "motion", ctx);
     else
       motion::validate(job.motion.link.safety);
+    if (const Value* r = root.find("robot"))
+      job.robot = robot_section_schema().decode(*r, "robot", ctx);
+    if (const Value* o = root.find("post"))
+      job.post = post_section_schema().decode(*o, "post", ctx);
+    if (const Value* j = root.find("joints")) {
+      const fs::path p = schema::scalar_text(*j, "joints");
+      job.joints = p.is_relative() ? ctx.base_dir / p : p;
+      if (!job.robot) throw OptionError("joints", "needs a robot: section (the arm they move)");
+    }
     return job;
   });
+  if (job.robot) decode_naming_file(job_file, [&] { load_robot_model(*job.robot); });
+  return job;
 }
 
 motion::Certificate run_check(const CheckJob& job, const std::optional<fs::path>& out_dir,
@@ -68,7 +81,26 @@ motion::Certificate run_check(const CheckJob& job, const std::optional<fs::path>
   const motion::Cell cell(std::move(part), std::move(obstacles));
   timings.start("check");
   const motion::SafetyOptions& safety = job.motion.link.safety;
-  const motion::Certificate certificate = motion::check_path(path, cell, safety);
+  std::optional<motion::CommandedPath> commanded;
+  if (job.robot) {
+    const RobotJob& r = *job.robot;
+    kin::PathSolution solution;
+    if (job.joints) {  // the path as solved before
+      solution = read_joints_csv(io::read_text_file(*job.joints), job.joints->string(), path);
+      report["inputs"]["joints"] = describe_input(*job.joints);
+    } else {
+      timings.start("solve");
+      solution = kin::solve_path(r.robot, r.cell, path, r.solve);
+    }
+    commanded =
+        commanded_path(r, job.post ? *job.post : post::PostOptions{}, path, solution, safety);
+    options.set("robot", robot_section_schema().encode(r));
+    if (job.post) options.set("post", post_section_schema().encode(*job.post));
+    report["options"] = to_json(options);
+    timings.start("check");
+  }
+  const motion::Certificate certificate =
+      motion::check_path(path, cell, safety, commanded ? &*commanded : nullptr);
   if (out_dir) {
     const nlohmann::ordered_json file = certificate_json(certificate, safety);
     nlohmann::json summary = file;

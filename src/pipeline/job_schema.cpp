@@ -462,6 +462,12 @@ std::vector<std::pair<std::string, std::vector<schema::Doc>>> job_options() {
            {{"toolpath", "path", "", "",
              "nde5d check, solve, post, simulate and fuse: the toolpath.csv to read (nde5d run: "
              "instead of plan:, to start at that path)",
+             Range::any()}}},
+          {"joints",
+           {{"joints", "path", "", "",
+             "nde5d check with a robot: section: the path's joints.csv (nde5d solve's); without it "
+             "the path "
+             "is solved first",
              Range::any()}}}};
 }
 

@@ -4,6 +4,7 @@
 #include "job_tree.hpp"
 #include "nde5d/io/toolpath_io.hpp"
 #include "nde5d/kin/timing.hpp"
+#include "nde5d/motion/arm.hpp"
 #include "solve_json.hpp"
 #include "stages.hpp"
 
@@ -65,6 +66,22 @@ Solved solve(const RobotPathJob& job, Timings& timings, nlohmann::json& report) 
 }
 
 }  // namespace
+
+motion::CommandedPath commanded_path(const RobotJob& r, const post::PostOptions& post,
+                                     const Toolpath& path, const kin::PathSolution& solution,
+                                     const motion::SafetyOptions& safety) {
+  motion::CommandedPath c;
+  c.arm = motion::arm_from_kinematics(r.robot, r.cell, safety.probe, r.allowed_collisions);
+  c.robot = r.robot;
+  for (const kin::WaypointJoints& w : solution.waypoints)
+    c.q.push_back(w.is_reachable ? std::optional(w.q) : std::nullopt);
+  const motion::ZoneRule zones = post.format == post::Format::fanuc_ls ? motion::ZoneRule::fanuc_cnt
+                                 : post.format == post::Format::csv ? motion::ZoneRule::exact_stop
+                                                                    : motion::ZoneRule::distance;
+  c.moves = motion::commanded_moves(path, post.motion, post.digital_output >= 0, zones);
+  c.arm_spacing_m = r.arm_sample_spacing_m;
+  return c;
+}
 
 RobotPathJob load_solve_job(const std::optional<fs::path>& job_file,
                             const std::vector<Override>& overrides) {

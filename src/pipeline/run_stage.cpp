@@ -153,24 +153,6 @@ void merge_plan_section(const nlohmann::json& section, nlohmann::json& report) {
   }
 }
 
-// What the program will command along the solved path: the arm standing
-// in the cell, the joints, and post's motion table.
-motion::CommandedPath commanded_path(const RobotJob& r, const post::PostOptions& post,
-                                     const Toolpath& path, const kin::PathSolution& solution,
-                                     const motion::SafetyOptions& safety) {
-  motion::CommandedPath c;
-  c.arm = motion::arm_from_kinematics(r.robot, r.cell, safety.probe, r.allowed_collisions);
-  c.robot = r.robot;
-  for (const kin::WaypointJoints& w : solution.waypoints)
-    c.q.push_back(w.is_reachable ? std::optional(w.q) : std::nullopt);
-  const motion::ZoneRule zones = post.format == post::Format::fanuc_ls ? motion::ZoneRule::fanuc_cnt
-                                 : post.format == post::Format::csv ? motion::ZoneRule::exact_stop
-                                                                    : motion::ZoneRule::distance;
-  c.moves = motion::commanded_moves(path, post.motion, post.digital_output >= 0, zones);
-  c.arm_spacing_m = r.arm_sample_spacing_m;
-  return c;
-}
-
 // A reused plan's summary: its path as toolpath.csv holds it, its counts
 // as its report section gives them.
 PlanSummary reused_plan_summary(const nlohmann::json& section, Toolpath path) {

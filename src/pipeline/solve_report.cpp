@@ -2,8 +2,13 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include <charconv>
+#include <cmath>
 #include <numbers>
+#include <sstream>
+#include <vector>
 
+#include "nde5d/core/error.hpp"
 #include "nde5d/kin/controller.hpp"
 #include "solve_json.hpp"
 
@@ -20,11 +25,17 @@ std::string configuration_text(const kin::Configuration& c) {
 
 }  // namespace
 
+namespace {
+
+constexpr const char* kJointsHeader =
+    "index,kind,segment,row,reachable,j1,j2,j3,j4,j5,j6,c1,c2,c3,c4,c5,c6,configuration,"
+    "turns,tool_z_deg,wrist_deg,limit_margin_deg,limit_margin_joint,failure,limit_joint";
+
+}  // namespace
+
 std::string joints_csv(const Toolpath& path, const kin::RobotModel& robot,
                        const kin::PathSolution& s) {
-  std::string out =
-      "index,kind,segment,row,reachable,j1,j2,j3,j4,j5,j6,c1,c2,c3,c4,c5,c6,configuration,"
-      "turns,tool_z_deg,wrist_deg,limit_margin_deg,limit_margin_joint,failure,limit_joint\n";
+  std::string out = std::string(kJointsHeader) + "\n";
   for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
     const Waypoint& w = path.waypoints[i];
     const kin::WaypointJoints& j = s.waypoints[i];
@@ -48,6 +59,49 @@ std::string joints_csv(const Toolpath& path, const kin::RobotModel& robot,
     out += "\n";
   }
   return out;
+}
+
+kin::PathSolution read_joints_csv(const std::string& text, const std::string& source,
+                                  const Toolpath& path) {
+  kin::PathSolution s;
+  std::istringstream in(text);
+  std::string line;
+  size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string where = source + ":" + std::to_string(line_no);
+    if (line_no == 1) {
+      if (line != kJointsHeader)
+        throw InputError(where + ": expected joints.csv's header '" + kJointsHeader + "'");
+      continue;
+    }
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::stringstream fields(line);
+    for (std::string item; std::getline(fields, item, ',');) f.push_back(item);
+    if (f.size() < 11) throw InputError(where + ": expected at least 11 fields");
+    const size_t index = s.waypoints.size();
+    if (f[0] != std::to_string(index))
+      throw InputError(where + ": index " + f[0] + ", expected " + std::to_string(index));
+    kin::WaypointJoints w;
+    w.is_reachable = f[4] == "1";
+    if (!w.is_reachable && f[4] != "0") throw InputError(where + ": reachable must be 0 or 1");
+    if (w.is_reachable)
+      for (int j = 0; j < 6; ++j) {
+        const std::string& v = f[5 + static_cast<size_t>(j)];
+        double deg = 0.0;
+        const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), deg);
+        if (ec != std::errc() || end != v.data() + v.size() || !std::isfinite(deg))
+          throw InputError(where + ": j" + std::to_string(j + 1) + " is not a number: '" + v + "'");
+        w.q[j] = deg / kDeg;
+      }
+    s.waypoints.push_back(w);
+  }
+  if (s.waypoints.size() != path.waypoints.size())
+    throw InputError(source + ": " + std::to_string(s.waypoints.size()) + " rows for a path of " +
+                     std::to_string(path.waypoints.size()) + " waypoints");
+  return s;
 }
 
 nlohmann::ordered_json solve_json(const Toolpath& path, const kin::RobotModel& robot,

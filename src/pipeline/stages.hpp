@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "nde5d/io/staged_output.hpp"
+#include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/cell.hpp"
 #include "nde5d/motion/check.hpp"
 #include "nde5d/motion/safety.hpp"
@@ -69,6 +70,13 @@ void stage_reconstruction(io::StagedOutput& out, const ReconstructOutcome& r);
 /// Throws InputError naming the first unreachable waypoint.
 post::ProgramFiles write_robot_program(const Toolpath& path, const kin::PathSolution& solution,
                                        const RobotJob& robot, post::PostOptions options);
+
+/// What the program will command along the solved path: the arm standing in
+/// the cell (capsules from its kinematics), the joints, and post's motion
+/// table with the zones its format allows.
+motion::CommandedPath commanded_path(const RobotJob& robot, const post::PostOptions& post,
+                                     const Toolpath& path, const kin::PathSolution& solution,
+                                     const motion::SafetyOptions& safety);
 
 /// report.json's `post`: format, program name, files.
 nlohmann::json program_report(const post::PostOptions& options, const post::ProgramFiles& files);

@@ -140,8 +140,58 @@ TEST(CheckCli, BadInputExitsTwoAndWritesNothing) {
   const fs::path bad_csv = f.dir / "bad.csv";
   write(bad_csv, "index,kind\n0,surface\n");
   expect_bad_input(run(f.flags(bad_csv), f.dir), "bad.csv");
+  // A finite coordinate far beyond any cell: refused by line, not sampled.
+  const fs::path far_csv = f.dir / "far.csv";
+  write(far_csv,
+        "index,kind,segment,row,col,x,y,z,qw,qx,qy,qz,nx,ny,nz,u,v,face\n"
+        "0,transit,0,0,0,0,0,0.2,0,1,0,0,0,0,0,0,0,-1\n"
+        "1,transit,0,0,0,1e300,0,0.2,0,1,0,0,0,0,0,0,0,-1\n");
+  expect_bad_input(run(f.flags(far_csv), f.dir), "far.csv:3: field 'x'");
   expect_bad_input(run(replaced(f.vice.string(), (f.dir / "nope.stl").string()), f.dir),
                    "nope.stl");
+}
+
+}  // namespace
+
+namespace {
+
+// With a robot, check certifies the motion the program commands, with the
+// arm; given the path's joints.csv it certifies those joints, with the same
+// verdict as solving the path itself. A joints.csv of another path is bad
+// input.
+TEST(CheckCli, WithARobotTheCommandedMotionIsCertifiedWithTheArm) {
+  const Files& f = files();
+  const std::string robot =
+      " --robot arcmate100ib --base-xyz -0.9,0,-0.1 --tool-xyz 0,0,0.1 --format kuka-krl";
+  const fs::path solved = f.dir / "solved", with_joints = f.dir / "with_joints";
+  fs::remove_all(f.out);
+  const Result r = run(f.flags(f.clean) + robot, f.dir);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
+  const auto cert = nlohmann::json::parse(read(f.out / "certificate.json"));
+  ASSERT_TRUE(cert.contains("commanded_motion")) << cert.dump(1);
+  const auto& commanded = cert["commanded_motion"];
+  EXPECT_EQ(commanded["min_clearance_per_link"].size(), 5u);
+  EXPECT_EQ(commanded["move"].size(), cert["waypoints"].get<size_t>());
+  EXPECT_GT(commanded["joint_moves"].get<int>(), 0);  // the transits
+
+  ASSERT_EQ(run("solve --toolpath " + f.clean.string() +
+                    " --robot arcmate100ib --base-xyz -0.9,0,-0.1 --tool-xyz 0,0,0.1 --out " +
+                    solved.string(),
+                f.dir)
+                .exit_code,
+            0);
+  std::string flags = f.flags(f.clean) + robot + " --joints " + (solved / "joints.csv").string();
+  flags.replace(flags.find(f.out.string()), f.out.string().size(), with_joints.string());
+  const Result again = run(flags, f.dir);
+  EXPECT_EQ(again.exit_code, r.exit_code) << again.err;
+  const auto cert2 = nlohmann::json::parse(read(with_joints / "certificate.json"));
+  EXPECT_EQ(cert2["ok"], cert["ok"]);
+  EXPECT_EQ(cert2["violations_by_kind"], cert["violations_by_kind"]);
+
+  fs::remove_all(f.out);
+  expect_bad_input(
+      run(f.flags(f.unlinked) + robot + " --joints " + (solved / "joints.csv").string(), f.dir),
+      "joints.csv");
 }
 
 }  // namespace

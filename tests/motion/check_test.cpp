@@ -88,15 +88,17 @@ TEST(Check, UnlinkedPathHasItsViolationsFound) {
   const Linked& l = linked();
   const Certificate c = check_path(l.scan, l.cell, l.options.safety);
   ASSERT_FALSE(c.ok());
-  // Every move from one row to another skims the part at standoff, with no
-  // lift: each one is a clearance (or collision) violation.
+  // A step from one row to the next at standoff is a row change: the nose
+  // may be near the part as on a scan move, and its TCP line keeps the
+  // standoff. Every other move between rows skims the part with the whole
+  // body, with no lift: a clearance (or collision) violation.
   for (size_t i = 0; i + 1 < l.scan.waypoints.size(); ++i) {
     const Waypoint& a = l.scan.waypoints[i];
     const Waypoint& b = l.scan.waypoints[i + 1];
     if (a.segment == b.segment && a.row == b.row) continue;
-    EXPECT_TRUE(has(c, i, true, ViolationKind::clearance) ||
-                has(c, i, true, ViolationKind::body_collision))
-        << "move " << i;
+    const bool body =
+        has(c, i, true, ViolationKind::clearance) || has(c, i, true, ViolationKind::body_collision);
+    EXPECT_EQ(body, !is_row_change(a, b)) << "move " << i << "\n" << describe(c);
   }
   // Segment 0 to segment 1 goes straight through the ridge.
   size_t into_seg1 = 0;
@@ -109,6 +111,14 @@ TEST(Check, UnlinkedPathHasItsViolationsFound) {
     const Waypoint& b = l.scan.waypoints[v.waypoint + 1];
     EXPECT_FALSE(a.segment == b.segment && a.row == b.row) << v.waypoint;
   }
+  // A row change whose TCP line dips toward the part is found as a scan
+  // move's would be: a raster stepping over the ridge at standoff.
+  Toolpath over = l.scan;
+  size_t step = 0;
+  while (!is_row_change(over.waypoints[step], over.waypoints[step + 1])) ++step;
+  over.waypoints[step + 1].T_world_tool.translation().z() -= 0.02;  // 20 mm into the part
+  EXPECT_TRUE(has(check_path(over, l.cell, l.options.safety), step, true,
+                  ViolationKind::segment_cuts_part));
 }
 
 size_t index_of(const Toolpath& p, WaypointKind kind, size_t nth) {
@@ -375,6 +385,95 @@ TEST(Check, EmptyMeshIsRefusedByName) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("vice"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace nde5d::motion
+
+namespace nde5d::motion {
+namespace {
+
+// A closed rib along x, 20 mm wide, its roof rising at 45 degrees to a
+// crest line of vertices 30 mm up: the pentagon (y, z) extruded over x.
+Mesh rib() {
+  const std::array<Eigen::Vector2d, 5> section = {
+      Eigen::Vector2d(-0.01, 0.0), Eigen::Vector2d(0.01, 0.0), Eigen::Vector2d(0.01, 0.02),
+      Eigen::Vector2d(0.0, 0.03), Eigen::Vector2d(-0.01, 0.02)};
+  Mesh m;
+  for (const double x : {-0.1, 0.1})
+    for (const Eigen::Vector2d& p : section) m.vertices.emplace_back(x, p.x(), p.y());
+  for (int k = 0; k < 5; ++k) {
+    const int a = k, b = (k + 1) % 5;
+    m.triangles.emplace_back(a, b, b + 5);
+    m.triangles.emplace_back(a, b + 5, a + 5);
+  }
+  for (int k = 1; k < 4; ++k) {
+    m.triangles.emplace_back(0, k + 1, k);
+    m.triangles.emplace_back(5, 5 + k, 5 + k + 1);
+  }
+  // Outward winding: the section is convex, so each face turns away from
+  // the rib's axis.
+  const Eigen::Vector3d centre(0, 0, 0.015);
+  for (Eigen::Vector3i& t : m.triangles) {
+    const Eigen::Vector3d a = m.vertices[t[0]], b = m.vertices[t[1]], c = m.vertices[t[2]];
+    if ((b - a).cross(c - a).dot((a + b + c) / 3.0 - centre) < 0.0) std::swap(t[1], t[2]);
+  }
+  return m;
+}
+
+// The held-out cell's defect: a pose whose TCP is 2 mm inside the rib
+// exactly under its crest (a line of vertices) was reported 31 mm above the
+// part at -(query radius + probe radius). The sample itself now decides its
+// side at an edge: the depth, place and minimum clearance match a pose just
+// off the crest.
+TEST(Check, ASideAtARidgeIsTheSamplesOwn) {
+  SafetyOptions o;
+  o.probe = {0.005, 0.1, 0.0};
+  o.clearance_m = 0.002;
+  const Cell cell(rib(), {});
+  auto worst_at = [&](double y) {
+    Toolpath path;
+    Waypoint w;
+    w.kind = WaypointKind::transit;
+    w.T_world_tool = fixtures::tool_down({0.0, y, 0.028});
+    path.waypoints = {w};
+    const Certificate c = check_path(path, cell, o);
+    Violation worst;
+    worst.distance_m = 1.0;
+    for (const Violation& v : c.violations)
+      if (v.kind == ViolationKind::body_collision && v.distance_m < worst.distance_m) worst = v;
+    EXPECT_LT(worst.distance_m, 0.0) << describe(c);
+    return std::make_pair(worst, c.min_clearance);
+  };
+  const auto [crest, crest_min] = worst_at(0.0);
+  const auto [off, off_min] = worst_at(0.0002);
+  // 2 mm under a 45-degree roof: 1.41 mm deep, minus the probe's 5 mm radius.
+  EXPECT_NEAR(crest.distance_m, -0.0064, 0.0008);
+  EXPECT_NEAR(crest.distance_m, off.distance_m, 0.0005);
+  EXPECT_LT(std::abs(crest.where.z() - 0.028), 0.005) << crest.where.transpose();
+  EXPECT_NEAR(crest_min.distance_m, off_min.distance_m, 0.0005);
+}
+
+// Coordinates beyond any cell are bad input, not a place to sample; a move
+// longer than the workspace's diagonal is outside it at once.
+TEST(Check, FarCoordinatesAreRefusedAndLongMovesNotSampled) {
+  SafetyOptions o;
+  o.probe = {0.005, 0.1, 0.0};
+  const Cell cell(rib(), {});
+  Toolpath path;
+  Waypoint a, b;
+  a.kind = b.kind = WaypointKind::transit;
+  a.T_world_tool = fixtures::tool_down({0.0, 0.0, 0.2});
+  b.T_world_tool = fixtures::tool_down({1e300, 0.0, 0.2});
+  path.waypoints = {a, b};
+  EXPECT_THROW(check_path(path, cell, o), InputError);
+  path.waypoints[1].T_world_tool = fixtures::tool_down({900.0, 0.0, 0.2});
+  o.workspace.shape = Workspace::Shape::box;
+  o.workspace.min_m = {-0.5, -0.5, -0.1};
+  o.workspace.max_m = {0.5, 0.5, 0.5};
+  const Certificate c = check_path(path, cell, o);
+  EXPECT_TRUE(has(c, 0, true, ViolationKind::outside_workspace)) << describe(c);
+  EXPECT_LT(c.poses_sampled, 10u);  // not the 10^6 poses of 900 m at 2.5 mm
 }
 
 }  // namespace

@@ -319,11 +319,12 @@ Mesh plate_with_folded_flap() {
 TEST(Link, FaceFoldedOverItsNeighbourDoesNotPutThePointAboveItInside) {
   const Cell cell(plate_with_folded_flap(), {});
   // Above the flap: the flap (facing down) and the plate (facing up) meet
-  // the point at the same distance; the side is unknown, not "inside".
+  // the point at the same distance, so no face's normal tells the side; the
+  // point's own ray does: outside.
   const SignedDistance above = cell.signed_distance(0, {0.0, -0.08, 0.01}, 0.05);
   ASSERT_TRUE(above.is_near);
   EXPECT_NEAR(above.distance_m, 0.01, 1e-6);
-  EXPECT_EQ(above.side, 0);
+  EXPECT_EQ(above.side, 1);
   // Away from the flap the plate's side is known on both sides.
   EXPECT_EQ(cell.signed_distance(0, {0.0, 0.05, 0.01}, 0.05).side, 1);
   EXPECT_EQ(cell.signed_distance(0, {0.0, 0.05, -0.01}, 0.05).side, -1);

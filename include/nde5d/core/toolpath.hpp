@@ -12,6 +12,10 @@
 
 namespace nde5d {
 
+/// No robot cell is larger: a coordinate beyond this (m) is bad input,
+/// not a place (a CSV of 1e300 would otherwise reach a ray caster).
+inline constexpr double kMaxCoordinate_m = 1000.0;
+
 /// A rigid transform named by its frames at the use site: `T_world_tool`.
 using Pose = Eigen::Isometry3d;
 

@@ -95,7 +95,7 @@ struct CommandedPath {
   /// waypoint is unreachable.
   std::vector<std::optional<kin::Joints>> q;
   std::vector<CommandedMove> moves;  ///< per waypoint, the move into it
-  /// The links' sampling bound (m), > 0 (motion.arm.sample_spacing).
+  /// The links' sampling bound (m), > 0 (robot.arm_sample_spacing).
   double arm_spacing_m = 0.005;
 };
 
@@ -103,6 +103,8 @@ struct CommandedPath {
 /// be (empty when it was).
 struct SampledMove {
   MoveSamples samples;
+  /// The first (last) sample is waypoint i (i + 1) itself: no blend there.
+  bool starts_at_waypoint = true, ends_at_waypoint = true;
   std::string failure;  ///< "waypoint 12 is unreachable", "the arm cannot follow ..."
   Eigen::Vector3d where = Eigen::Vector3d::Zero();
 };

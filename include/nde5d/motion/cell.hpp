@@ -19,13 +19,14 @@ struct NamedMesh {
 };
 
 /// The distance of a point to one mesh, measured exactly only up to the
-/// query radius, and which side of the surface the point is on when the
-/// closest point lies inside a face (at an edge or a vertex the side is
-/// ambiguous for open meshes and is left to the caller).
+/// query radius, and which side of the surface the point is on: from the
+/// closest face's normal when the closest point lies inside a face, else
+/// (at an edge or a vertex) by a ray from the point away from its closest
+/// point, which from inside meets a face from behind.
 struct SignedDistance {
   double distance_m = raycast::kInfinity;  ///< unsigned; +inf when nothing lies within the radius
   bool is_near = false;                    ///< a face lies within the radius
-  int side = 0;  ///< +1 in front of the closest face, -1 behind it (inside), 0 unknown
+  int side = 0;  ///< +1 outside, -1 inside; 0 only on the surface itself (or when not near)
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< closest surface point when near
 };
 
@@ -47,8 +48,8 @@ class Cell {
   [[nodiscard]] const Mesh& mesh(int body) const;
   [[nodiscard]] const raycast::Scene& scene(int body) const;
 
-  /// Distance from `p` to body `body` within `radius_m`, with the side of
-  /// the closest face (its outward normal) when the closest point is inside it.
+  /// Distance from `p` to body `body` within `radius_m`, with its side
+  /// (SignedDistance).
   [[nodiscard]] SignedDistance signed_distance(int body, const Eigen::Vector3d& p,
                                                double radius_m) const;
 

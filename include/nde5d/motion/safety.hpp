@@ -12,7 +12,7 @@
 // cylinder clear (conservative by at most r at the two ends).
 //
 // The face of a scanning probe sits at `standoff` from the part by design, so
-// on surface rows (and on the lead moves into and out of them) the part is
+// on surface rows (their row changes, and the lead moves into and out of them) the part is
 // allowed near the "nose": the axis from the face to `radius + clearance`
 // behind it. The nose must stay outside the part; the rest of the body (the
 // shaft) keeps `clearance` from the part; obstacles keep `clearance` from the
@@ -51,6 +51,9 @@ struct Workspace {
 
   /// How far `p` lies outside (m); <= 0 inside (or no workspace).
   [[nodiscard]] double outside_by(const Eigen::Vector3d& p) const;
+  /// The longest straight move inside it (m): the box's diagonal, the
+  /// sphere's diameter, +inf with no workspace.
+  [[nodiscard]] double diagonal_m() const;
 };
 
 /// The rules both the linker and the checker enforce.
@@ -102,8 +105,13 @@ int move_steps(const Pose& a, const Pose& b, const ProbeModel& probe, double spa
 /// lead-out, a transit and a lead-in.
 bool is_scan_move(const Waypoint& a, const Waypoint& b);
 
+/// Whether a -> b steps from one surface row to the next at standoff (two
+/// surface waypoints of one segment in adjacent rows): an unlinked raster's
+/// row change, which stays on the surface like a scan move.
+bool is_row_change(const Waypoint& a, const Waypoint& b);
 /// Whether the probe may touch the part near its nose on the move from a to b
-/// (a scan move, or a lead move into or out of a row).
+/// (a scan move, a row change, or a lead move into or out of a row). The
+/// TCP line of a scan move or a row change must keep the standoff.
 bool is_contact_move(const Waypoint& a, const Waypoint& b);
 
 }  // namespace nde5d::motion

@@ -9,6 +9,8 @@
 #include "nde5d/core/progress.hpp"
 #include "nde5d/motion/check.hpp"
 #include "nde5d/pipeline/job.hpp"
+#include "nde5d/pipeline/robot_job.hpp"
+#include "nde5d/post/program.hpp"
 
 namespace nde5d::pipeline {
 
@@ -20,6 +22,14 @@ struct CheckJob {
   MeshSource mesh;
   std::vector<MeshSource> obstacles;
   MotionJob motion;  ///< motion.link.safety is what is checked
+  /// `robot:`: the motion the program commands is certified, with the arm
+  /// (joint moves in joint space, blends, the links); the post: section's
+  /// motion table says how (post's defaults without one).
+  std::optional<RobotJob> robot;
+  std::optional<post::PostOptions> post;
+  /// `joints:` a joints.csv of the path (nde5d solve's); without it the
+  /// path is solved here.
+  std::optional<std::filesystem::path> joints;
 };
 
 /// Throws like load_plan_job; `toolpath` and `mesh.path` are required.

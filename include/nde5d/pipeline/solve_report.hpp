@@ -16,4 +16,11 @@ namespace nde5d::pipeline {
 std::string joints_csv(const Toolpath& path, const kin::RobotModel& robot,
                        const kin::PathSolution& solution);
 
+/// A joints.csv read back for `path`: each waypoint's joints (model
+/// convention, from degrees) where it is reachable. Throws InputError
+/// naming `source` and the line for a bad header, row or value, or a row
+/// count other than the path's.
+kin::PathSolution read_joints_csv(const std::string& text, const std::string& source,
+                                  const Toolpath& path);
+
 }  // namespace nde5d::pipeline
