@@ -7,6 +7,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -57,6 +58,23 @@ UrdfChain read_urdf_chain(const std::string& path, const std::string& base_link,
       }
     } else {
       throw FileError(path, "joint '" + j->name + "' is neither revolute nor fixed");
+    }
+    out.child_link = link->name;
+    for (const urdf::CollisionSharedPtr& c : link->collision_array) {
+      if (!c || !c->geometry || c->geometry->type != urdf::Geometry::MESH) continue;
+      const auto& m = static_cast<const urdf::Mesh&>(*c->geometry);
+      UrdfCollisionMesh mesh;
+      const std::filesystem::path file = m.filename;
+      mesh.path = file.is_relative() ? (std::filesystem::path(path).parent_path() / file).string()
+                                     : file.string();
+      const urdf::Pose& g = c->origin;
+      mesh.T_link_mesh.translation() = Eigen::Vector3d(g.position.x, g.position.y, g.position.z);
+      mesh.T_link_mesh.linear() =
+          Eigen::Quaterniond(g.rotation.w, g.rotation.x, g.rotation.y, g.rotation.z)
+              .normalized()
+              .toRotationMatrix();
+      mesh.scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+      out.child_meshes.push_back(mesh);
     }
     chain.joints.push_back(out);
     link = model->getLink(j->parent_link_name);

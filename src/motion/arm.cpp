@@ -12,47 +12,17 @@ namespace nde5d::motion {
 namespace {
 
 // The joint a body sits beyond, for the "three joints apart" rule: link_k
-// is joint k's, the probe joint 6's.
+// is joint k's, the probe beyond the last (7).
 int joint_of(const ArmLink& link) { return link.frame + 1; }
 
-}  // namespace
-
-ArmModel arm_from_kinematics(const kin::RobotModel& robot, const kin::CellFrames& frames,
-                             const ProbeModel& probe,
-                             const std::vector<std::pair<std::string, std::string>>& allowed) {
-  const kin::OpwParameters& p = robot.opw;
-  ArmModel arm;
-  arm.chain = kin::opw_chain(p);
-  arm.frames = frames;
-  const double r_upper = 0.12 * p.c2_m, r_fore = 0.10 * p.c3_m, r_wrist = 0.6 * r_fore;
-  using V = Eigen::Vector3d;
-  // Frames as kin::opw_chain places them: 0 on axis 1 at the base, 1 on
-  // axis 2, 2 on axis 3, 3..5 at the wrist centre, 6 the flange.
-  arm.links.push_back({"link_1", 0, {{V(0, 0, 0.5 * p.c1_m), V(p.a1_m, p.b_m, p.c1_m), r_upper}}});
-  arm.links.push_back({"link_2", 1, {{V::Zero(), V(0, 0, p.c2_m), r_upper}}});
-  arm.links.push_back({"link_3",
-                       2,
-                       {{V::Zero(), V(p.a2_m, 0, 0), r_fore},
-                        {V(p.a2_m, 0, 0), V(p.a2_m, 0, std::max(0.0, p.c3_m - r_wrist)), r_fore}}});
-  arm.links.push_back({"link_5", 4, {{V::Zero(), V(0, 0, p.c4_m), r_wrist}}});
-  // The probe in the flange frame: its axis from the face to the flange end.
-  const Pose& T = frames.T_flange_tool;
-  arm.links.push_back({"probe",
-                       6,
-                       {{T * V(0, 0, -probe.tcp_offset_m),
-                         T * V(0, 0, -(probe.tcp_offset_m + probe.length_m)), probe.radius_m}}});
-  char text[200];
-  std::snprintf(text, sizeof text,
-                "capsules from the kinematics (no collision meshes): shoulder and upper arm "
-                "%.0f mm, forearm %.0f mm, wrist %.0f mm radius",
-                r_upper * 1e3, r_fore * 1e3, r_wrist * 1e3);
-  arm.geometry = text;
-
+// The self-collision pairs and each joint's reach, once the links are made.
+void finish(ArmModel& arm, const std::vector<std::pair<std::string, std::string>>& allowed) {
   auto index_of = [&](const std::string& name) {
     for (size_t k = 0; k < arm.links.size(); ++k)
       if (arm.links[k].name == name) return static_cast<int>(k);
-    throw OptionError("robot.allowed_collisions",
-                      "no link '" + name + "' (link_1, link_2, link_3, link_5, probe)");
+    std::string names;
+    for (const ArmLink& l : arm.links) names += (names.empty() ? "" : ", ") + l.name;
+    throw OptionError("robot.allowed_collisions", "no link '" + name + "' (" + names + ")");
   };
   std::vector<std::pair<int, int>> skip;
   for (const auto& [a, b] : allowed) skip.emplace_back(std::minmax(index_of(a), index_of(b)));
@@ -74,12 +44,80 @@ ArmModel arm_from_kinematics(const kin::RobotModel& robot, const kin::CellFrames
       double extent = 0.0;
       for (const Capsule& c : link.capsules)
         extent = std::max({extent, c.a.norm() + c.radius_m, c.b.norm() + c.radius_m});
+      for (const Eigen::Vector3d& v : link.mesh.vertices) extent = std::max(extent, v.norm());
       double along = 0.0;
       for (int i = k + 1; i <= link.frame; ++i) along += offset[i];
       reach = std::max(reach, along + extent);
     }
     arm.reach_m[k] = reach;
   }
+}
+
+// The probe in the flange frame: its axis from the face to the flange end.
+ArmLink probe_link(const kin::CellFrames& frames, const ProbeModel& probe) {
+  const Pose& T = frames.T_flange_tool;
+  return {"probe",
+          6,
+          {{T * Eigen::Vector3d(0, 0, -probe.tcp_offset_m),
+            T * Eigen::Vector3d(0, 0, -(probe.tcp_offset_m + probe.length_m)), probe.radius_m}},
+          {}};
+}
+
+}  // namespace
+
+ArmModel arm_from_kinematics(const kin::RobotModel& robot, const kin::CellFrames& frames,
+                             const ProbeModel& probe,
+                             const std::vector<std::pair<std::string, std::string>>& allowed) {
+  const kin::OpwParameters& p = robot.opw;
+  ArmModel arm;
+  arm.chain = kin::opw_chain(p);
+  arm.frames = frames;
+  const double r_upper = 0.12 * p.c2_m, r_fore = 0.10 * p.c3_m, r_wrist = 0.6 * r_fore;
+  using V = Eigen::Vector3d;
+  // Frames as kin::opw_chain places them: 0 on axis 1 at the base, 1 on
+  // axis 2, 2 on axis 3, 3..5 at the wrist centre, 6 the flange.
+  arm.links.push_back(
+      {"link_1", 0, {{V(0, 0, 0.5 * p.c1_m), V(p.a1_m, p.b_m, p.c1_m), r_upper}}, {}});
+  arm.links.push_back({"link_2", 1, {{V::Zero(), V(0, 0, p.c2_m), r_upper}}, {}});
+  arm.links.push_back({"link_3",
+                       2,
+                       {{V::Zero(), V(p.a2_m, 0, 0), r_fore},
+                        {V(p.a2_m, 0, 0), V(p.a2_m, 0, std::max(0.0, p.c3_m - r_wrist)), r_fore}},
+                       {}});
+  arm.links.push_back({"link_5", 4, {{V::Zero(), V(0, 0, p.c4_m), r_wrist}}, {}});
+  arm.links.push_back(probe_link(frames, probe));
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "capsules from the kinematics (no collision meshes): shoulder and upper arm "
+                "%.0f mm, forearm %.0f mm, wrist %.0f mm radius",
+                r_upper * 1e3, r_fore * 1e3, r_wrist * 1e3);
+  arm.geometry = text;
+
+  finish(arm, allowed);
+  return arm;
+}
+
+ArmModel arm_from_meshes(const kin::UrdfChain& chain, const std::vector<Mesh>& meshes,
+                         const kin::CellFrames& frames, const ProbeModel& probe,
+                         const std::vector<std::pair<std::string, std::string>>& allowed) {
+  ArmModel arm;
+  arm.chain = chain;
+  arm.frames = frames;
+  int frame = 0;
+  size_t triangles = 0;
+  for (const kin::UrdfJoint& j : chain.joints) {
+    if (j.is_fixed) continue;
+    const Mesh& mesh = meshes[static_cast<size_t>(frame)];
+    if (!mesh.triangles.empty()) {
+      arm.links.push_back({j.child_link, frame, {}, mesh});
+      triangles += mesh.triangles.size();
+    }
+    ++frame;
+  }
+  arm.links.push_back(probe_link(frames, probe));
+  arm.geometry = "collision meshes from the URDF (" + std::to_string(arm.links.size() - 1) +
+                 " links, " + std::to_string(triangles) + " triangles), checked with FCL";
+  finish(arm, allowed);
   return arm;
 }
 

@@ -87,6 +87,7 @@ struct Tally {
   std::vector<Violation> violations;
   MinClearance min;
   std::vector<MinClearance> link_min;  // per arm link, with a commanded path
+  ArmChecker::Memo memo;               // valid across any poses this task checks
   size_t poses = 0;
   size_t queries = 0;
   size_t on_surface = 0;
@@ -296,16 +297,20 @@ class Checker {
 
   void check_arm(const kin::Joints& q, At at, ArmWorst& worst, Tally& t) const {
     std::vector<LinkApproach> cell, self;
-    arm_->check(q, cell, self, t.queries);
+    arm_->check(q, cell, self, t.queries, &t.memo);
     const size_t n = cell.size();
     if (worst.cell.empty()) {
       worst.cell.resize(n);
       worst.self.resize(n);
     }
     if (t.link_min.empty()) t.link_min.resize(n);
+    // Nearer: a contact of unknown depth (meshes), then the smaller clearance.
+    const auto nearer = [](const LinkApproach& a, const LinkApproach& b) {
+      return a.is_contact != b.is_contact ? a.is_contact : a.clearance_m < b.clearance_m;
+    };
     for (size_t l = 0; l < n; ++l) {
-      if (cell[l].clearance_m < worst.cell[l].clearance_m) worst.cell[l] = cell[l];
-      if (self[l].clearance_m < worst.self[l].clearance_m) worst.self[l] = self[l];
+      if (nearer(cell[l], worst.cell[l])) worst.cell[l] = cell[l];
+      if (nearer(self[l], worst.self[l])) worst.self[l] = self[l];
       if (cell[l].body >= 0 &&
           std::tie(cell[l].clearance_m, at.waypoint, at.is_move) <
               std::tie(t.link_min[l].distance_m, t.link_min[l].waypoint, t.link_min[l].is_move))
@@ -318,20 +323,20 @@ class Checker {
     const std::vector<ArmLink>& links = commanded_->arm.links;
     for (size_t l = 0; l < worst.cell.size(); ++l) {
       const LinkApproach& c = worst.cell[l];
-      if (c.body >= 0 && c.clearance_m < o_.clearance_m)
-        add(t, i, is_move,
-            c.clearance_m < 0.0 ? ViolationKind::link_collision : ViolationKind::link_clearance,
+      const bool touches = c.is_contact || c.clearance_m < 0.0;
+      if (c.body >= 0 && (touches || c.clearance_m < o_.clearance_m))
+        add(t, i, is_move, touches ? ViolationKind::link_collision : ViolationKind::link_clearance,
             c.clearance_m, c.where, cell_.name(c.body), links[l].name);
       const LinkApproach& s = worst.self[l];
       // Each pair once: from its first link.
-      if (s.other > static_cast<int>(l) && s.clearance_m < 0.0)
+      if (s.other > static_cast<int>(l) && (s.is_contact || s.clearance_m < 0.0))
         add(t, i, is_move, ViolationKind::self_collision, s.clearance_m, s.where,
             links[static_cast<size_t>(s.other)].name, links[l].name);
     }
   }
 
-  // A scan move's (or a row change's) TCP line: it must not cross the part, and no point of it
-  // may come nearer the part than standoff - tolerance.
+  // A scan move's (or a row change's) TCP line: it must not cross the part,
+  // and no point of it may come nearer the part than standoff - tolerance.
   void check_scan_line(size_t i, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
                        Tally& t) const {
     const double limit = o_.standoff_m - o_.standoff_tolerance_m;

@@ -9,6 +9,7 @@
 #include "nde5d/kin/presets.hpp"
 #include "nde5d/pipeline/reconstruct_stage.hpp"
 #include "nde5d/pipeline/run_stage.hpp"
+#include "stages.hpp"
 
 namespace nde5d::pipeline {
 
@@ -169,6 +170,9 @@ void load_robot_model(RobotJob& job) {
   } catch (const InputError& e) {
     throw OptionError("robot.model", e.what());
   }
+  // The certificate's arm, built once now so that a bad collision_urdf or
+  // allowed_collisions is refused before any stage runs.
+  (void)certified_arm(job, motion::ProbeModel{});
 }
 
 namespace {

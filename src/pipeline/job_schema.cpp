@@ -4,7 +4,6 @@
 #include "nde5d/depth/options_schema.hpp"
 #include "nde5d/kin/options_schema.hpp"
 #include "nde5d/kin/presets.hpp"
-#include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/options_schema.hpp"
 #include "nde5d/nde/options_schema.hpp"
 #include "nde5d/order/options_schema.hpp"
@@ -147,9 +146,14 @@ const Schema<RobotJob>& robot_section_schema() {
     t.length("arm_sample_spacing", &RobotJob::arm_sample_spacing_m, schema::Range::above(0.0),
              "The certificate's sampling bound for the arm: no point of a link moves more "
              "between two checked samples of a move");
+    t.path("collision_urdf", &RobotJob::collision_urdf,
+           "A URDF whose links' collision meshes the certificate checks with FCL (its chain must "
+           "be robot.model's; robots/fanuc_m6ib/fanuc_m6ib.urdf in the checkout is the ARC Mate "
+           "100iB's and M-6iB's); unset: capsules from the kinematics");
     t.field({"allowed_collisions", "list of [link, link]", "",
-             "Link pairs the certificate never checks against each other (of link_1, link_2, "
-             "link_3, link_5, probe; pairs fewer than three joints apart never are)",
+             "Link pairs the certificate never checks against each other (link_1, link_2, "
+             "link_3, link_5 and probe for capsules, the URDF's link names with collision_urdf; "
+             "pairs fewer than three joints apart never are)",
              [](const Value& v, RobotJob& j, const std::string& field, const schema::Context&) {
                if (!v.is_list()) throw OptionError(field, "expected a list of [link, link] pairs");
                j.allowed_collisions.clear();
@@ -161,9 +165,7 @@ const Schema<RobotJob>& robot_section_schema() {
                  std::array<std::string, 2> names;
                  for (int e = 0; e < 2; ++e) {
                    names[e] = schema::scalar_text(pair.items()[e], item);
-                   if (!motion::is_arm_link_name(names[e]))
-                     throw OptionError(item, "no link '" + names[e] +
-                                                 "' (link_1, link_2, link_3, link_5, probe)");
+                   if (names[e].empty()) throw OptionError(item, "a link name is empty");
                  }
                  j.allowed_collisions.emplace_back(names[0], names[1]);
                }

@@ -1,9 +1,13 @@
 #include "nde5d/pipeline/robot_stage.hpp"
 
+#include <cmath>
+
 #include "job_schema.hpp"
 #include "job_tree.hpp"
+#include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
 #include "nde5d/kin/timing.hpp"
+#include "nde5d/kin/urdf_chain.hpp"
 #include "nde5d/motion/arm.hpp"
 #include "solve_json.hpp"
 #include "stages.hpp"
@@ -65,13 +69,58 @@ Solved solve(const RobotPathJob& job, Timings& timings, nlohmann::json& report) 
   return s;
 }
 
+// The arm whose links are the URDF's collision meshes, posed along its own
+// chain; refused when that chain is not the robot model's.
+motion::ArmModel arm_of_urdf(const RobotJob& r, const fs::path& urdf,
+                             const motion::ProbeModel& probe) {
+  const kin::UrdfChain chain = kin::read_urdf_chain(urdf.string(), "base_link", "tool0");
+  if (chain.actuated_count() != 6)
+    throw OptionError("robot.collision_urdf",
+                      urdf.string() + ": the chain base_link to tool0 has " +
+                          std::to_string(chain.actuated_count()) + " joints, expected 6");
+  // The same arm: its tool0 where the model's flange is, over a spread of joints.
+  for (int k = 0; k < 16; ++k) {
+    kin::Joints q;
+    for (int j = 0; j < 6; ++j)
+      q[j] = r.robot.lower_rad[j] + (r.robot.upper_rad[j] - r.robot.lower_rad[j]) *
+                                        std::fmod(0.37 * (k + 1) * (j + 2), 1.0);
+    const double error =
+        (kin::urdf_forward(chain, q).translation() - kin::forward(r.robot, q).translation()).norm();
+    if (error > 1e-6)
+      throw OptionError("robot.collision_urdf",
+                        urdf.string() + ": its chain is not robot.model's (the flange differs by " +
+                            std::to_string(error) + " m)");
+  }
+  std::vector<Mesh> meshes;
+  for (const kin::UrdfJoint& j : chain.joints) {
+    if (j.is_fixed) continue;
+    Mesh link;
+    for (const kin::UrdfCollisionMesh& m : j.child_meshes) {
+      Mesh part = io::read_mesh(m.path);
+      for (Eigen::Vector3d& v : part.vertices) v = m.T_link_mesh * v.cwiseProduct(m.scale);
+      const int base = static_cast<int>(link.vertices.size());
+      link.vertices.insert(link.vertices.end(), part.vertices.begin(), part.vertices.end());
+      for (const Eigen::Vector3i& t : part.triangles)
+        link.triangles.push_back(t + Eigen::Vector3i::Constant(base));
+    }
+    meshes.push_back(std::move(link));
+  }
+  return motion::arm_from_meshes(chain, meshes, r.cell, probe, r.allowed_collisions);
+}
+
 }  // namespace
+
+motion::ArmModel certified_arm(const RobotJob& r, const motion::ProbeModel& probe) {
+  return r.collision_urdf
+             ? arm_of_urdf(r, *r.collision_urdf, probe)
+             : motion::arm_from_kinematics(r.robot, r.cell, probe, r.allowed_collisions);
+}
 
 motion::CommandedPath commanded_path(const RobotJob& r, const post::PostOptions& post,
                                      const Toolpath& path, const kin::PathSolution& solution,
                                      const motion::SafetyOptions& safety) {
   motion::CommandedPath c;
-  c.arm = motion::arm_from_kinematics(r.robot, r.cell, safety.probe, r.allowed_collisions);
+  c.arm = certified_arm(r, safety.probe);
   c.robot = r.robot;
   for (const kin::WaypointJoints& w : solution.waypoints)
     c.q.push_back(w.is_reachable ? std::optional(w.q) : std::nullopt);

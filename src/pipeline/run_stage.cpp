@@ -14,6 +14,7 @@
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
 #include "nde5d/motion/arm.hpp"
+#include "nde5d/motion/arm_check.hpp"
 #include "nde5d/motion/check.hpp"
 #include "nde5d/post/from_path.hpp"
 #include "solve_json.hpp"
@@ -305,6 +306,8 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
   if (job.robot) {
     robot_options = to_json(robot_section_schema().encode(*job.robot)).dump();
     if (fs::is_regular_file(job.robot->model)) robot_options += tree_hash(job.robot->model);
+    if (job.robot->collision_urdf)  // the URDF and its meshes beside it
+      robot_options += tree_hash(job.robot->collision_urdf->parent_path());
   }
   // Each stage's files: made by this run, or the last run's when reused.
   std::vector<std::function<void(io::StagedOutput&, std::map<std::string, fs::path>&)>> files;
@@ -453,29 +456,42 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
       }
       adopt_later(*last_solve);
     } else {
-      timings.start("solve");
       const RobotJob& r = *job.robot;
       const Toolpath& path = planned->summary.path;
-      solution = kin::solve_path(r.robot, r.cell, path, r.solve);
-      const kin::ScanTime time = kin::estimate_time(r.robot, path, *solution, r.timing);
-      report["robot"] = solve_json(path, r.robot, *solution, time);
-      report["robot"]["model"] = r.model;
-      section["robot"] = report["robot"];
+      // With a part, the cell is built first: the solve keeps joint moves
+      // that would hit it out of its choice, and the certificate checks it.
+      std::optional<motion::Cell> cell;
+      const motion::SafetyOptions safety =
+          job.plan ? safety_of(*job.plan) : motion::SafetyOptions{};
+      std::optional<motion::ArmModel> arm;
+      kin::PathSolveOptions solve = r.solve;
       if (certify) {
         timings.start("load");
         Mesh part = job.plan->mesh ? io::read_mesh(job.plan->mesh->path,
                                                    {units::length_scale(job.plan->mesh->units)})
                                    : summary.reconstruct->mesh;
-        const motion::Cell cell = part_cell(*job.plan, std::move(part), timings);
+        cell.emplace(part_cell(*job.plan, std::move(part), timings));
+        arm.emplace(certified_arm(r, safety.probe));
+        solve.is_joint_move_clear = [&](const kin::Joints& a, const kin::Joints& b) {
+          return motion::is_joint_move_clear(*arm, *cell, safety, a, b, r.arm_sample_spacing_m);
+        };
+      }
+      timings.start("solve");
+      solution = kin::solve_path(r.robot, r.cell, path, solve);
+      const kin::ScanTime time = kin::estimate_time(r.robot, path, *solution, r.timing);
+      report["robot"] = solve_json(path, r.robot, *solution, time);
+      report["robot"]["model"] = r.model;
+      section["robot"] = report["robot"];
+      if (certify) {
         timings.start("check");
-        const motion::SafetyOptions safety = safety_of(*job.plan);
         const motion::CommandedPath commanded =
             commanded_path(r, post_options, path, *solution, safety);
         // The probe body runs from its face back to the flange: a tool frame
-        // that puts the flange elsewhere makes one of the two wrong.
+        // that puts the flange elsewhere makes one of the two wrong (the
+        // default probe of a job without motion: is a guess either way).
         const double flange_a = -r.cell.T_flange_tool.inverse().translation().z();
         const double body_end = safety.probe.tcp_offset_m + safety.probe.length_m;
-        if (std::abs(flange_a - body_end) > 0.005) {
+        if (job.plan->motion && std::abs(flange_a - body_end) > 0.005) {
           char text[300];
           std::snprintf(text, sizeof text,
                         "the probe body (motion.probe.tcp_offset + length = %.0f mm) does not end "
@@ -484,7 +500,7 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
                         body_end * 1e3, flange_a * 1e3);
           report["warnings"].push_back(text);
         }
-        record_certificate(motion::check_path(path, cell, safety, &commanded), *job.plan, *planned,
+        record_certificate(motion::check_path(path, *cell, safety, &commanded), *job.plan, *planned,
                            report);
         summary.plan->is_checked = true;
         summary.plan->violations = planned->summary.violations;

@@ -132,6 +132,9 @@ nlohmann::ordered_json solve_json(const Toolpath& path, const kin::RobotModel& r
   j["near_limit"] = s.near_limit;
   j["joint_wraps"] = s.wraps;  // a joint stopped by its limit unwinds mid-run
   j["tool_z_turned"] = s.tool_z_turned;
+  // What the whole-path choice of configurations minimised (kin::PathSolution).
+  j["joint_travel_rad"] = s.joint_travel_rad;
+  j["joint_move_time_s"] = s.joint_move_time_s;
   nlohmann::ordered_json runs = nlohmann::ordered_json::array();
   for (const kin::SegmentRun& r : s.runs) {
     kin::Configuration c;

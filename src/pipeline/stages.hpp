@@ -71,6 +71,12 @@ void stage_reconstruction(io::StagedOutput& out, const ReconstructOutcome& r);
 post::ProgramFiles write_robot_program(const Toolpath& path, const kin::PathSolution& solution,
                                        const RobotJob& robot, post::PostOptions options);
 
+/// The arm the certificate checks: the collision_urdf's meshes, or capsules
+/// from the kinematics. Throws OptionError naming robot.collision_urdf (a
+/// chain that is not the model's) or robot.allowed_collisions (an unknown
+/// link), FileError for a mesh that cannot be read.
+motion::ArmModel certified_arm(const RobotJob& robot, const motion::ProbeModel& probe);
+
 /// What the program will command along the solved path: the arm standing in
 /// the cell (capsules from its kinematics), the joints, and post's motion
 /// table with the zones its format allows.

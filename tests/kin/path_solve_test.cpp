@@ -6,7 +6,9 @@
 #include <cmath>
 
 #include <algorithm>
+#include <limits>
 #include <numbers>
+#include <random>
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/kin/path_solve.hpp"
@@ -17,6 +19,7 @@ namespace nde5d::kin {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Tool z down (into a horizontal panel), x along +y (the row direction).
 Pose downward(const Eigen::Vector3d& p) {
@@ -235,6 +238,195 @@ TEST(SolvePath, AcrossACurvedPartTheConfigurationHolds) {
   const PathSolution again = solve_path(robot, probe_cell(), path, PathSolveOptions{});
   for (std::size_t i = 0; i < path.waypoints.size(); ++i)
     EXPECT_EQ(again.waypoints[i].q, s.waypoints[i].q);
+}
+
+// A waypoint of `kind` at p, tool z straight down.
+Waypoint free_waypoint(WaypointKind kind, const Eigen::Vector3d& p) {
+  Waypoint w;
+  w.kind = kind;
+  w.T_world_tool = downward(p);
+  return w;
+}
+
+// The synchronised joint-move time from a to b: the slowest joint at full speed.
+double move_s(const RobotModel& robot, const Joints& a, const Joints& b) {
+  double t = 0.0;
+  for (int j = 0; j < 6; ++j) t = std::max(t, std::abs(a[j] - b[j]) / robot.max_velocity_radps[j]);
+  return t;
+}
+
+double path_time_s(const RobotModel& robot, const std::vector<Joints>& q) {
+  double t = 0.0;
+  for (std::size_t i = 1; i < q.size(); ++i) t += move_s(robot, q[i - 1], q[i]);
+  return t;
+}
+
+std::vector<Joints> joints_of(const PathSolution& s) {
+  std::vector<Joints> q;
+  for (const WaypointJoints& w : s.waypoints) q.push_back(w.q);
+  return q;
+}
+
+TEST(SolvePath, AHomeAndATransitKeepOneSideOfTheArm) {
+  // The issue: solved one by one, the home went back-up-noflip (J1 147 deg)
+  // and the transit front-up-flip, and the joint move between them lifted the
+  // TCP over the arm's head, 1.9 m above the base.
+  const RobotModel robot = robot_preset("arcmate100ib");
+  Toolpath path;
+  path.waypoints = {free_waypoint(WaypointKind::home, {0.7, -0.45, 0.35}),
+                    free_waypoint(WaypointKind::transit, {0.7, 0.45, 0.35})};
+  const PathSolution s = solve_path(robot, CellFrames{}, path, PathSolveOptions{});
+  ASSERT_TRUE(s.unreachable.empty());
+  const Joints& a = s.waypoints[0].q;
+  const Joints& b = s.waypoints[1].q;
+  EXPECT_EQ(s.waypoints[0].configuration.is_front, s.waypoints[1].configuration.is_front);
+  EXPECT_LT(std::abs(b[0] - a[0]), kPi / 2.0);
+  double peak = -kInf;
+  for (int k = 0; k <= 200; ++k) {
+    Joints q;
+    for (int j = 0; j < 6; ++j) q[j] = a[j] + (b[j] - a[j]) * k / 200.0;
+    peak = std::max(peak, forward(robot, q).translation().z());
+  }
+  EXPECT_LT(peak, 1.0);
+  // The report: per joint travel and the joint move's time.
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(s.joint_travel_rad[j], std::abs(b[j] - a[j]), 1e-12);
+  EXPECT_NEAR(s.joint_move_time_s, move_s(robot, a, b), 1e-12);
+}
+
+TEST(SolvePath, FreeWaypointsTakeTheLeastJointTimeOverAllSolutions) {
+  // Pairs and triples of transit/home waypoints around the arm: the choice is
+  // the brute-force optimum over every combination of IK solutions, never
+  // slower than solving one waypoint after another (the former greedy: the
+  // solution with the largest margins first, then each nearest its
+  // predecessor).
+  const RobotModel robot = robot_preset("arcmate100ib");
+  const PathSolveOptions o;
+  std::mt19937 rng(20240611);
+  std::uniform_real_distribution<double> angle(-160.0 * kPi / 180.0, 160.0 * kPi / 180.0);
+  std::uniform_real_distribution<double> radius(0.45, 0.95), height(0.0, 0.6), unit(0.0, 1.0);
+  int faster_than_greedy = 0;
+  for (int c = 0; c < 20; ++c) {
+    Toolpath path;
+    std::vector<IkSolutions> all(2 + c % 2);
+    for (IkSolutions& sols : all) {
+      Waypoint w;
+      do {
+        const double a = angle(rng), r = radius(rng);
+        w = free_waypoint(unit(rng) < 0.5 ? WaypointKind::transit : WaypointKind::home,
+                          {r * std::cos(a), r * std::sin(a), height(rng)});
+        w.T_world_tool.rotate(Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitZ()));
+        inverse(robot, base_flange_target(CellFrames{}, w.T_world_tool), sols);
+      } while (sols.count == 0);
+      path.waypoints.push_back(w);
+    }
+    const PathSolution s = solve_path(robot, CellFrames{}, path, o);
+    ASSERT_TRUE(s.unreachable.empty()) << c;
+    const double chosen = path_time_s(robot, joints_of(s));
+    EXPECT_NEAR(s.joint_move_time_s, chosen, 1e-12) << c;
+
+    double best = kInf;
+    std::vector<int> pick(all.size(), 0);
+    while (true) {
+      std::vector<Joints> q;
+      for (std::size_t i = 0; i < all.size(); ++i) q.push_back(all[i].q[pick[i]]);
+      best = std::min(best, path_time_s(robot, q));
+      std::size_t i = 0;
+      while (i < all.size() && ++pick[i] == all[i].count) pick[i++] = 0;
+      if (i == all.size()) break;
+    }
+    EXPECT_NEAR(chosen, best, 1e-8) << c;
+
+    auto margin = [&](const Joints& q) {
+      return std::min(wrist_angle_rad(robot, q) / o.wrist_margin_rad,
+                      limit_margin(robot, q).margin_rad / o.joint_margin_rad);
+    };
+    std::vector<Joints> greedy;
+    for (const IkSolutions& sols : all) {
+      int k = 0;
+      for (int m = 1; m < sols.count; ++m)
+        if (greedy.empty()
+                ? margin(sols.q[m]) > margin(sols.q[k])
+                : move_s(robot, greedy.back(), sols.q[m]) < move_s(robot, greedy.back(), sols.q[k]))
+          k = m;
+      greedy.push_back(sols.q[k]);
+    }
+    const double greedy_s = path_time_s(robot, greedy);
+    EXPECT_LE(chosen, greedy_s + 1e-8) << c;
+    faster_than_greedy += chosen < greedy_s - 1e-6;
+  }
+  EXPECT_GT(faster_than_greedy, 0);
+}
+
+TEST(SolvePath, ARunKeepsTheBranchThatReachesMostEvenWhenAnotherTravelsLess) {
+  // A row between a home and a transit. With J5 stopped at +60 deg, the
+  // no-flip branch misses the row's middle waypoint (J5 80 deg there) and
+  // would skip its wrist excursion; the flipped one (J5 -80 deg) reaches it.
+  RobotModel robot = robot_preset("arcmate100ib");
+  robot.upper_rad[4] = 60.0 * kPi / 180.0;
+  const CellFrames cell;
+  auto at = [&](double j1, double j5) {
+    return world_tool_pose(robot, cell, Joints{j1, 0.3, -0.3, 0.2, j5, 0.1});
+  };
+  Toolpath path;
+  std::vector<Joints> noflip;  // the no-flip branch's joints, the middle skipped
+  Waypoint home;
+  home.kind = WaypointKind::home;
+  home.T_world_tool = at(-0.6, 0.5);
+  path.waypoints.push_back(home);
+  noflip.push_back({-0.6, 0.3, -0.3, 0.2, 0.5, 0.1});
+  for (int k = 0; k <= 10; ++k) {
+    const double j1 = -0.3 + 0.06 * k, j5 = k == 5 ? 80.0 * kPi / 180.0 : 0.5;
+    Waypoint w;
+    w.T_world_tool = at(j1, j5);
+    w.col = k;
+    path.waypoints.push_back(w);
+    if (k != 5) noflip.push_back({j1, 0.3, -0.3, 0.2, j5, 0.1});
+  }
+  Waypoint transit = home;
+  transit.kind = WaypointKind::transit;
+  transit.T_world_tool = at(0.6, 0.5);
+  path.waypoints.push_back(transit);
+  noflip.push_back({0.6, 0.3, -0.3, 0.2, 0.5, 0.1});
+
+  const PathSolution s = solve_path(robot, cell, path, PathSolveOptions{});
+  EXPECT_TRUE(s.unreachable.empty());
+  ASSERT_EQ(s.runs.size(), 1u);
+  EXPECT_NE(s.runs[0].configuration_index, configuration_index(configuration_of(robot, noflip[1])));
+  EXPECT_LT(path_time_s(robot, noflip), path_time_s(robot, joints_of(s)));
+}
+
+TEST(SolvePath, AJointMoveTheCallerRejectsIsAvoidedWhenItCanBe) {
+  // 100 deg apart about axis 1: on one side J1 turns 100 deg (the fastest
+  // move); from the front to the back it turns 80 deg, with the arm folding
+  // over.
+  const RobotModel robot = robot_preset("arcmate100ib");
+  const double a = 50.0 * kPi / 180.0;
+  Toolpath path;
+  path.waypoints = {
+      free_waypoint(WaypointKind::home, {0.83 * std::cos(a), -0.83 * std::sin(a), 0.35}),
+      free_waypoint(WaypointKind::transit, {0.83 * std::cos(a), 0.83 * std::sin(a), 0.35})};
+  const PathSolution unchecked = solve_path(robot, CellFrames{}, path, PathSolveOptions{});
+  ASSERT_TRUE(unchecked.unreachable.empty());
+  EXPECT_GT(std::abs(unchecked.waypoints[1].q[0] - unchecked.waypoints[0].q[0]), kPi / 2.0);
+
+  PathSolveOptions o;
+  const double widest = kPi / 2.0;
+  int asked = 0;
+  o.is_joint_move_clear = [&](const Joints& from, const Joints& to) {
+    ++asked;
+    return std::abs(to[0] - from[0]) <= widest;
+  };
+  const PathSolution s = solve_path(robot, CellFrames{}, path, o);
+  ASSERT_TRUE(s.unreachable.empty());
+  EXPECT_GT(asked, 0);
+  EXPECT_LE(std::abs(s.waypoints[1].q[0] - s.waypoints[0].q[0]), widest);
+  EXPECT_GT(s.joint_move_time_s, unchecked.joint_move_time_s);  // it costs time
+
+  // Nothing clear: the waypoints stay solved, as without the check.
+  o.is_joint_move_clear = [](const Joints&, const Joints&) { return false; };
+  const PathSolution blocked = solve_path(robot, CellFrames{}, path, o);
+  ASSERT_TRUE(blocked.unreachable.empty());
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(blocked.waypoints[i].q, unchecked.waypoints[i].q);
 }
 
 TEST(SolvePath, ANonFinitePoseIsUnreachableNotACrash) {

@@ -10,7 +10,10 @@
 
 #include "fixtures/shapes.hpp"
 #include "nde5d/core/error.hpp"
+#include "nde5d/io/mesh_io.hpp"
+#include "nde5d/kin/frames.hpp"
 #include "nde5d/kin/presets.hpp"
+#include "nde5d/kin/urdf_chain.hpp"
 #include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/arm_check.hpp"
 #include "nde5d/motion/check.hpp"
@@ -265,6 +268,72 @@ TEST(CommandedMotion, TheSamplingBoundIsHonoured) {
           << c.arm.links[l].name << " trial " << trial;
     }
   }
+}
+
+}  // namespace
+}  // namespace nde5d::motion
+
+namespace nde5d::motion {
+namespace {
+
+// The shipped M-6iB (= ARC Mate 100iB) URDF with its collision meshes:
+// posed along its own chain, its links are checked with FCL.
+ArmModel m6ib_arm(const kin::CellFrames& frames, const ProbeModel& probe) {
+  const std::string urdf = std::string(NDE5D_SOURCE_DIR) + "/robots/fanuc_m6ib/fanuc_m6ib.urdf";
+  const kin::UrdfChain chain = kin::read_urdf_chain(urdf, "base_link", "tool0");
+  std::vector<Mesh> meshes;
+  for (const kin::UrdfJoint& j : chain.joints) {
+    if (j.is_fixed) continue;
+    EXPECT_EQ(j.child_meshes.size(), 1u) << j.child_link;
+    meshes.push_back(io::read_mesh(j.child_meshes.at(0).path));
+  }
+  return arm_from_meshes(chain, meshes, frames, probe);
+}
+
+TEST(CommandedMotionMeshes, TheUrdfChainIsTheArcMatesAndItsLinksAreFound) {
+  const ArmCell s;
+  const ArmModel arm = m6ib_arm(s.frames, s.safety.probe);
+  ASSERT_EQ(arm.links.size(), 7u);  // link_1 .. link_6 and the probe
+  EXPECT_EQ(arm.links.front().name, "link_1");
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(-1.5, 1.5);
+  for (int k = 0; k < 50; ++k) {
+    kin::Joints q;
+    for (double& v : q) v = angle(rng);
+    EXPECT_LT((world_tool_pose(arm, q).translation() -
+               kin::world_tool_pose(s.robot, s.frames, q).translation())
+                  .norm(),
+              1e-9);
+  }
+  // The elbow's post: found on the meshes too, and a clean swing is clean.
+  const Pose T = down_at(V(0.9, 0.0, 0.3));
+  const kin::Joints q = s.joints(T);
+  const V elbow = world_link_poses(arm, q)[2].translation();
+  Toolpath still;
+  still.waypoints = {waypoint(T, WaypointKind::home),
+                     waypoint(down_at(V(0.9, 0.0, 0.31)), WaypointKind::home)};
+  CommandedPath c =
+      s.commanded(still, kDefaultMotionTable, {q, s.joints(still.waypoints[1].T_world_tool, q)});
+  c.arm = arm;
+  const Cell post(
+      floor_plate(),
+      {{"post", fixtures::box(elbow + V(-0.05, 0.03, -0.6), elbow + V(0.05, 0.13, 0.3))}});
+  const Certificate hit = check_path(still, post, s.safety, &c);
+  bool found = false;
+  for (const Violation& v : hit.violations)
+    found |= v.kind == ViolationKind::link_collision && v.against == "post";
+  EXPECT_TRUE(found) << listed(hit);
+
+  const Swing swing;
+  CommandedPath clean =
+      s.commanded(swing.path, kDefaultMotionTable, {s.joints(swing.a), s.joints(swing.b)});
+  clean.arm = arm;
+  const Cell far(floor_plate(), {{"vice", fixtures::box(V(1.0, -0.05, 0.2), V(1.1, 0.05, 0.5))}});
+  const Certificate ok = check_path(swing.path, far, s.safety, &clean);
+  EXPECT_TRUE(ok.ok()) << listed(ok);
+  // The swing into the vice is found on the meshes as on the capsules.
+  const Cell vice(floor_plate(), {{"vice", fixtures::box(V(0.77, -0.05, 0.2), V(0.9, 0.05, 0.5))}});
+  EXPECT_FALSE(check_path(swing.path, vice, s.safety, &clean).ok());
 }
 
 }  // namespace

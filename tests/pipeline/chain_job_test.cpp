@@ -173,6 +173,18 @@ TEST(ChainJobBadInput, ErrorsNameTheField) {
                   .find("robot.allowed_collisions"),
               std::string::npos)
         << bad;
+  // A collision model must be the robot model's arm, and name its links.
+  const std::string urdf = std::string(NDE5D_SOURCE_DIR) + "/robots/fanuc_m6ib/fanuc_m6ib.urdf";
+  EXPECT_NE(error_of(replaced(replaced(job, "model: arcmate100ib", "model: kr6r700sixx"),
+                              "  scan_speed: 40 mm/s\n",
+                              "  scan_speed: 40 mm/s\n  collision_urdf: " + urdf + "\n"))
+                .find("robot.collision_urdf"),
+            std::string::npos);
+  EXPECT_NE(error_of(replaced(job, "  scan_speed: 40 mm/s\n",
+                              "  scan_speed: 40 mm/s\n  collision_urdf: " + urdf +
+                                  "\n  allowed_collisions: [[link_1, link_7]]\n"))
+                .find("robot.allowed_collisions"),
+            std::string::npos);  // the URDF's links are link_1 .. link_6
   // post: without robot:, and a time weight without a robot to time it.
   const std::string no_robot =
       replaced(job,

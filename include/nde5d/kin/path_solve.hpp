@@ -1,9 +1,12 @@
 #pragma once
 // Joint solutions along a toolpath: IK at every waypoint, one configuration
-// per segment, joint continuity, rotation about the probe axis where the
-// nominal orientation is out of reach or near the wrist singularity, and a
+// per segment, the configurations and turns of the whole path chosen for the
+// least joint travel, rotation about the probe axis where the nominal
+// orientation is out of reach or near the wrist singularity, and a
 // reachability report that lists every waypoint it could not solve.
 
+#include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,6 +32,14 @@ struct PathSolveOptions {
   double tool_z_range_rad = 3.141592653589793;
   /// [tool_z.step] search step (radians, > 0; default 5 deg).
   double tool_z_step_rad = 0.08726646259971647;
+  /// Not in YAML (the caller sets it, e.g. to an arm-collision check): whether
+  /// the joint move from `from` to `to` is clear. When set, the whole-path
+  /// choice takes the fewest moves to or from a transit or home waypoint that
+  /// it rejects: none while another choice exists; where every choice has one
+  /// it takes the best of those, so the waypoints stay solved and the
+  /// collision is left for the motion check to report. Called on the calling
+  /// thread, cheapest move first, only for moves that could still be chosen.
+  std::function<bool(const Joints& from, const Joints& to)> is_joint_move_clear;
 
   /// Throws OptionError naming "robot.wrist_margin", "robot.joint_margin",
   /// "robot.tool_z.range" or "robot.tool_z.step".
@@ -74,22 +85,38 @@ struct PathSolution {
   std::vector<int> near_limit;     ///< reachable but within the joint margin
   std::vector<int> wraps;          ///< waypoints with is_wrap
   int tool_z_turned = 0;           ///< waypoints solved with a tool-z turn
+  /// Per joint, the summed |dq| between consecutive reachable waypoints
+  /// (radians; an unreachable waypoint is passed over).
+  std::array<double, 6> joint_travel_rad{};
+  /// The summed synchronised duration (the slowest joint at full speed,
+  /// max_j |dq_j| / max_velocity_j) of the moves between consecutive
+  /// reachable waypoints of which one is a transit or home waypoint (seconds).
+  double joint_move_time_s = 0.0;
 };
 
 /// Solves every waypoint of `path` (T_world_tool) for `robot` standing in
-/// `cell`. Within a run (SegmentRun) it keeps one branch (front/up/flip): the
-/// one that reaches the most waypoints as given, then meets the fewest joint
-/// wraps (a joint stopped by its limit), then has the most waypoints away from
-/// the singularity and limit margins. At each waypoint it takes the joint
-/// equivalents (multiples of 2 pi) closest to the previous waypoint's joints.
-/// In each row (consecutive waypoints of a run with one row id) where that
-/// branch is unreachable, near-singular or near a limit and the tool z is
-/// free, it tries turns 0, +step, -step, +2 step, ... up to the range, one turn
-/// for the whole row so the wrist does not swing along it, and keeps the first
-/// that makes the row good, else the best (most reached, then the largest
-/// worst margin ratio). Parallel over waypoints and rows (TBB). Throws
-/// OptionError from options.validate()/cell.validate(); never throws per
-/// waypoint.
+/// `cell`. Within a run (SegmentRun) it keeps one branch (front/up/flip): one
+/// of those that reach the most waypoints as given, then meet the fewest
+/// joint wraps (a joint stopped by its limit), then have the most waypoints
+/// away from the singularity and limit margins. In each row (consecutive
+/// waypoints of a run with one row id) where a branch is unreachable,
+/// near-singular or near a limit and the tool z is free, it tries turns 0,
+/// +step, -step, +2 step, ... up to the range, one turn for the whole row so
+/// the wrist does not swing along it, and keeps the first that makes the row
+/// good, else the best (most reached, then the largest worst margin ratio).
+/// The configurations and turns of the whole path are then chosen at once, as
+/// a shortest path over the waypoints: each transit and home waypoint takes
+/// any of its IK solutions (every branch, every 2 pi equivalent within the
+/// limits), each run any of its tied branches and the equivalents of its
+/// first joints; within a run each waypoint takes the equivalents closest to
+/// the previous waypoint's joints. The cost is, in this order, the moves
+/// options.is_joint_move_clear rejects, the summed synchronised joint-move
+/// time (max_j |dq_j| / max_velocity_j) of every consecutive pair, the summed
+/// |dq|; costs equal to 1e-9 (s, rad) keep the branch listed first, the
+/// equivalents nearest zero and, at a free waypoint, the solution with the
+/// larger margins. Parallel over waypoints, rows and runs
+/// (TBB). Throws OptionError from options.validate()/cell.validate(); never
+/// throws per waypoint.
 PathSolution solve_path(const RobotModel& robot, const CellFrames& cell, const Toolpath& path,
                         const PathSolveOptions& options);
 

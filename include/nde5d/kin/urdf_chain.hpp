@@ -11,6 +11,15 @@
 
 namespace nde5d::kin {
 
+/// A `<collision>` mesh of a link: the file (resolved against the URDF's
+/// folder; `package://` URIs are not resolved) and its pose and scale in
+/// the link's frame.
+struct UrdfCollisionMesh {
+  std::string path;
+  Pose T_link_mesh = Pose::Identity();
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+};
+
 /// One joint of the chain, in its parent link's frame.
 struct UrdfJoint {
   std::string name;
@@ -18,6 +27,8 @@ struct UrdfJoint {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   bool is_fixed = false;  ///< fixed joints carry a transform only
   double lower_rad = 0.0, upper_rad = 0.0, max_velocity_radps = 0.0;
+  std::string child_link;                       ///< the link the joint moves
+  std::vector<UrdfCollisionMesh> child_meshes;  ///< that link's collision meshes
 };
 
 /// The joints from `base_link` down to `tip_link`, root first.

@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "nde5d/core/mesh.hpp"
 #include "nde5d/core/toolpath.hpp"
 #include "nde5d/kin/frames.hpp"
 #include "nde5d/kin/robot.hpp"
@@ -38,11 +39,13 @@ struct Capsule {
   double radius_m = 0.0;
 };
 
-/// A checked body of the arm.
+/// A checked body of the arm: capsules, or a collision mesh (checked with
+/// FCL), in its frame.
 struct ArmLink {
   std::string name;  ///< as reports name it: "link_2", ..., "probe"
   int frame = 0;     ///< index into kin::urdf_link_poses (0..5 after joints 1..6, 6 the flange)
   std::vector<Capsule> capsules;
+  Mesh mesh;  ///< empty for a link of capsules
 };
 
 /// The arm standing in the cell.
@@ -75,6 +78,14 @@ struct ArmModel {
 ArmModel arm_from_kinematics(const kin::RobotModel& robot, const kin::CellFrames& frames,
                              const ProbeModel& probe,
                              const std::vector<std::pair<std::string, std::string>>& allowed = {});
+
+/// The arm of a URDF chain with its links' collision meshes (`meshes[k]`:
+/// the mesh of joint k's child link, in that link's frame, or empty), and
+/// the probe. Links are named as the URDF names them. Throws OptionError
+/// naming "robot.allowed_collisions" for an unknown link.
+ArmModel arm_from_meshes(const kin::UrdfChain& chain, const std::vector<Mesh>& meshes,
+                         const kin::CellFrames& frames, const ProbeModel& probe,
+                         const std::vector<std::pair<std::string, std::string>>& allowed = {});
 
 /// Whether `name` is one of the links arm_from_kinematics makes (link_1,
 /// link_2, link_3, link_5, probe).

@@ -8,9 +8,13 @@
 // test at the first sample. The signed distance is 1-Lipschitz, so the true
 // clearance is at least the sampled one minus h / 2 along the axis (and the
 // move sampling adds h between poses). Links are checked against each other
-// as capsules, exactly (segment to segment).
+// as capsules, exactly (segment to segment). A link with a collision mesh
+// is measured with FCL (its BVH against each body's and each other link's):
+// exact distances, but no depth once they touch (reported as contact), and
+// a mesh wholly inside a body is found by a ray from one of its vertices.
 
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,30 +27,59 @@ namespace nde5d::motion {
 struct LinkApproach {
   double clearance_m = std::numeric_limits<double>::infinity();  ///< negative: penetration
   Eigen::Vector3d where = Eigen::Vector3d::Zero();
-  int body = -1;   ///< the cell body (0 the part), or -1
-  int other = -1;  ///< the other link (self-collision), or -1
+  int body = -1;            ///< the cell body (0 the part), or -1
+  int other = -1;           ///< the other link (self-collision), or -1
+  bool is_contact = false;  ///< touching or penetrating, depth unknown (meshes)
 };
 
 class ArmChecker {
  public:
   /// `spacing_m` samples the capsules' axes; distances are exact up to
   /// `options.clearance_m + options.report_distance_m` beyond a capsule.
-  ArmChecker(const ArmModel& arm, const Cell& cell, const SafetyOptions& options, double spacing_m);
+  /// With `probe_against_cell`, the probe's capsule is measured against the
+  /// cell like a link (its entry in the cell approaches).
+  ArmChecker(const ArmModel& arm, const Cell& cell, const SafetyOptions& options, double spacing_m,
+             bool probe_against_cell = false);
+  ~ArmChecker();
+  ArmChecker(ArmChecker&&) noexcept;
 
   /// Per link of the arm (arm.links; the probe's entry only from
   /// self-collision, since its own rules check it against the cell): the
   /// nearest approach to the cell and, separately, to the links it is
   /// paired with. Adds the distance queries made to `queries`.
+  /// What a checker remembers from pose to pose (any sequence of joint
+  /// states): each mesh link's distance to each body at its last
+  /// measurement and how far the link can have moved since (each joint's
+  /// change times its reach). A link that cannot have come within the
+  /// reported distance is not measured again.
+  struct Memo {
+    kin::Joints q{};
+    bool has_q = false;
+    std::vector<double> lower, moved;            // per (link, body)
+    std::vector<double> self_lower, self_moved;  // per self pair
+  };
+
   void check(const kin::Joints& q, std::vector<LinkApproach>& cell_approach,
-             std::vector<LinkApproach>& self_approach, size_t& queries) const;
+             std::vector<LinkApproach>& self_approach, size_t& queries, Memo* memo = nullptr) const;
 
  private:
   const ArmModel& arm_;
   const Cell& cell_;
   double spacing_m_;
-  double margin_m_;                                                 // clearance + report distance
+  double margin_m_;  // clearance + report distance
+  bool probe_against_cell_;
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes_;  // per cell body
+  struct Meshes;  // FCL models of the mesh links and the cell's bodies
+  std::unique_ptr<Meshes> meshes_;
 };
+
+/// Whether the joint move from `a` to `b` (every joint linear in joint
+/// space) keeps the whole arm, the probe included, `options.clearance_m`
+/// from the cell and its links apart, sampled so that no point moves more
+/// than `spacing_m` between samples. For choosing branches (the
+/// certificate, not this, is the verdict).
+bool is_joint_move_clear(const ArmModel& arm, const Cell& cell, const SafetyOptions& options,
+                         const kin::Joints& a, const kin::Joints& b, double spacing_m);
 
 /// Closest points of segments p0-p1 and q0-q1: their distance, and the
 /// midpoint between the two closest points in `where`.

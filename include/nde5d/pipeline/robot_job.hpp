@@ -2,6 +2,8 @@
 // The job file's `robot:` section, decoded: shared by nde5d run, solve,
 // post, simulate and fuse.
 
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,6 +27,10 @@ struct RobotJob {
   /// robot.arm_sample_spacing: no point of a link moves more than this
   /// between two checked samples of a move (m, > 0).
   double arm_sample_spacing_m = 0.005;
+  /// robot.collision_urdf: a URDF whose links' collision meshes the
+  /// certificate checks (its chain must be the model's); unset: capsules
+  /// from the kinematics.
+  std::optional<std::filesystem::path> collision_urdf;
 };
 
 }  // namespace nde5d::pipeline
