@@ -37,6 +37,7 @@ constexpr FieldFlag kCheckFields[] = {
     {"--tool-xyz", "robot.tool.xyz", FieldFlag::list},
     {"--tool-rpy", "robot.tool.rpy", FieldFlag::list},
     {"--joints", "joints", FieldFlag::value},
+    {"--program-file", "program_file", FieldFlag::value},
     {"--format", "post.format", FieldFlag::value},
 };
 

@@ -6,21 +6,88 @@
 #include "nde5d/core/units.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
+#include "nde5d/kin/controller.hpp"
+#include "nde5d/kin/frames.hpp"
 #include "nde5d/kin/path_solve.hpp"
 #include "nde5d/motion/cell.hpp"
 #include "nde5d/pipeline/solve_report.hpp"
+#include "nde5d/post/program.hpp"
 #include "stages.hpp"
 
 namespace nde5d::pipeline {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// A program read back as a path: each target's pose (from its joints where
+// the file gives only those), its kind (surface where the acquisition
+// output is on in the move into or out of it, else transit for a joint
+// move and approach for a linear one), its joints and its move type.
+struct ProgramPath {
+  Toolpath path;
+  std::vector<std::optional<kin::Joints>> joints;
+  std::vector<motion::MoveType> moves;
+};
+
+ProgramPath read_program_path(const fs::path& file, const RobotJob& robot,
+                              const post::PostOptions& post) {
+  const std::string name = file.stem().string();
+  post::ProgramFiles files;
+  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  if (!fs::is_regular_file(file)) throw FileError(file.string(), "no such program file");
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename().string().rfind(name, 0) == 0)
+      files[e.path().filename().string()] = io::read_text_file(e.path());
+  const std::vector<post::ReadTarget> targets = post::read_program(files, post.format, name);
+  if (targets.empty()) throw FileError(file.string(), "the program has no targets");
+  ProgramPath out;
+  int run = -1, col = 0;
+  for (size_t i = 0; i < targets.size(); ++i) {
+    const post::ReadTarget& t = targets[i];
+    Waypoint w;
+    std::optional<kin::Joints> q;
+    if (t.joints_rad) q = kin::from_controller(robot.robot, *t.joints_rad);
+    if (t.T_user_tool)
+      w.T_world_tool = *t.T_user_tool;  // nde5d posts in the part's frame as user frame
+    else
+      w.T_world_tool = kin::world_tool_pose(robot.robot, robot.cell, *q);
+    if (!w.T_world_tool.translation().allFinite())
+      throw FileError(file.string(), "target " + std::to_string(i + 1) + " is not a finite pose");
+    const bool scans = t.is_output_on || (i + 1 < targets.size() && targets[i + 1].is_output_on);
+    if (scans) {
+      if (i == 0 || out.path.waypoints.back().kind != WaypointKind::surface) {
+        ++run;
+        col = 0;
+      }
+      w.kind = WaypointKind::surface;
+      w.row = run;
+      w.col = col++;
+    } else {
+      w.kind = t.move == motion::MoveType::joint ? WaypointKind::transit : WaypointKind::approach;
+    }
+    out.path.waypoints.push_back(w);
+    out.joints.push_back(q);
+    out.moves.push_back(t.move);
+  }
+  return out;
+}
+
+}  // namespace
+
 CheckJob load_check_job(const std::optional<fs::path>& job_file,
                         const std::vector<Override>& overrides) {
   const auto [root, ctx] = load_tree(job_file, overrides);
   CheckJob job = decode_naming_file(job_file, [&] {
     CheckJob job;
-    job.toolpath = decode_toolpath(root, ctx);
+    if (const Value* program = root.find("program_file")) {
+      const fs::path p = schema::scalar_text(*program, "program_file");
+      job.program = p.is_relative() ? ctx.base_dir / p : p;
+      if (root.find("toolpath"))
+        throw OptionError("program_file", "check a toolpath: or a program_file:, not both");
+    } else {
+      job.toolpath = decode_toolpath(root, ctx);
+    }
     const Value* m = root.find("mesh");
     if (!m) throw OptionError("mesh.path", "is required (the part)");
     job.mesh = mesh_source_schema().decode(*m, "mesh", ctx);
@@ -40,6 +107,8 @@ CheckJob load_check_job(const std::optional<fs::path>& job_file,
       job.robot = robot_section_schema().decode(*r, "robot", ctx);
     if (const Value* o = root.find("post"))
       job.post = post_section_schema().decode(*o, "post", ctx);
+    if (job.program && (!job.robot || !job.post))
+      throw OptionError("program_file", "needs a robot: section and post.format (what reads it)");
     if (const Value* j = root.find("joints")) {
       const fs::path p = schema::scalar_text(*j, "joints");
       job.joints = p.is_relative() ? ctx.base_dir / p : p;
@@ -55,7 +124,10 @@ motion::Certificate run_check(const CheckJob& job, const std::optional<fs::path>
                               Progress* progress) {
   Timings timings(progress);
   Value options = Value::map();
-  options.set("toolpath", Value::text(job.toolpath.string()));
+  if (job.program)
+    options.set("program_file", Value::text(job.program->string()));
+  else
+    options.set("toolpath", Value::text(job.toolpath.string()));
   options.set("mesh", mesh_source_schema().encode(job.mesh));
   if (!job.obstacles.empty()) options.set("obstacles", encode_obstacles(job.obstacles));
   Value plan = Value::map();
@@ -66,9 +138,15 @@ motion::Certificate run_check(const CheckJob& job, const std::optional<fs::path>
       {"command", "check"}, {"software", software()}, {"options", to_json(options)}};
 
   timings.start("load");
+  std::optional<ProgramPath> program;
+  if (job.program) {
+    program = read_program_path(*job.program, *job.robot, *job.post);
+    report["inputs"]["program"] = describe_input(*job.program);
+  }
   const Toolpath path =
-      io::toolpath_from_csv(io::read_text_file(job.toolpath), job.toolpath.string());
-  report["inputs"]["toolpath"] = describe_input(job.toolpath);
+      program ? program->path
+              : io::toolpath_from_csv(io::read_text_file(job.toolpath), job.toolpath.string());
+  if (!program) report["inputs"]["toolpath"] = describe_input(job.toolpath);
   Mesh part = io::read_mesh(job.mesh.path, {units::length_scale(job.mesh.units)});
   report["inputs"]["mesh"] = describe_input(job.mesh.path);
   std::vector<motion::NamedMesh> obstacles;
@@ -92,8 +170,17 @@ motion::Certificate run_check(const CheckJob& job, const std::optional<fs::path>
       timings.start("solve");
       solution = kin::solve_path(r.robot, r.cell, path, r.solve);
     }
+    if (program)  // the joints the program gives
+      for (size_t i = 0; i < path.waypoints.size(); ++i)
+        if (program->joints[i]) {
+          solution.waypoints[i].q = *program->joints[i];
+          solution.waypoints[i].is_reachable = true;
+        }
     commanded =
         commanded_path(r, job.post ? *job.post : post::PostOptions{}, path, solution, safety);
+    if (program)  // and the moves it commands
+      for (size_t i = 0; i < path.waypoints.size(); ++i)
+        commanded->moves[i].move = program->moves[i];
     options.set("robot", robot_section_schema().encode(r));
     if (job.post) options.set("post", post_section_schema().encode(*job.post));
     report["options"] = to_json(options);

@@ -123,9 +123,9 @@ PlanJob decode_plan(const Value& root, const schema::Context& ctx, bool has_reco
 }
 
 // `toolpath:` is the input of nde5d check, solve and post.
-const std::vector<std::string> kSections = {"mesh",     "plan",      "order",    "reconstruct",
-                                            "motion",   "obstacles", "robot",    "post",
-                                            "toolpath", "fuse",      "simulate", "joints"};
+const std::vector<std::string> kSections = {
+    "mesh", "plan",     "order", "reconstruct", "motion", "obstacles",   "robot",
+    "post", "toolpath", "fuse",  "simulate",    "joints", "program_file"};
 
 // Only `nde5d run` has the robot that times the moves.
 void refuse_time_weight(const std::optional<order::OrderOptions>& o) {

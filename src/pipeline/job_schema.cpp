@@ -465,6 +465,11 @@ std::vector<std::pair<std::string, std::vector<schema::Doc>>> job_options() {
              "nde5d check, solve, post, simulate and fuse: the toolpath.csv to read (nde5d run: "
              "instead of plan:, to start at that path)",
              Range::any()}}},
+          {"program_file",
+           {{"program_file", "path", "", "",
+             "nde5d check with robot: and post.format: a robot program to certify as it "
+             "commands (instead of toolpath:)",
+             Range::any()}}},
           {"joints",
            {{"joints", "path", "", "",
              "nde5d check with a robot: section: the path's joints.csv (nde5d solve's); without it "

@@ -188,6 +188,36 @@ TEST(CheckCli, WithARobotTheCommandedMotionIsCertifiedWithTheArm) {
   EXPECT_EQ(cert2["ok"], cert["ok"]);
   EXPECT_EQ(cert2["violations_by_kind"], cert["violations_by_kind"]);
 
+  // The program posted from the same path, read back: the same verdict. A
+  // target edited 300 mm down into the part is found.
+  const fs::path posted = f.dir / "posted", checked = f.dir / "checked";
+  ASSERT_EQ(run("post --toolpath " + f.clean.string() +
+                    " --robot arcmate100ib --base-xyz -0.9,0,-0.1 --tool-xyz 0,0,0.1"
+                    " --format kuka-krl --out " +
+                    posted.string(),
+                f.dir)
+                .exit_code,
+            0);
+  std::string program_flags = f.flags(f.clean) + robot;
+  const std::string given = "--toolpath " + f.clean.string();
+  program_flags.replace(program_flags.find(given), given.size(),
+                        "--program-file " + (posted / "NDE_SCAN.src").string());
+  program_flags.replace(program_flags.find(f.out.string()), f.out.string().size(),
+                        checked.string());
+  const Result from_program = run(program_flags, f.dir);
+  EXPECT_EQ(from_program.exit_code, r.exit_code) << from_program.err;
+  const auto cert3 = nlohmann::json::parse(read(checked / "certificate.json"));
+  EXPECT_EQ(cert3["waypoints"], cert["waypoints"]);
+  EXPECT_EQ(cert3["ok"], cert["ok"]);
+  std::string dat = read(posted / "NDE_SCAN.dat");
+  const size_t z = dat.find(",Z ", dat.find("XP10="));
+  ASSERT_NE(z, std::string::npos) << dat.substr(0, 2000);
+  dat.replace(z + 3, dat.find(',', z + 3) - z - 3, "-300.0");
+  write(posted / "NDE_SCAN.dat", dat);
+  fs::remove_all(checked);
+  EXPECT_EQ(run(program_flags, f.dir).exit_code, 3);
+  EXPECT_FALSE(nlohmann::json::parse(read(checked / "certificate.json"))["ok"].get<bool>());
+
   fs::remove_all(f.out);
   expect_bad_input(
       run(f.flags(f.unlinked) + robot + " --joints " + (solved / "joints.csv").string(), f.dir),

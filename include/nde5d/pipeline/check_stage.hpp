@@ -30,6 +30,12 @@ struct CheckJob {
   /// `joints:` a joints.csv of the path (nde5d solve's); without it the
   /// path is solved here.
   std::optional<std::filesystem::path> joints;
+  /// `program_file:` a robot program (instead of `toolpath:`; needs `robot:`
+  /// and `post.format`): certified as the file commands it, its targets
+  /// and move types read back (post::read_program), the zones from the
+  /// motion table. The program's files are the named one and those beside
+  /// it that start with its name (Fanuc's NAME_001.LS, KUKA's NAME.dat).
+  std::optional<std::filesystem::path> program;
 };
 
 /// Throws like load_plan_job; `toolpath` and `mesh.path` are required.
