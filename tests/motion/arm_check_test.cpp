@@ -12,6 +12,7 @@
 #include "nde5d/core/error.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/kin/frames.hpp"
+#include "nde5d/kin/path_solve.hpp"
 #include "nde5d/kin/presets.hpp"
 #include "nde5d/kin/urdf_chain.hpp"
 #include "nde5d/motion/arm.hpp"
@@ -334,6 +335,68 @@ TEST(CommandedMotionMeshes, TheUrdfChainIsTheArcMatesAndItsLinksAreFound) {
   // The swing into the vice is found on the meshes as on the capsules.
   const Cell vice(floor_plate(), {{"vice", fixtures::box(V(0.77, -0.05, 0.2), V(0.9, 0.05, 0.5))}});
   EXPECT_FALSE(check_path(swing.path, vice, s.safety, &clean).ok());
+}
+
+}  // namespace
+}  // namespace nde5d::motion
+
+namespace nde5d::motion {
+namespace {
+
+// Defaults on cells nobody tuned for: every preset, standing at a seeded
+// place, scanning a plate in front of it with the probe pointing down
+// (home, approach, a zigzag of rows, retract, home), certifies clean with
+// its capsules (nothing near the arm but the plate it scans).
+TEST(CommandedMotionFamily, EveryPresetScansAPlateInFrontOfItClean) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const std::string& name : kin::robot_preset_names()) {
+    const kin::RobotModel robot = kin::robot_preset(name);
+    const double reach = robot.opw.c2_m + robot.opw.c3_m + robot.opw.a1_m;
+    for (int trial = 0; trial < 3; ++trial) {
+      kin::CellFrames frames;
+      const double yaw = (unit(rng) - 0.5) * 1.0;
+      frames.T_world_base.linear() = Eigen::AngleAxisd(yaw, V::UnitZ()).toRotationMatrix();
+      frames.T_world_base.translation() =
+          -(0.55 + 0.1 * unit(rng)) * reach * V(std::cos(yaw), std::sin(yaw), 0.0) +
+          V(0, 0, -0.1 - 0.2 * unit(rng));
+      const double tool = 0.08 + 0.07 * unit(rng);
+      frames.T_flange_tool.translation() = V(0, 0, tool);
+      SafetyOptions safety;
+      safety.probe = {0.005 + 0.005 * unit(rng), tool, 0.0};
+      safety.clearance_m = 0.005;
+      safety.standoff_m = 0.005;
+      const double half = 0.1 * reach;
+      const Mesh plate = fixtures::box(V(-half, -half, -0.02), V(half, half, 0.0));
+      Toolpath path;
+      path.waypoints.push_back(waypoint(down_at(V(0, 0, 0.25)), WaypointKind::home));
+      path.waypoints.push_back(
+          waypoint(down_at(V(-0.8 * half, -0.6 * half, 0.05)), WaypointKind::approach));
+      for (int row = 0; row < 4; ++row)
+        for (int col = 0; col <= 10; ++col) {
+          const double x = -0.8 * half + 1.6 * half * (row % 2 ? 10 - col : col) / 10.0;
+          Waypoint w =
+              waypoint(down_at(V(x, -0.6 * half + 0.4 * half * row, 0.005)), WaypointKind::surface);
+          w.row = row;
+          w.col = col;
+          path.waypoints.push_back(w);
+        }
+      // The last row (row 3) ends at x = -0.8 half.
+      path.waypoints.push_back(
+          waypoint(down_at(V(-0.8 * half, 0.6 * half, 0.05)), WaypointKind::retract));
+      path.waypoints.push_back(waypoint(down_at(V(0, 0, 0.25)), WaypointKind::home));
+      const kin::PathSolution solution = kin::solve_path(robot, frames, path, {});
+      ASSERT_TRUE(solution.unreachable.empty()) << name << " trial " << trial;
+      CommandedPath c;
+      c.arm = arm_from_kinematics(robot, frames, safety.probe);
+      c.robot = robot;
+      for (const kin::WaypointJoints& w : solution.waypoints) c.q.emplace_back(w.q);
+      c.moves = commanded_moves(path, kDefaultMotionTable, true, ZoneRule::distance);
+      const Cell cell(plate, {});
+      const Certificate cert = check_path(path, cell, safety, &c);
+      EXPECT_TRUE(cert.ok()) << name << " trial " << trial << "\n" << listed(cert);
+    }
+  }
 }
 
 }  // namespace
