@@ -102,12 +102,14 @@ nde5d_module(plan
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
 pkg_check_modules(fcl REQUIRED IMPORTED_TARGET fcl)  # libfcl-dev: the arm's collision meshes
+find_package(ompl REQUIRED)  # libompl-dev: joint-space transits
 nde5d_module(motion
   SOURCES src/motion/arm.cpp src/motion/arm_check.cpp src/motion/cell.cpp src/motion/check.cpp
-          src/motion/commanded.cpp src/motion/link.cpp src/motion/options_schema.cpp
-          src/motion/safety.cpp
+          src/motion/commanded.cpp src/motion/joint_transit.cpp src/motion/link.cpp
+          src/motion/options_schema.cpp src/motion/safety.cpp
   PUBLIC nde5d::core nde5d::raycast nde5d::kin
-  PRIVATE TBB::tbb spdlog::spdlog PkgConfig::fcl)
+  PRIVATE TBB::tbb spdlog::spdlog PkgConfig::fcl ${OMPL_LIBRARIES})
+target_include_directories(nde5d_motion SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 nde5d_module(recon
   SOURCES src/recon/accuracy.cpp src/recon/clean.cpp src/recon/isolate.cpp
           src/recon/joint_registration.cpp src/recon/multi_view.cpp src/recon/scale.cpp

@@ -16,6 +16,7 @@
 #include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/arm_check.hpp"
 #include "nde5d/motion/check.hpp"
+#include "nde5d/motion/joint_transit.hpp"
 #include "nde5d/post/from_path.hpp"
 #include "solve_json.hpp"
 #include "stages.hpp"
@@ -152,6 +153,42 @@ void merge_plan_section(const nlohmann::json& section, nlohmann::json& report) {
     else
       report[name] = value;
   }
+}
+
+// Every joint move of `path` (by post's motion table) between two solved
+// waypoints that is not clear gets the via-points of a joint-space transit
+// (motion::plan_joint_transit), inserted as transit waypoints. Returns how
+// many moves were re-planned.
+size_t add_joint_transits(Toolpath& path, const kin::PathSolution& solution,
+                          const motion::ArmModel& arm, const RobotJob& r,
+                          const post::PostOptions& post, const motion::Cell& cell,
+                          const motion::SafetyOptions& safety) {
+  const std::vector<motion::CommandedMove> moves = motion::commanded_moves(
+      path, post.motion, post.digital_output >= 0, motion::ZoneRule::exact_stop);
+  Toolpath out;
+  size_t added = 0;
+  for (size_t i = 0; i < path.waypoints.size(); ++i) {
+    out.waypoints.push_back(path.waypoints[i]);
+    if (i + 1 == path.waypoints.size() || moves[i + 1].move != motion::MoveType::joint) continue;
+    const kin::WaypointJoints &a = solution.waypoints[i], &b = solution.waypoints[i + 1];
+    if (!a.is_reachable || !b.is_reachable ||
+        motion::is_joint_move_clear(arm, cell, safety, a.q, b.q, r.arm_sample_spacing_m))
+      continue;
+    const auto via =
+        motion::plan_joint_transit(arm, r.robot, cell, safety, a.q, b.q, r.arm_sample_spacing_m);
+    if (!via || via->empty()) continue;  // the certificate reports the move
+    for (const kin::Joints& q : *via) {
+      Waypoint w = path.waypoints[i + 1];
+      w.kind = WaypointKind::transit;
+      w.T_world_tool = motion::world_tool_pose(arm, q);
+      w.normal = Eigen::Vector3d::Zero();
+      w.face = -1;
+      out.waypoints.push_back(w);
+    }
+    ++added;
+  }
+  if (added > 0) path = std::move(out);
+  return added;
 }
 
 // A reused plan's summary: its path as toolpath.csv holds it, its counts
@@ -478,6 +515,23 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
       }
       timings.start("solve");
       solution = kin::solve_path(r.robot, r.cell, path, solve);
+      if (certify) {
+        // Joint moves that no branch makes clear go through via-points
+        // planned in joint space; the path is solved again with them.
+        timings.start("transits");
+        const size_t added = add_joint_transits(planned->summary.path, *solution, *arm, r,
+                                                post_options, *cell, safety);
+        if (added > 0) {
+          solution = kin::solve_path(r.robot, r.cell, path, solve);
+          summary.plan->path = path;
+          summary.plan->length = path_length(path);
+          report["waypoints"] = path.waypoints.size();
+          report["path_length_m"] = {{"surface", summary.plan->length.surface_m},
+                                     {"transit", summary.plan->length.transit_m},
+                                     {"total", summary.plan->length.total_m()}};
+        }
+        report["joint_transits"] = added;
+      }
       const kin::ScanTime time = kin::estimate_time(r.robot, path, *solution, r.timing);
       report["robot"] = solve_json(path, r.robot, *solution, time);
       report["robot"]["model"] = r.model;

@@ -18,6 +18,7 @@
 #include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/arm_check.hpp"
 #include "nde5d/motion/check.hpp"
+#include "nde5d/motion/joint_transit.hpp"
 
 namespace nde5d::motion {
 namespace {
@@ -397,6 +398,73 @@ TEST(CommandedMotionFamily, EveryPresetScansAPlateInFrontOfItClean) {
       EXPECT_TRUE(cert.ok()) << name << " trial " << trial << "\n" << listed(cert);
     }
   }
+}
+
+}  // namespace
+}  // namespace nde5d::motion
+
+namespace nde5d::motion {
+namespace {
+
+// The whole-path branch choice with the arm's check as its feasibility:
+// the time-optimal same-side swing would carry the probe into the vice;
+// given is_joint_move_clear, the solve takes a clear joint move instead,
+// and the certificate of what it chose is clean.
+TEST(CommandedMotion, TheSolveKeepsAJointMoveThatWouldHitTheViceOutOfItsChoice) {
+  const ArmCell s;
+  const Swing swing;
+  const Cell cell(floor_plate(), {{"vice", fixtures::box(V(0.77, -0.05, 0.2), V(0.9, 0.05, 0.5))}});
+  const ArmModel arm = arm_from_kinematics(s.robot, s.frames, s.safety.probe);
+  auto certify = [&](const kin::PathSolveOptions& options) {
+    const kin::PathSolution solution = kin::solve_path(s.robot, s.frames, swing.path, options);
+    std::vector<kin::Joints> q;
+    for (const kin::WaypointJoints& w : solution.waypoints) q.push_back(w.q);
+    const CommandedPath c = s.commanded(swing.path, kDefaultMotionTable, q);
+    return check_path(swing.path, cell, s.safety, &c);
+  };
+  EXPECT_FALSE(certify({}).ok());  // the fastest swing hits the vice
+  kin::PathSolveOptions options;
+  options.is_joint_move_clear = [&](const kin::Joints& a, const kin::Joints& b) {
+    return is_joint_move_clear(arm, cell, s.safety, a, b, 0.005);
+  };
+  const Certificate clear = certify(options);
+  EXPECT_TRUE(clear.ok()) << listed(clear);
+}
+
+}  // namespace
+}  // namespace nde5d::motion
+
+namespace nde5d::motion {
+namespace {
+
+// Where no straight joint move is clear, RRT-Connect finds one through
+// via-points: a wall between the home and the transit that the arm must
+// lift the probe over. Each leg is clear, and the commanded path through
+// the via-points certifies clean.
+TEST(JointTransit, AWallBetweenTwoPosesIsPassedOver) {
+  const ArmCell s;
+  const Swing swing;
+  const Cell cell(floor_plate(), {{"wall", fixtures::box(V(0.3, -0.03, -0.4), V(1.2, 0.03, 0.5))}});
+  const ArmModel arm = arm_from_kinematics(s.robot, s.frames, s.safety.probe);
+  const kin::Joints a = s.joints(swing.a), b = s.joints(swing.b);
+  EXPECT_FALSE(is_joint_move_clear(arm, cell, s.safety, a, b, 0.005));
+  const auto via = plan_joint_transit(arm, s.robot, cell, s.safety, a, b, 0.005);
+  ASSERT_TRUE(via.has_value());
+  ASSERT_FALSE(via->empty());
+  std::vector<kin::Joints> q = {a};
+  q.insert(q.end(), via->begin(), via->end());
+  q.push_back(b);
+  Toolpath path;
+  for (size_t k = 0; k < q.size(); ++k) {
+    EXPECT_TRUE(k == 0 || is_joint_move_clear(arm, cell, s.safety, q[k - 1], q[k], 0.005)) << k;
+    path.waypoints.push_back(
+        waypoint(world_tool_pose(arm, q[k]), k == 0 ? WaypointKind::home : WaypointKind::transit));
+  }
+  MotionTable exact = kDefaultMotionTable;  // through the via-points, exactly
+  exact[static_cast<size_t>(WaypointKind::transit)].blend_m = 0.0;
+  const CommandedPath c = s.commanded(path, exact, q);
+  const Certificate cert = check_path(path, cell, s.safety, &c);
+  EXPECT_TRUE(cert.ok()) << listed(cert);
 }
 
 }  // namespace
