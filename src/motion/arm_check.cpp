@@ -114,17 +114,22 @@ bool is_joint_move_clear(const ArmModel& arm, const Cell& cell, const SafetyOpti
   const int steps = std::max(1, static_cast<int>(std::ceil(travel / spacing_m)));
   const ArmChecker checker(arm, cell, options, spacing_m, true);
   ArmChecker::Memo memo;
-  std::vector<LinkApproach> cell_a, self_a;
-  size_t queries = 0;
   for (int s = 0; s <= steps; ++s) {
     kin::Joints q;
     for (int k = 0; k < 6; ++k) q[k] = a[k] + (b[k] - a[k]) * s / steps;
-    checker.check(q, cell_a, self_a, queries, &memo);
-    for (size_t l = 0; l < cell_a.size(); ++l)
-      if (cell_a[l].is_contact || cell_a[l].clearance_m < options.clearance_m ||
-          self_a[l].is_contact || self_a[l].clearance_m < 0.0)
-        return false;
+    if (!checker.is_clear(q, options.clearance_m, &memo)) return false;
   }
+  return true;
+}
+
+bool ArmChecker::is_clear(const kin::Joints& q, double clearance_m, Memo* memo) const {
+  std::vector<LinkApproach> cell_a, self_a;
+  size_t queries = 0;
+  check(q, cell_a, self_a, queries, memo);
+  for (size_t l = 0; l < cell_a.size(); ++l)
+    if (cell_a[l].is_contact || cell_a[l].clearance_m < clearance_m || self_a[l].is_contact ||
+        self_a[l].clearance_m < 0.0)
+      return false;
   return true;
 }
 

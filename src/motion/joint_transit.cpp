@@ -81,16 +81,8 @@ std::optional<std::vector<kin::Joints>> plan_joint_transit(
   og::SimpleSetup setup(space);
   const ob::SpaceInformationPtr& si = setup.getSpaceInformation();
   const ArmChecker checker(arm, cell, safety, spacing_m, true);
-  setup.setStateValidityChecker([&](const ob::State* s) {
-    std::vector<LinkApproach> cell_a, self_a;
-    size_t queries = 0;
-    checker.check(joints_of(s), cell_a, self_a, queries);
-    for (size_t l = 0; l < cell_a.size(); ++l)
-      if (cell_a[l].is_contact || cell_a[l].clearance_m < safety.clearance_m ||
-          self_a[l].is_contact || self_a[l].clearance_m < 0.0)
-        return false;
-    return true;
-  });
+  setup.setStateValidityChecker(
+      [&](const ob::State* s) { return checker.is_clear(joints_of(s), safety.clearance_m); });
   si->setMotionValidator(std::make_shared<ClearMove>(si, clear));
   si->setup();
   ob::ScopedState<> start(space), goal(space);

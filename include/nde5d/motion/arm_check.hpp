@@ -62,6 +62,10 @@ class ArmChecker {
   void check(const kin::Joints& q, std::vector<LinkApproach>& cell_approach,
              std::vector<LinkApproach>& self_approach, size_t& queries, Memo* memo = nullptr) const;
 
+  /// Whether at `q` every body keeps `clearance_m` from the cell and no two
+  /// links touch.
+  [[nodiscard]] bool is_clear(const kin::Joints& q, double clearance_m, Memo* memo = nullptr) const;
+
  private:
   const ArmModel& arm_;
   const Cell& cell_;
