@@ -486,6 +486,8 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     if (last_solve) {
       section = (*last_solve)["report"];
       report["robot"] = section["robot"];
+      for (const char* key : {"joint_transits", "waypoints", "path_length_m"})
+        if (section.contains(key)) report[key] = section[key];
       if (section.contains("certificate")) {
         report["certificate"] = section["certificate"];
         summary.plan->is_checked = true;
@@ -531,6 +533,10 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
                                      {"total", summary.plan->length.total_m()}};
         }
         report["joint_transits"] = added;
+        // The path's counts change with the via-points: the next run that
+        // reuses this stage restores them with it.
+        for (const char* key : {"joint_transits", "waypoints", "path_length_m"})
+          section[key] = report[key];
       }
       const kin::ScanTime time = kin::estimate_time(r.robot, path, *solution, r.timing);
       report["robot"] = solve_json(path, r.robot, *solution, time);
