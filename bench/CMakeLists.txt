@@ -24,6 +24,10 @@ add_executable(bench_check check_bench.cpp)
 target_link_libraries(bench_check PRIVATE nde5d::motion nde5d::plan nde5d::order nde5d_fixtures
                       benchmark::benchmark TBB::tbb nde5d_warnings)
 
+add_executable(bench_transit transit_bench.cpp)
+target_link_libraries(bench_transit PRIVATE nde5d::motion nde5d_fixtures benchmark::benchmark
+                      nde5d_warnings)
+
 add_executable(bench_ik ik_bench.cpp)
 target_link_libraries(bench_ik PRIVATE nde5d::kin benchmark::benchmark TBB::tbb nde5d_warnings)
 
