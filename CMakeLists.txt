@@ -61,7 +61,7 @@ nde5d_module(core
   PUBLIC Eigen3::Eigen
   PRIVATE yaml-cpp)
 nde5d_module(io
-  SOURCES src/io/atomic_write.cpp src/io/capture_yaml.cpp src/io/depth_tiff.cpp src/io/image_io.cpp
+  SOURCES src/io/atomic_write.cpp src/io/capture_yaml.cpp src/io/csv_rows.cpp src/io/depth_tiff.cpp src/io/image_io.cpp
           src/io/input_file.cpp src/io/mapped_file.cpp src/io/mesh_io.cpp src/io/mesh_repair.cpp
           src/io/open3d_reader.cpp
           src/io/ply_writer.cpp src/io/read_obj.cpp src/io/read_off.cpp src/io/read_ply.cpp

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "nde5d/core/error.hpp"
+#include "nde5d/io/csv_rows.hpp"
 
 namespace nde5d::io {
 
@@ -23,29 +24,6 @@ void append_number(std::string& out, double v) {
 }
 
 void append_number(std::string& out, long v) { out += std::to_string(v); }
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> fields;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma == std::string_view::npos ? comma : comma - start));
-    if (comma == std::string_view::npos) return fields;
-    start = comma + 1;
-  }
-}
-
-template <typename T>
-T parse(std::string_view field, const std::string& where, const char* name) {
-  T value{};
-  const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
-  if (ec != std::errc() || end != field.data() + field.size())
-    throw InputError(where + ": field '" + name + "' is not a number: '" + std::string(field) +
-                     "'");
-  if constexpr (std::is_floating_point_v<T>)
-    if (!std::isfinite(value)) throw InputError(where + ": field '" + name + "' is not finite");
-  return value;
-}
 
 }  // namespace
 
@@ -78,34 +56,22 @@ std::string toolpath_to_csv(const Toolpath& path) {
 
 Toolpath toolpath_from_csv(const std::string& text, const std::string& source) {
   Toolpath path;
-  std::istringstream in(text);
-  std::string line;
-  size_t line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string where = source + ":" + std::to_string(line_no);
-    if (line_no == 1) {
-      if (line != kCsvHeader)
-        throw FileError(source, "line 1: expected the header '" + std::string(kCsvHeader) + "'");
-      continue;
-    }
-    if (line.empty()) continue;
-    const auto f = split(line);
+  for_each_csv_row(text, source, kCsvHeader, [&](const std::string& where, const auto& f) {
     if (f.size() != kCsvFields)
       throw InputError(where + ": expected " + std::to_string(kCsvFields) + " fields, found " +
                        std::to_string(f.size()));
     try {
       Waypoint w;
       w.kind = waypoint_kind_from_string(f[1]);
-      w.segment = parse<int>(f[2], where, "segment");
-      w.row = parse<int>(f[3], where, "row");
-      w.col = parse<int>(f[4], where, "col");
-      const Eigen::Vector3d p(parse<double>(f[5], where, "x"), parse<double>(f[6], where, "y"),
-                              parse<double>(f[7], where, "z"));
-      const Eigen::Quaterniond q(parse<double>(f[8], where, "qw"), parse<double>(f[9], where, "qx"),
-                                 parse<double>(f[10], where, "qy"),
-                                 parse<double>(f[11], where, "qz"));
+      w.segment = csv_number<int>(f[2], where, "segment");
+      w.row = csv_number<int>(f[3], where, "row");
+      w.col = csv_number<int>(f[4], where, "col");
+      const Eigen::Vector3d p(csv_number<double>(f[5], where, "x"),
+                              csv_number<double>(f[6], where, "y"),
+                              csv_number<double>(f[7], where, "z"));
+      const Eigen::Quaterniond q(
+          csv_number<double>(f[8], where, "qw"), csv_number<double>(f[9], where, "qx"),
+          csv_number<double>(f[10], where, "qy"), csv_number<double>(f[11], where, "qz"));
       for (int k = 0; k < 3; ++k)
         if (std::abs(p[k]) > kMaxCoordinate_m)
           throw InputError(where + ": field '" + "xyz"[k] + "' is " + std::string(f[5 + k]) +
@@ -114,20 +80,17 @@ Toolpath toolpath_from_csv(const std::string& text, const std::string& source) {
         throw InputError(where + ": quaternion is not unit length");
       w.T_world_tool.linear() = q.normalized().toRotationMatrix();
       w.T_world_tool.translation() = p;
-      w.normal = {parse<double>(f[12], where, "nx"), parse<double>(f[13], where, "ny"),
-                  parse<double>(f[14], where, "nz")};
-      w.u = parse<double>(f[15], where, "u");
-      w.v = parse<double>(f[16], where, "v");
-      w.face = parse<int>(f[17], where, "face");
+      w.normal = {csv_number<double>(f[12], where, "nx"), csv_number<double>(f[13], where, "ny"),
+                  csv_number<double>(f[14], where, "nz")};
+      w.u = csv_number<double>(f[15], where, "u");
+      w.v = csv_number<double>(f[16], where, "v");
+      w.face = csv_number<int>(f[17], where, "face");
       path.waypoints.push_back(w);
-    } catch (const FileError&) {
-      throw;
     } catch (const InputError& e) {
       const std::string what = e.what();
       throw InputError(what.rfind(where, 0) == 0 ? what : where + ": " + what);
     }
-  }
-  if (line_no == 0) throw FileError(source, "empty file (no header)");
+  });
   return path;
 }
 

@@ -78,6 +78,9 @@ struct ArmChecker::Meshes {
   std::vector<std::shared_ptr<fcl::CollisionGeometryd>> links;  // per arm link; null for capsules
   std::vector<std::shared_ptr<Bvh>> bodies;                     // per cell body
   std::vector<Eigen::Vector3d> link_lo, link_hi;                // mesh bounds in the link frame
+  // A one-capsule link (the probe) as an FCL capsule, and its pose in the link.
+  std::vector<std::shared_ptr<fcl::CollisionGeometryd>> capsules;
+  std::vector<fcl::Transform3d> capsule_in_link;
 };
 
 ArmChecker::ArmChecker(const ArmModel& arm, const Cell& cell, const SafetyOptions& options,
@@ -93,10 +96,22 @@ ArmChecker::ArmChecker(const ArmModel& arm, const Cell& cell, const SafetyOption
   if (!has_meshes) return;
   meshes_ = std::make_unique<Meshes>();
   for (const ArmLink& l : arm.links) {
+    meshes_->capsules.push_back(nullptr);
+    meshes_->capsule_in_link.push_back(fcl::Transform3d::Identity());
     if (l.mesh.triangles.empty()) {
       meshes_->links.push_back(nullptr);
       meshes_->link_lo.emplace_back(Eigen::Vector3d::Zero());
       meshes_->link_hi.emplace_back(Eigen::Vector3d::Zero());
+      if (l.capsules.size() == 1) {
+        const Capsule& c = l.capsules.front();
+        const Eigen::Vector3d axis = c.b - c.a;
+        Pose local = Pose::Identity();
+        local.translation() = 0.5 * (c.a + c.b);
+        local.linear() =
+            Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+        meshes_->capsules.back() = std::make_shared<fcl::Capsuled>(c.radius_m, axis.norm());
+        meshes_->capsule_in_link.back() = transform_of(local);
+      }
       continue;
     }
     meshes_->links.push_back(bvh_of(l.mesh));
@@ -278,23 +293,16 @@ void ArmChecker::check(const kin::Joints& q, std::vector<LinkApproach>& cell_app
         if (memo->self_lower[pair] - memo->self_moved[pair] > 0.0) continue;
       }
       // A mesh against a mesh or against the probe's capsule, by FCL.
-      auto geometry = [&](size_t l,
-                          fcl::Transform3d& tf) -> std::shared_ptr<fcl::CollisionGeometryd> {
-        if (meshes_->links[l]) return meshes_->links[l];
-        const Capsule& c = arm_.links[l].capsules.front();  // the probe: one capsule
-        const Eigen::Vector3d axis = c.b - c.a;
-        Pose local = Pose::Identity();
-        local.translation() = 0.5 * (c.a + c.b);
-        local.linear() =
-            Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
-        tf = tf * transform_of(local);
-        return std::make_shared<fcl::Capsuled>(c.radius_m, axis.norm());
+      auto geometry = [&](size_t l, fcl::Transform3d& tf) -> const fcl::CollisionGeometryd* {
+        if (meshes_->links[l]) return meshes_->links[l].get();
+        tf = tf * meshes_->capsule_in_link[l];  // the probe: one capsule
+        return meshes_->capsules[l].get();
       };
       fcl::Transform3d ta = link_tf[ua], tb = link_tf[ub];
       const auto ga = geometry(ua, ta), gb = geometry(ub, tb);
       fcl::DistanceRequestd request(true);
       fcl::DistanceResultd result;
-      fcl::distance(ga.get(), ta, gb.get(), tb, request, result);
+      fcl::distance(ga, ta, gb, tb, request, result);
       const double d = result.min_distance;
       ++queries;
       if (memo) {

@@ -2,13 +2,13 @@
 
 #include <spdlog/fmt/fmt.h>
 
-#include <charconv>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <vector>
 
 #include "nde5d/core/error.hpp"
+#include "nde5d/core/text.hpp"
+#include "nde5d/io/csv_rows.hpp"
 #include "nde5d/kin/controller.hpp"
 #include "solve_json.hpp"
 
@@ -64,40 +64,20 @@ std::string joints_csv(const Toolpath& path, const kin::RobotModel& robot,
 kin::PathSolution read_joints_csv(const std::string& text, const std::string& source,
                                   const Toolpath& path) {
   kin::PathSolution s;
-  std::istringstream in(text);
-  std::string line;
-  size_t line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string where = source + ":" + std::to_string(line_no);
-    if (line_no == 1) {
-      if (line != kJointsHeader)
-        throw InputError(where + ": expected joints.csv's header '" + kJointsHeader + "'");
-      continue;
-    }
-    if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::stringstream fields(line);
-    for (std::string item; std::getline(fields, item, ',');) f.push_back(item);
+  io::for_each_csv_row(text, source, kJointsHeader, [&](const std::string& where, const auto& f) {
     if (f.size() < 11) throw InputError(where + ": expected at least 11 fields");
     const size_t index = s.waypoints.size();
-    if (f[0] != std::to_string(index))
-      throw InputError(where + ": index " + f[0] + ", expected " + std::to_string(index));
+    if (io::csv_number<size_t>(f[0], where, "index") != index)
+      throw InputError(cat(where, ": index ", f[0], ", expected ", std::to_string(index)));
     kin::WaypointJoints w;
     w.is_reachable = f[4] == "1";
     if (!w.is_reachable && f[4] != "0") throw InputError(where + ": reachable must be 0 or 1");
+    static constexpr const char* kNames[6] = {"j1", "j2", "j3", "j4", "j5", "j6"};
     if (w.is_reachable)
-      for (int j = 0; j < 6; ++j) {
-        const std::string& v = f[5 + static_cast<size_t>(j)];
-        double deg = 0.0;
-        const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), deg);
-        if (ec != std::errc() || end != v.data() + v.size() || !std::isfinite(deg))
-          throw InputError(where + ": j" + std::to_string(j + 1) + " is not a number: '" + v + "'");
-        w.q[j] = deg / kDeg;
-      }
+      for (size_t j = 0; j < 6; ++j)
+        w.q[j] = io::csv_number<double>(f[5 + j], where, kNames[j]) / kDeg;
     s.waypoints.push_back(w);
-  }
+  });
   if (s.waypoints.size() != path.waypoints.size())
     throw InputError(source + ": " + std::to_string(s.waypoints.size()) + " rows for a path of " +
                      std::to_string(path.waypoints.size()) + " waypoints");
