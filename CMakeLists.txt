@@ -100,7 +100,8 @@ nde5d_module(depth
   PUBLIC nde5d::core nde5d::raycast
   PRIVATE TBB::tbb)
 nde5d_module(plan
-  SOURCES src/plan/claim.cpp src/plan/coverage.cpp src/plan/frame.cpp src/plan/gantry_grid.cpp
+  SOURCES src/plan/claim.cpp src/plan/coverage.cpp src/plan/face_region.cpp src/plan/frame.cpp
+          src/plan/gantry_grid.cpp
           src/plan/options_schema.cpp src/plan/planner.cpp
           src/plan/ray_grid.cpp src/plan/slice.cpp
           src/plan/shading_normals.cpp src/plan/surface_frame.cpp
@@ -157,7 +158,8 @@ target_compile_definitions(nde5d_viz PRIVATE
   NDE5D_VIEWER_THREE="${THREE_JS}" NDE5D_VIEWER_CONTROLS="${THREE_ORBIT_CONTROLS}")
 set_source_files_properties(src/viz/assets.cpp PROPERTIES OBJECT_DEPENDS "${NDE5D_VIEWER_FILES}")
 nde5d_module(pipeline
-  SOURCES src/pipeline/certificate_report.cpp src/pipeline/check_stage.cpp src/pipeline/job.cpp
+  SOURCES src/pipeline/certificate_report.cpp src/pipeline/check_stage.cpp src/pipeline/face_region.cpp
+          src/pipeline/job.cpp
           src/pipeline/job_schema.cpp src/pipeline/nde_stage.cpp src/pipeline/order_stage.cpp
           src/pipeline/plan_stage.cpp src/pipeline/reconstruct_stage.cpp src/pipeline/report.cpp
           src/pipeline/robot_stage.cpp src/pipeline/run_stage.cpp src/pipeline/solve_report.cpp

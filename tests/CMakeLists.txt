@@ -52,6 +52,7 @@ nde5d_test(order_tests
 nde5d_test(plan_tests
   SOURCES plan/ray_grid_test.cpp plan/gantry_grid_test.cpp plan/real_mesh_test.cpp
           plan/slice_test.cpp plan/coverage_test.cpp plan/ray_grid_surface_test.cpp
+          plan/face_region_test.cpp
   LIBS nde5d::plan nde5d::order nde5d::io)
 nde5d_test(nde_tests
   SOURCES nde/fuse_test.cpp nde/logs_test.cpp nde/image_test.cpp nde/nde_file_test.cpp

@@ -40,6 +40,14 @@ double length_scale(std::string_view unit) {
                    "' (expected m, mm, cm, in or ft)");
 }
 
+double length_scale(std::string_view unit, const std::string& field) {
+  try {
+    return length_scale(unit);
+  } catch (const InputError& e) {
+    throw OptionError(field, e.what());
+  }
+}
+
 double parse_length(std::string_view text, const std::string& field) {
   const auto [value, unit] = split_number(text, field);
   if (unit.empty()) return value;

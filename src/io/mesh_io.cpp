@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <new>
+#include <numeric>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -48,7 +49,8 @@ void check_raw(const std::filesystem::path& path, const RawMesh& raw) {
 }
 
 /// Scales to metres and runs every repair, counting each in `report`.
-Mesh repair(RawMesh raw, double scale, MeshReport& report, const std::filesystem::path& path) {
+Mesh repair(RawMesh raw, double scale, bool keep_face_origins, MeshReport& report,
+            const std::filesystem::path& path) {
   report.vertices_in_file = raw.vertices_in_file;
   report.triangles_in_file = raw.triangles.size();
   Mesh mesh;
@@ -57,11 +59,17 @@ Mesh repair(RawMesh raw, double scale, MeshReport& report, const std::filesystem
   if (scale != 1.0)
     for (Eigen::Vector3d& v : mesh.vertices) v *= scale;
   report.vertices_welded = weld_vertices(mesh);
-  report.degenerate_faces_removed = remove_degenerate_faces(mesh);
+  std::vector<int>* origin = nullptr;
+  if (keep_face_origins) {
+    report.face_in_file.resize(mesh.triangles.size());
+    std::iota(report.face_in_file.begin(), report.face_in_file.end(), 0);
+    origin = &report.face_in_file;
+  }
+  report.degenerate_faces_removed = remove_degenerate_faces(mesh, origin);
   if (mesh.triangles.empty())
     throw FileError(path.string(), "all " + std::to_string(report.triangles_in_file) +
                                        " triangles are degenerate: no triangles left");
-  report.duplicate_faces_removed = remove_duplicate_faces(mesh);
+  report.duplicate_faces_removed = remove_duplicate_faces(mesh, origin);
   remove_unreferenced_vertices(mesh);
   report.vertices = mesh.vertices.size();
   report.triangles = mesh.triangles.size();
@@ -115,7 +123,7 @@ Mesh read_mesh(const std::filesystem::path& path, const MeshReadOptions& options
                              : "unsupported mesh format '" + path.extension().string() + "'") +
                     " (expected .ply, .obj, .stl or .off)");
     check_raw(path, raw);
-    return repair(std::move(raw), options.scale_to_m, rep, path);
+    return repair(std::move(raw), options.scale_to_m, options.keep_face_origins, rep, path);
   } catch (const std::bad_alloc&) {
     throw FileError(file, "out of memory while reading the mesh");
   }

@@ -150,26 +150,38 @@ size_t weld_vertices(Mesh& mesh) {
   return welded;
 }
 
-size_t remove_degenerate_faces(Mesh& mesh) {
+namespace {
+
+// Keeps `origin` (a face's index in the file) in step with a compaction.
+void compact_origin(std::vector<int>* origin, size_t from, size_t to) {
+  if (origin != nullptr) (*origin)[to] = (*origin)[from];
+}
+
+}  // namespace
+
+size_t remove_degenerate_faces(Mesh& mesh, std::vector<int>* origin) {
   check_mesh(mesh, "remove_degenerate_faces");
   const std::vector<Eigen::Vector3d>& vertices = mesh.vertices;
   std::vector<Eigen::Vector3i>& tris = mesh.triangles;
   size_t kept = 0;
-  for (const Eigen::Vector3i& t : tris) {
+  for (size_t f = 0; f < tris.size(); ++f) {
+    const Eigen::Vector3i t = tris[f];
     const bool repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
     const Eigen::Vector3d& p0 = vertices[static_cast<size_t>(t[0])];
     if (repeated ||
         (vertices[static_cast<size_t>(t[1])] - p0)
                 .cross(vertices[static_cast<size_t>(t[2])] - p0) == Eigen::Vector3d::Zero())
       continue;
+    compact_origin(origin, f, kept);
     tris[kept++] = t;
   }
   const size_t removed = tris.size() - kept;
   tris.resize(kept);
+  if (origin != nullptr) origin->resize(kept);
   return removed;
 }
 
-size_t remove_duplicate_faces(Mesh& mesh) {
+size_t remove_duplicate_faces(Mesh& mesh, std::vector<int>* origin) {
   check_mesh(mesh, "remove_duplicate_faces");
   const size_t nv = mesh.vertices.size();
   std::vector<Eigen::Vector3i>& tris = mesh.triangles;
@@ -200,9 +212,13 @@ size_t remove_duplicate_faces(Mesh& mesh) {
   }
   size_t kept = 0;
   for (size_t f = 0; f < tris.size(); ++f)
-    if (!duplicate[f]) tris[kept++] = tris[f];
+    if (!duplicate[f]) {
+      compact_origin(origin, f, kept);
+      tris[kept++] = tris[f];
+    }
   const size_t removed = tris.size() - kept;
   tris.resize(kept);
+  if (origin != nullptr) origin->resize(kept);
   return removed;
 }
 

@@ -112,6 +112,13 @@ PlanJob decode_plan(const Value& root, const schema::Context& ctx, bool has_reco
   if (!p) throw OptionError("plan", "is required");
   plan_section_schema().decode_into(*p, job, "plan", ctx);
   plan::validate(job.plan, job.mesh.has_value() || has_reconstruction);
+  for (size_t i = 0; i < job.plan.approaches.size(); ++i) {
+    const plan::Approach& a = job.plan.approaches[i];
+    if (!job.mesh && (!a.faces.empty() || !a.faces_file.empty()))
+      throw OptionError("plan.approaches[" + std::to_string(i) + "].faces",
+                        "numbers the faces of mesh.path, and this job plans on the reconstructed "
+                        "mesh (give region_mesh instead)");
+  }
   job.obstacles = decode_obstacles(root, ctx);
   if (const Value* m = root.find("motion")) {
     MotionJob motion;

@@ -23,11 +23,7 @@ const Schema<MeshSource>& mesh_source_schema() {
     t.path("path", &MeshSource::path, "Mesh file: PLY, OBJ, STL or OFF").required();
     t.text("units", &MeshSource::units, "Units of the file's coordinates: m | mm | cm | in | ft");
     t.check([](const MeshSource& m, const std::string& field) {
-      try {
-        (void)units::length_scale(m.units);
-      } catch (const InputError& e) {
-        throw OptionError(field + ".units", e.what());
-      }
+      (void)units::length_scale(m.units, field + ".units");
     });
     return t;
   }();

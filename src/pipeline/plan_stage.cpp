@@ -118,6 +118,7 @@ PlanOutcome finish(PlanOutcome& outcome, const plan::PlanResult& planned, nlohma
                           {"grazing_hits", s.grazing_hits},
                           {"claimed_by_other", s.claimed_by_other},
                           {"outside_region", s.outside_region},
+                          {"region_faces", s.region_faces},
                           {"misses_per_row", s.misses_per_row}});
   }
   report["rays"] = summary.rays;
@@ -188,14 +189,23 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
   PlanOutcome outcome;
   std::optional<Mesh> mesh;
   std::optional<raycast::Scene> scene;
+  plan::PlanOptions options = job.plan;
   if (given_mesh) {
     mesh = std::move(given_mesh);
+    resolve_face_regions(options, *mesh, nullptr);
   } else if (job.mesh) {
     io::MeshReport mesh_report;
-    mesh = io::read_mesh(job.mesh->path, {units::length_scale(job.mesh->units)}, &mesh_report);
+    io::MeshReadOptions read{units::length_scale(job.mesh->units), needs_face_origins(options)};
+    mesh = io::read_mesh(job.mesh->path, read, &mesh_report);
     report["inputs"]["mesh"] = describe_input(job.mesh->path);
     report["mesh"] = mesh_json(mesh_report, *mesh);
+    resolve_face_regions(options, *mesh, &mesh_report);
   }
+  for (const plan::Approach& a : options.approaches)
+    if (a.region_mesh)
+      report["inputs"]["region_meshes"].push_back(describe_input(a.region_mesh->path));
+    else if (!a.faces_file.empty())
+      report["inputs"]["faces_files"].push_back(describe_input(a.faces_file));
   if (mesh) {
     timings.start("bvh");
     scene.emplace(*mesh);
@@ -203,7 +213,7 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
 
   timings.start("raycast");
   plan::PlanResult planned =
-      plan::plan_toolpath(mesh ? &*mesh : nullptr, scene ? &*scene : nullptr, job.plan);
+      plan::plan_toolpath(mesh ? &*mesh : nullptr, scene ? &*scene : nullptr, options);
 
   timings.start("order");
   PlanSummary& summary = outcome.summary;
@@ -261,7 +271,7 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
     if (all_raycast && plan::can_measure_coverage(job.plan)) {
       timings.start("coverage");
       const plan::CoverageReport coverage = plan::measure_coverage(
-          cell.mesh(0), cell.scene(0), job.plan.approaches, summary.path, job.plan.standoff_m,
+          cell.mesh(0), cell.scene(0), options.approaches, summary.path, job.plan.standoff_m,
           job.plan.coverage, job.plan.back_faces == plan::BackFaces::keep);
       report["coverage"] = coverage_json(coverage, job.plan.coverage);
       outcome.coverage_ply = coverage_ply(cell.mesh(0), coverage);

@@ -414,6 +414,10 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     std::vector<std::string> parts = {"plan", to_json(encode_plan_job(p)).dump()};
     parts.push_back(p.mesh ? tree_hash(p.mesh->path) : reconstruct_key);
     for (const MeshSource& o : p.obstacles) parts.push_back(tree_hash(o.path));
+    for (const plan::Approach& a : p.plan.approaches) {  // regions' files
+      if (a.region_mesh) parts.push_back(tree_hash(a.region_mesh->path));
+      if (!a.faces_file.empty()) parts.push_back(tree_hash(a.faces_file));
+    }
     const bool timed = p.organize && p.organize->weight == order::Weight::time && job.robot;
     if (timed) parts.push_back(robot_options);
     // With a robot, the certificate is of the commanded motion, made after solving.

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/staged_output.hpp"
 #include "nde5d/motion/arm.hpp"
 #include "nde5d/motion/cell.hpp"
@@ -40,6 +41,17 @@ struct PlanOutcome {
 /// solve's joint-space planner: LinkOptions::defer_blocked_transits.)
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> mesh, const TimeWeight& time_weight,
                       Timings& timings, nlohmann::json& report, bool certify = true);
+
+/// Whether an approach numbers faces of the mesh file (so read_mesh must
+/// keep MeshReport::face_in_file).
+bool needs_face_origins(const plan::PlanOptions& options);
+
+/// Sets each approach's face_mask from its faces (listed or in a file,
+/// numbered as the file's triangles; `read` is the mesh file's report, null
+/// for a reconstructed mesh) or its region mesh (read here). Throws
+/// InputError naming the field, file or line: a face past the file's last,
+/// a bad faces file, a region mesh no face of the part lies near.
+void resolve_face_regions(plan::PlanOptions& options, const Mesh& part, const io::MeshReport* read);
 
 /// The part and the job's obstacles (read), each with its scene.
 motion::Cell part_cell(const PlanJob& job, Mesh part, Timings& timings);

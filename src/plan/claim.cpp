@@ -9,13 +9,13 @@ namespace nde5d::plan {
 namespace {
 
 // How squarely approach `b` sees surface point `p` with outward normal `n`:
-// n . z_b when p is in b's rectangle, within its reach and not hidden from
+// n . z_b when p (on `face`) is in b's rectangle and face set, within its reach and not hidden from
 // it, else -1 (not seen).
 double squareness(const Approach& b, const raycast::Scene& scene, const Eigen::Vector3d& p,
-                  const Eigen::Vector3d& n, double epsilon) {
+                  const Eigen::Vector3d& n, int face, double epsilon) {
   const Eigen::Vector3d z = b.T_world_approach.linear().col(2);
   const double facing = n.dot(z);
-  if (facing <= 0.0) return -1.0;
+  if (facing <= 0.0 || !in_face_region(b, face)) return -1.0;
   const Eigen::Vector3d q = b.T_world_approach.inverse() * p;
   if (!in_region(inside_margin(b), q.x(), q.y())) return -1.0;
   const double d = -q.z();
@@ -47,7 +47,7 @@ void claim_shared_surface(const raycast::Scene& scene, const std::vector<Approac
     const double mine = n.dot(approaches[own].T_world_approach.linear().col(2));
     for (const size_t b : raycast) {
       if (b == own) continue;
-      const double theirs = squareness(approaches[b], scene, p, n, epsilon);
+      const double theirs = squareness(approaches[b], scene, p, n, w.face, epsilon);
       // Ties go to the lower-numbered approach, so exactly one keeps a point.
       if (theirs > mine + 1e-12 || (std::abs(theirs - mine) <= 1e-12 && b < own)) {
         drop[i] = 1;

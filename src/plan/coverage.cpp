@@ -78,7 +78,7 @@ struct RegionTest {
   const std::vector<Approach>& approaches;
   bool keep_back_faces;
 
-  // Approaches whose region may hold `face`: facing them, within reach,
+  // Approaches whose region may hold `face`: in their face set, facing them, within reach,
   // seen from them (tested at the centroid). Bit a for approach a.
   [[nodiscard]] std::vector<char> face_in(const Mesh& mesh, const raycast::Scene& scene, int face,
                                           double epsilon) const {
@@ -91,6 +91,7 @@ struct RegionTest {
     const Eigen::Vector3d n = na.normalized();
     for (size_t a = 0; a < approaches.size(); ++a) {
       const Approach& ap = approaches[a];
+      if (!in_face_region(ap, face)) continue;
       const Eigen::Vector3d z = ap.T_world_approach.linear().col(2);
       const double facing = n.dot(z);
       if (!keep_back_faces && facing <= 0.0) continue;

@@ -61,6 +61,21 @@ std::array<double, 2> two_lengths(const Value& v, const std::string& field, cons
 
 Value encode_two(double a, double b) { return Value::list({Value::number(a), Value::number(b)}); }
 
+const Schema<RegionMesh>& region_mesh_schema() {
+  static const Schema<RegionMesh> s = [] {
+    Schema<RegionMesh> t;
+    t.path("path", &RegionMesh::path, "Mesh lying on the region: PLY, OBJ, STL or OFF").required();
+    t.text("units", &RegionMesh::units, "Units of its coordinates: m | mm | cm | in | ft");
+    t.length("tolerance", &RegionMesh::tolerance_m, Range::above(0),
+             "A face of the part is in the region when its centroid lies this close to the mesh");
+    t.check([](const RegionMesh& m, const std::string& field) {
+      (void)units::length_scale(m.units, field + ".units");
+    });
+    return t;
+  }();
+  return s;
+}
+
 }  // namespace
 
 const Schema<Approach>& approach_schema() {
@@ -162,6 +177,42 @@ const Schema<Approach>& approach_schema() {
              },
              {},
              false});
+    t.field({"faces",
+             "[face, ...] integers, or a path",
+             ">= 0",
+             "A set of the part's faces, numbered as the mesh file's triangles from 0: listed, "
+             "or a text file of them (whitespace or commas, a-b ranges, # comments)",
+             [](const Value& v, Approach& a, const std::string& field, const schema::Context& ctx) {
+               a.faces.clear();
+               a.faces_file.clear();
+               if (!v.is_list()) {
+                 std::filesystem::path p = schema::scalar_text(v, field);
+                 if (p.empty()) throw OptionError(field, "is empty");
+                 a.faces_file = p.is_relative() ? ctx.base_dir / p : p;
+                 return;
+               }
+               if (v.size() == 0) throw OptionError(field, "lists no face");
+               for (size_t i = 0; i < v.size(); ++i) {
+                 const std::string fi = field + "[" + std::to_string(i) + "]";
+                 a.faces.push_back(units::parse_integer(schema::scalar_text(v.items()[i], fi), fi,
+                                                        0, std::numeric_limits<int>::max()));
+               }
+             },
+             [](const Approach& a) -> std::optional<Value> {
+               if (!a.faces_file.empty()) return Value::text(a.faces_file.string());
+               if (a.faces.empty()) return std::nullopt;
+               std::vector<Value> out;
+               for (const long long f : a.faces) out.push_back(Value::integer(f));
+               return Value::list(out);
+             },
+             {},
+             false});
+    t.section("region_mesh", &Approach::region_mesh, region_mesh_schema(),
+              "A mesh lying on the region (a patch cut from the part): the part's faces near it");
+    t.check([](const Approach& a, const std::string& field) {
+      if ((!a.faces.empty() || !a.faces_file.empty()) && a.region_mesh)
+        throw OptionError(field, "give at most one of faces and region_mesh");
+    });
     t.choice("mode", &Approach::mode, "raycast: rays onto the mesh; gantry: the grid itself");
     t.after(look_at);
     return t;

@@ -73,6 +73,9 @@ void validate(const PlanOptions& options, bool has_mesh, const std::string& pref
       for (const Eigen::Vector2d& p : a.region)
         if (!p.allFinite()) throw OptionError(field + ".region", "corners must be finite");
     }
+    if (a.has_face_region() && a.mode == ApproachMode::gantry)
+      throw OptionError(field + (a.region_mesh ? ".region_mesh" : ".faces"),
+                        "a gantry approach has no mesh to take faces from");
     if (a.mode == ApproachMode::raycast) {
       if (!has_mesh)
         throw OptionError(
@@ -102,6 +105,17 @@ bool can_measure_coverage(const PlanOptions& options) {
 PlanResult plan_toolpath(const Mesh* mesh, const raycast::Scene* scene,
                          const PlanOptions& options) {
   validate(options, mesh != nullptr && scene != nullptr);
+  for (size_t i = 0; i < options.approaches.size(); ++i) {
+    const Approach& a = options.approaches[i];
+    const std::string field = "plan.approaches[" + std::to_string(i) + "]";
+    if (a.has_face_region() && !a.face_mask)
+      throw OptionError(field + (a.region_mesh ? ".region_mesh" : ".faces"),
+                        "not resolved against the part's mesh (resolve_face_regions)");
+    if (a.face_mask && a.face_mask->size() != mesh->triangles.size())
+      throw OptionError(field + ".faces", "marks " + std::to_string(a.face_mask->size()) +
+                                              " faces, the mesh has " +
+                                              std::to_string(mesh->triangles.size()));
+  }
   PlanResult result;
   for (size_t i = 0; i < options.approaches.size(); ++i) {
     const Approach a = inside_margin(options.approaches[i]);
@@ -116,12 +130,15 @@ PlanResult plan_toolpath(const Mesh* mesh, const raycast::Scene* scene,
       result.approaches.push_back(plan_ray_grid_surface(*mesh, *scene, a, options, segment, out));
     else
       result.approaches.push_back(plan_ray_grid(*mesh, *scene, a, options, segment, out));
-    if (!a.region.empty()) {
-      // Outside the polygon: dropped in place, so a row keeps its col
-      // numbering and a gap across the region's border is a gap.
-      const auto outside =
-          std::remove_if(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
-                         [&](const Waypoint& w) { return !in_region(a, w.u, w.v); });
+    if (a.face_mask)
+      result.approaches.back().region_faces =
+          std::count(a.face_mask->begin(), a.face_mask->end(), 1);
+    if (!a.region.empty() || a.face_mask) {
+      // Outside the polygon or the face set: dropped in place, so a row
+      // keeps its col numbering and a gap across the region's border is a gap.
+      const auto outside = std::remove_if(
+          out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+          [&](const Waypoint& w) { return !in_region(a, w.u, w.v) || !in_face_region(a, w.face); });
       result.approaches.back().outside_region = std::distance(outside, out.end());
       result.approaches.back().hits -= result.approaches.back().outside_region;
       out.erase(outside, out.end());

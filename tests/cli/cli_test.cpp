@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -254,6 +255,136 @@ TEST(CliBadInput, CoverageOptionsOutOfRange) {
   // Coverage is measured on the mesh: a gantry raster has none to reach.
   expect_bad_input(run(f.flags + " --mode gantry --set 'plan.coverage.min_coverage=99 %'", f.dir),
                    "plan.coverage.min_coverage", f.out);
+}
+
+// A plate whose file holds a degenerate face and a duplicate (removed on
+// reading, so the mesh's face numbers are not the file's): faces named by
+// the file's numbers, in a list or a file, and a region mesh in mm, each
+// keep the plan on the faces they name.
+struct FaceFixture {
+  Fixture f;
+  nde5d::Mesh file_mesh;  ///< as written, degenerate and duplicate face included
+  std::vector<int> left;  ///< file faces with their centroid at x < 0
+};
+
+FaceFixture make_face_fixture(const std::string& name) {
+  FaceFixture ff{make_fixture(name), nde5d::fixtures::plane(2.0, 2.0, 8, 8), {}};
+  nde5d::Mesh& m = ff.file_mesh;
+  m.triangles.insert(m.triangles.begin(), Eigen::Vector3i(0, 0, 1));  // degenerate
+  for (size_t i = 1; i < m.triangles.size(); ++i) {  // duplicate a face at x < 0, at index 5
+    const Eigen::Vector3i t = m.triangles[i];
+    if ((m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]).x() < 0.0) {
+      m.triangles.insert(m.triangles.begin() + 5, Eigen::Vector3i(t[1], t[2], t[0]));
+      break;
+    }
+  }
+  m.vertex_normals.clear();
+  nde5d::io::write_mesh_ply(m, ff.f.mesh);
+  for (size_t i = 0; i < m.triangles.size(); ++i) {
+    const Eigen::Vector3i t = m.triangles[i];
+    const double x = (m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]).x() / 3.0;
+    if (x < 0.0 && i != 0) ff.left.push_back(static_cast<int>(i));
+  }
+  return ff;
+}
+
+void expect_on_the_left(const Result& r, const Fixture& f, size_t region_faces) {
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = nlohmann::json::parse(read(f.out / "report.json"));
+  EXPECT_EQ(report["approaches"][0]["region_faces"].get<size_t>(), region_faces);
+  EXPECT_GT(report["approaches"][0]["outside_region"].get<long>(), 0);
+  const nde5d::Toolpath path =
+      nde5d::io::toolpath_from_csv(read(f.out / "toolpath.csv"), "toolpath.csv");
+  ASSERT_FALSE(path.waypoints.empty());
+  for (const nde5d::Waypoint& w : path.waypoints)
+    EXPECT_LE(w.T_world_tool.translation().x(), 1e-9) << w.T_world_tool.translation().transpose();
+  EXPECT_EQ(report["coverage"]["region_faces"].get<size_t>(), region_faces);
+}
+
+TEST(Cli, AFaceSetByTheFilesNumbersKeepsThePlanOnIt) {
+  const FaceFixture ff = make_face_fixture("faces");
+  // 64 of the plate's 128 triangles lie at x < 0; the duplicate is one of them.
+  ASSERT_EQ(ff.left.size(), 65u);
+  std::string list;
+  for (const int i : ff.left) list += (list.empty() ? "" : ", ") + std::to_string(i);
+  expect_on_the_left(run(ff.f.flags + " --set 'plan.approaches[0].faces=[" + list + "]'", ff.f.dir),
+                     ff.f, 64);
+  // The same faces in a file: ranges, commas, comments.
+  std::string text = "# faces at x < 0\n";
+  for (size_t i = 0; i < ff.left.size(); ++i) {
+    const bool starts = i == 0 || ff.left[i] != ff.left[i - 1] + 1;
+    const bool ends = i + 1 == ff.left.size() || ff.left[i + 1] != ff.left[i] + 1;
+    if (starts) text += std::to_string(ff.left[i]);
+    if (ends) text += (starts ? "" : "-" + std::to_string(ff.left[i])) + ",\n";
+  }
+  write(ff.f.dir / "left.txt", text);
+  fs::remove_all(ff.f.out);
+  expect_on_the_left(
+      run(ff.f.flags + " --set plan.approaches[0].faces=" + (ff.f.dir / "left.txt").string(),
+          ff.f.dir),
+      ff.f, 64);
+}
+
+TEST(Cli, ARegionMeshKeepsThePlanOnThePartsFacesUnderIt) {
+  const FaceFixture ff = make_face_fixture("region_mesh");
+  // The left half cut from the plate, in mm and 0.4 mm above it.
+  nde5d::Mesh patch;
+  patch.vertices = ff.file_mesh.vertices;
+  for (Eigen::Vector3d& v : patch.vertices) v = 1000.0 * (v + Eigen::Vector3d(0, 0, 0.0004));
+  for (const int i : ff.left) patch.triangles.push_back(ff.file_mesh.triangles[i]);
+  nde5d::io::write_mesh_ply(patch, ff.f.dir / "left.stl.ply");
+  expect_on_the_left(run(ff.f.flags + " --set 'plan.approaches[0].region_mesh={path: " +
+                             (ff.f.dir / "left.stl.ply").string() + ", units: mm}'",
+                         ff.f.dir),
+                     ff.f, 64);
+}
+
+TEST(CliBadInput, FaceRegions) {
+  const FaceFixture ff = make_face_fixture("faces_bad");
+  const Fixture& f = ff.f;
+  const std::string faces = " --set plan.approaches[0].faces=";
+  // {file, its text, the error}
+  const std::array<std::array<const char*, 3>, 4> files = {{
+      {"bad.txt", "1-4\n# fine so far\n7, 12x\n", "bad.txt: line 3: '12x' is not a face number"},
+      {"past.txt", "3 500\n",
+       "past.txt: line 1: face 500 is past the mesh file's last triangle (129)"},
+      {"back.txt", "9-3\n", "back.txt: line 1: the range '9-3' runs backwards"},
+      {"none.txt", "# nothing\n", "none.txt: lists no face"},
+  }};
+  for (const auto& [name, text, error] : files) {
+    write(f.dir / name, text);
+    expect_bad_input(run(f.flags + faces + (f.dir / name).string(), f.dir), error, f.out);
+  }
+  expect_bad_input(run(f.flags + faces + (f.dir / "missing.txt").string(), f.dir), "missing.txt",
+                   f.out);
+  expect_bad_input(run(f.flags + " --set 'plan.approaches[0].faces=[1, -1]'", f.dir),
+                   "plan.approaches[0].faces[1]", f.out);
+  expect_bad_input(run(f.flags + " --set 'plan.approaches[0].faces=[0]'", f.dir),
+                   "plan.approaches[0].faces: every face listed was degenerate", f.out);
+  expect_bad_input(run(f.flags + " --set 'plan.approaches[0].faces=[2, 130]'", f.dir),
+                   "plan.approaches[0].faces[1]: face 130 is past", f.out);
+  // A region mesh far from the part, or not there, or with faces.
+  nde5d::Mesh away = nde5d::fixtures::plane(0.5, 0.5, 1, 1);
+  for (Eigen::Vector3d& v : away.vertices) v.z() += 0.01;
+  nde5d::io::write_mesh_ply(away, f.dir / "away.ply");
+  const std::string region = " --set 'plan.approaches[0].region_mesh={path: ";
+  expect_bad_input(
+      run(f.flags + region + (f.dir / "away.ply").string() + "}'", f.dir),
+      "plan.approaches[0].region_mesh: no face of the part has its centroid within 1 mm", f.out);
+  expect_bad_input(run(f.flags + region + (f.dir / "gone.ply").string() + "}'", f.dir),
+                   "gone.ply: no such file", f.out);
+  expect_bad_input(
+      run(f.flags + region + (f.dir / "away.ply").string() + ", tolerance: 0}'", f.dir),
+      "plan.approaches[0].region_mesh.tolerance", f.out);
+  expect_bad_input(
+      run(f.flags + region + (f.dir / "away.ply").string() + ", units: furlong}'", f.dir),
+      "plan.approaches[0].region_mesh.units", f.out);
+  expect_bad_input(run(f.flags + region + (f.dir / "away.ply").string() +
+                           "}' --set 'plan.approaches[0].faces=[1]'",
+                       f.dir),
+                   "give at most one of faces and region_mesh", f.out);
+  expect_bad_input(run(f.flags + " --mode gantry --set 'plan.approaches[0].faces=[1]'", f.dir),
+                   "plan.approaches[0].faces: a gantry approach has no mesh", f.out);
 }
 
 TEST(CliBadInput, NegativeStandoff) {

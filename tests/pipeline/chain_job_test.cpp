@@ -194,6 +194,12 @@ TEST(ChainJobBadInput, ErrorsNameTheField) {
   EXPECT_NE(error_of(no_robot).find("post"), std::string::npos);
   const std::string no_post = no_robot.substr(0, no_robot.find("post:"));
   EXPECT_NE(error_of(no_post + "order: {weight: time}\n").find("order.weight"), std::string::npos);
+  // Face numbers name a mesh file's faces; a run planning on its reconstruction has none.
+  EXPECT_NE(
+      error_of(replaced(replaced(job, "mesh: {path: plate.ply}", "reconstruct: {capture: cap}"),
+                        "step: [50 mm, 20 mm]}", "step: [50 mm, 20 mm], faces: [1, 2]}"))
+          .find("plan.approaches[0].faces: numbers the faces of mesh.path"),
+      std::string::npos);
 }
 
 // Two regions of the plate on either side of a 0.22 m wall, and a linker

@@ -11,6 +11,9 @@ namespace nde5d::units {
 /// Throws InputError naming the unit if unknown.
 double length_scale(std::string_view unit);
 
+/// length_scale for an option: throws OptionError(field) if `unit` is unknown.
+double length_scale(std::string_view unit, const std::string& field);
+
 /// Parses "0.005", "5 mm", "5mm", "0.2 in" into metres. `field` names the
 /// option in errors. Throws OptionError on a malformed number or unit.
 double parse_length(std::string_view text, const std::string& field);

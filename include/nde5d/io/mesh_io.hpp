@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "nde5d/core/mesh.hpp"
 
@@ -17,6 +18,8 @@ struct MeshReadOptions {
   /// Metres per file unit: 1 for `units: m`, 1e-3 for `mm`, 0.0254 for `in`
   /// (see units::length_scale). Not finite and positive: OptionError.
   double scale_to_m = 1.0;
+  /// Fill MeshReport::face_in_file (4 bytes a face; off by default).
+  bool keep_face_origins = false;
 };
 
 /// What reading found and repaired, for report.json.
@@ -33,6 +36,10 @@ struct MeshReport {
   size_t non_manifold_edges = 0;  ///< edges shared by more than two faces
   size_t components = 0;          ///< edge-connected components
   bool is_closed = false;         ///< no boundary and no non-manifold edge
+  /// With keep_face_origins: for each triangle of the mesh read, its index
+  /// among the file's triangles (polygons are fanned into triangles in file
+  /// order), so face numbers from another tool can be mapped onto it.
+  std::vector<int> face_in_file;
 };
 
 /// Reads a PLY, OBJ, STL or OFF triangle mesh (chosen by extension, any case)

@@ -10,6 +10,7 @@
 // compared exactly, so the units do not matter.
 
 #include <cstddef>
+#include <vector>
 
 #include "nde5d/core/mesh.hpp"
 
@@ -22,12 +23,14 @@ namespace nde5d::io {
 size_t weld_vertices(Mesh& mesh);
 
 /// Removes the triangles with a repeated vertex index or exactly zero area.
-/// Returns the number removed.
-size_t remove_degenerate_faces(Mesh& mesh);
+/// Returns the number removed. `origin`, when given, holds one entry per
+/// triangle and is compacted with them (a face's index in the file).
+size_t remove_degenerate_faces(Mesh& mesh, std::vector<int>* origin = nullptr);
 
 /// Removes each triangle over the same three vertices as an earlier one, in
-/// whatever order or winding. Returns the number removed.
-size_t remove_duplicate_faces(Mesh& mesh);
+/// whatever order or winding. Returns the number removed; `origin` as for
+/// remove_degenerate_faces.
+size_t remove_duplicate_faces(Mesh& mesh, std::vector<int>* origin = nullptr);
 
 /// Removes the vertices (and their normals) that no triangle uses; the others
 /// keep their order. Returns the number removed.

@@ -4,6 +4,8 @@
 // the toolpath (a 2D gantry raster, Algorithms 4.1 and 4.2).
 
 #include <array>
+#include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -18,6 +20,16 @@ namespace nde5d::plan {
 enum class ApproachMode {
   raycast,  ///< cast rays from the rectangle onto the mesh
   gantry,   ///< the rectangle is the path itself (flat part, no mesh needed)
+};
+
+/// A region drawn on the part itself: a mesh lying on the surface to scan
+/// (a patch cut from the part in CloudCompare or MeshLab, or a CAD face).
+struct RegionMesh {
+  std::filesystem::path path;  ///< PLY, OBJ, STL or OFF
+  std::string units = "m";     ///< m | mm | cm | in | ft
+  /// A face of the part is in the region when its centroid lies this close
+  /// to the region mesh (m, > 0).
+  double tolerance_m = 1e-3;
 };
 
 /// The rectangle's frame: origin at its centre, x and y along its sides.
@@ -43,7 +55,27 @@ struct Approach {
   /// at least 3 corners: only surface points whose projection lies inside
   /// it are scanned and measured (empty: the whole rectangle).
   std::vector<Eigen::Vector2d> region;
+  /// A region as a set of the part's faces, numbered as the mesh file's
+  /// triangles (0-based): listed, or in a text file, or near a region mesh
+  /// (at most one of the three; the polygon and rectangle still apply).
+  std::vector<long long> faces;
+  std::filesystem::path faces_file;
+  std::optional<RegionMesh> region_mesh;
+  /// Per face of the mesh planned on, whether it is in that face set: set
+  /// before planning from the three above (the pipeline has the files and
+  /// the mesh: pipeline/face_region.cpp); null for every face.
+  std::shared_ptr<const std::vector<char>> face_mask;
+  [[nodiscard]] bool has_face_region() const {
+    return !faces.empty() || !faces_file.empty() || region_mesh.has_value();
+  }
 };
+
+/// Whether `face` of the mesh is in the approach's face set (always, with none).
+inline bool in_face_region(const Approach& a, int face) {
+  if (!a.face_mask) return true;
+  return face >= 0 && static_cast<size_t>(face) < a.face_mask->size() &&
+         (*a.face_mask)[static_cast<size_t>(face)] != 0;
+}
 
 /// Whether (x, y) in the approach's frame lies in its rectangle and, when
 /// it has one, in its region polygon (crossing rule; points on an edge of

@@ -61,9 +61,10 @@ struct CoverageReport {
 };
 
 /// The region of each approach: the parts of faces that project into its
-/// rectangle (edge margin included) and its region polygon, that face it (or either way with
-/// `keep_back_faces`), within its ray length, and that nothing hides from it along its z (no inner
-/// or back surfaces of a closed part). Readings are the surface waypoints' surface points (position
+/// rectangle (edge margin included), its region polygon and face set, that face it (or either way
+/// with `keep_back_faces`), within its ray length, and that nothing hides from it along its z (no
+/// inner or back surfaces of a closed part). Readings are the surface waypoints' surface points
+/// (position
 /// + standoff along tool z); a reading covers the region's points within the footprint on its side
 /// of the surface. Spacing compares each pair with the step of its segment's approach (segment =
 /// approach index). Throws OptionError (`plan.coverage.footprint`) for a

@@ -77,8 +77,10 @@ struct ApproachStats {
   /// Waypoints left to another approach that sees their surface point more
   /// squarely (claim_shared_surface; not in `hits`).
   long claimed_by_other = 0;
-  /// Waypoints outside the approach's region polygon, left out (not in `hits`).
+  /// Waypoints outside the approach's region polygon or face set, left out (not in `hits`).
   long outside_region = 0;
+  /// Faces of the mesh in the approach's face set (-1: no face set).
+  long region_faces = -1;
   std::vector<int> misses_per_row;
 };
 
@@ -98,14 +100,15 @@ bool can_measure_coverage(const PlanOptions& options);
 /// plan_ray_grid_surface or plan_slices, slice.hpp). `mesh` and
 /// `scene` (built from that mesh) may be null when all approaches are
 /// gantry grids. Validates first (throws
-/// OptionError); never throws on a miss or a back face: those are counted.
+/// OptionError, also for a face region without its face_mask); never throws
+/// on a miss or a back face: those are counted.
 PlanResult plan_toolpath(const Mesh* mesh, const raycast::Scene* scene, const PlanOptions& options);
 
 /// Where several raycast approaches see one surface point, only the one
 /// that sees it most squarely (largest normal . approach z; ties to the
 /// lower index) keeps its waypoint there, so rows of different approaches do
 /// not overlap on a closed part. "Sees" is the coverage region's test: in
-/// its rectangle, within its ray length, facing it and not hidden from it.
+/// its rectangle and face set, within its ray length, facing it and not hidden from it.
 /// Waypoints are dropped in place (a row keeps its col numbering, so the
 /// gap is a gap) and counted in `stats[segment].claimed_by_other`.
 void claim_shared_surface(const raycast::Scene& scene, const std::vector<Approach>& approaches,
