@@ -133,9 +133,11 @@ PlanResult plan_toolpath(const Mesh* mesh, const raycast::Scene* scene,
     if (a.face_mask)
       result.approaches.back().region_faces =
           std::count(a.face_mask->begin(), a.face_mask->end(), 1);
-    if (!a.region.empty() || a.face_mask) {
+    const bool slices = a.mode == ApproachMode::raycast && options.method == Method::slice;
+    if ((!a.region.empty() || a.face_mask) && !slices) {
       // Outside the polygon or the face set: dropped in place, so a row
-      // keeps its col numbering and a gap across the region's border is a gap.
+      // keeps its col numbering and a gap across the region's border is a
+      // gap. (The slicer cuts its rows at the border itself.)
       const auto outside = std::remove_if(
           out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
           [&](const Waypoint& w) { return !in_region(a, w.u, w.v) || !in_face_region(a, w.face); });

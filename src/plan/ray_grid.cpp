@@ -179,6 +179,7 @@ class SurfaceRows {
               double along)
       : scene_(scene),
         c_(context),
+        a_(a),
         o_(a.T_world_approach.translation()),
         t_max_(a.max_distance_m),
         along_(along),
@@ -206,9 +207,15 @@ class SurfaceRows {
   bool recover(const raycast::Ray& exact, bool below, bool above, const Eigen::Vector3d& inward,
                raycast::Hit& hit) const;
   void cast_own_rays(SurfaceRow& row, size_t from, double u, const Eigen::Vector3d& inward) const;
+  [[nodiscard]] bool inside(double u, double v, const raycast::Hit& hit) const {
+    return in_region(a_, u, v) && in_face_region(a_, hit.face);
+  }
+  std::pair<double, raycast::Hit> border(SurfaceRow& row, double u, double v_in,
+                                         const raycast::Hit& hit_in, double v_out) const;
 
   const raycast::Scene& scene_;
   const HitContext& c_;
+  const Approach& a_;
   Eigen::Vector3d o_;
   double t_max_, along_, half_w_, half_h_;
   long segments_;  // line rays - 1; 0 for a single point per row
@@ -253,6 +260,29 @@ void SurfaceRows::cast_own_rays(SurfaceRow& row, size_t from, double u,
   }
 }
 
+// Where the row leaves the region (polygon or face set) between a line ray
+// inside it (v_in) and one outside (v_out): halved down to 1e-9 of the
+// line (below the float rays' own precision), the last point inside and
+// its hit.
+std::pair<double, raycast::Hit> SurfaceRows::border(SurfaceRow& row, double u, double v_in,
+                                                    const raycast::Hit& hit_in,
+                                                    double v_out) const {
+  raycast::Hit best = hit_in;
+  for (int k = 0; k < 48 && std::abs(v_out - v_in) > 1e-9 * (line_step_ + half_h_); ++k) {
+    const double mid = 0.5 * (v_in + v_out);
+    const raycast::Ray ray{origin(u, mid), c_.direction, t_max_};
+    raycast::Hit hit = scene_.intersect(ray);
+    ++row.rays;
+    if (classify(c_, hit) == Outcome::waypoint && inside(u, mid, hit)) {
+      v_in = mid;
+      best = hit;
+    } else {
+      v_out = mid;
+    }
+  }
+  return {v_in, best};
+}
+
 SurfaceRow SurfaceRows::walk(double u) const {
   SurfaceRow row;
   const bool edge = half_w_ > 0.0 && std::abs(u) == half_w_;
@@ -283,6 +313,11 @@ SurfaceRow SurfaceRows::walk(double u) const {
     if (last_s - static_cast<double>(count) * along_ > 0.5 * along_) add(last_v, last_hit, false);
   };
 
+  // The last line ray: no waypoint, a waypoint inside the region, or one outside it.
+  enum class Line { none, inside, outside };
+  Line prev = Line::none;
+  double prev_v = 0.0;
+  raycast::Hit prev_hit;
   std::vector<raycast::Hit> tiles, raw;
   for (size_t a = 0; a < lines; a += kLineChunk) {
     const size_t b = std::min(lines, a + kLineChunk);
@@ -304,22 +339,11 @@ SurfaceRow SurfaceRows::walk(double u) const {
     for (size_t i = 0; i < raw.size(); ++i)
       raw[i] = tiles[(i % 4) * static_cast<size_t>(grid.cols) + i / 4];
     const size_t first_new = row.samples.size();
-    for (size_t j = a; j < b; ++j) {
-      const raycast::Ray ray{origin(u, line_v(j)), c_.direction, t_max_};
-      raycast::Hit hit = raw[j - lo];
-      if (!hit.is_hit() && recover(ray, j > 0 && raw[j - 1 - lo].is_hit(),
-                                   j + 1 < lines && raw[j + 1 - lo].is_hit(), inward, hit))
-        ++row.grazing;
-      const Outcome outcome = classify(c_, hit);
-      if (outcome != Outcome::waypoint) {
-        row.misses += outcome == Outcome::miss ? 1 : 0;
-        row.back_faces += outcome == Outcome::back_face ? 1 : 0;
-        end_run();
-        continue;
-      }
+    // A hit the run takes at v (a line ray's, or the region's border).
+    const auto take = [&](double v, raycast::Hit hit) {
+      const raycast::Ray ray{origin(u, v), c_.direction, t_max_};
       raycast::refine_hit(c_.mesh, ray, hit);
       const Eigen::Vector3d p = ray.origin + hit.t * ray.direction;
-      const double v = line_v(j);
       const double d = (p - last_p).norm();
       if (in_run && d > along_) end_run();  // a wall or step edge the line rays cannot see
       if (!in_run) {
@@ -343,6 +367,43 @@ SurfaceRow SurfaceRows::walk(double u) const {
       last_p = p;
       last_v = v;
       last_hit = hit;
+    };
+    for (size_t j = a; j < b; ++j) {
+      const raycast::Ray ray{origin(u, line_v(j)), c_.direction, t_max_};
+      raycast::Hit hit = raw[j - lo];
+      if (!hit.is_hit() && recover(ray, j > 0 && raw[j - 1 - lo].is_hit(),
+                                   j + 1 < lines && raw[j + 1 - lo].is_hit(), inward, hit))
+        ++row.grazing;
+      const Outcome outcome = classify(c_, hit);
+      const double v = line_v(j);
+      if (outcome != Outcome::waypoint) {
+        row.misses += outcome == Outcome::miss ? 1 : 0;
+        row.back_faces += outcome == Outcome::back_face ? 1 : 0;
+        end_run();
+        prev = Line::none;
+        continue;
+      }
+      // Across the region's border (not a hole or an edge of the part) the
+      // run starts or ends exactly on it.
+      if (!inside(u, v, hit)) {
+        if (prev == Line::inside) {
+          const auto [bv, bh] = border(row, u, prev_v, prev_hit, v);
+          take(bv, bh);
+        }
+        end_run();
+        prev = Line::outside;
+        prev_v = v;
+        prev_hit = hit;
+        continue;
+      }
+      if (prev == Line::outside) {
+        const auto [bv, bh] = border(row, u, v, hit, prev_v);
+        take(bv, bh);
+      }
+      take(v, hit);
+      prev = Line::inside;
+      prev_v = v;
+      prev_hit = hit;
     }
     cast_own_rays(row, first_new, u, inward);
   }

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <utility>
 #include <vector>
@@ -67,20 +68,25 @@ uint64_t edge_key(int i, int j) {
 }
 
 struct Context {
-  Context(const Mesh& m, const raycast::Scene& s, const PlanOptions& o, const Pose& T)
+  Context(const Mesh& m, const raycast::Scene& s, const PlanOptions& o, const Approach& a)
       : mesh(m),
         scene(s),
         options(o),
-        ax(T.linear().col(0)),
-        ay(T.linear().col(1)),
-        az(T.linear().col(2)) {}
+        approach(a),
+        ax(a.T_world_approach.linear().col(0)),
+        ay(a.T_world_approach.linear().col(1)),
+        az(a.T_world_approach.linear().col(2)) {}
   const Mesh& mesh;
   const raycast::Scene& scene;
   const PlanOptions& options;
+  const Approach& approach;        // its polygon and face set bound the region
   Eigen::Vector3d ax, ay, az;      // approach axes in world
   std::vector<Eigen::Vector3d> q;  // vertices in approach coordinates
   Steps steps;
-  double half_w = 0.0;
+  // The planes' range along x: the rectangle's, narrowed to the polygon's
+  // and the face set's extent, so the first and last rows lie on the
+  // region's border; x_lo > x_hi when they do not overlap.
+  double x_lo = 0.0, x_hi = 0.0;
   double y_lo = 0.0, y_hi = 0.0;  // the row window; [0, 0] for a single point per piece
   double max_distance = 0.0;
   double eps = 0.0;  // self-occlusion offset, well above float round-off at the mesh's size
@@ -93,7 +99,7 @@ struct Context {
   std::vector<int> bin_faces;
 
   int bin_of(double x) const {
-    const double k = std::floor((x + half_w) / bin_width);
+    const double k = std::floor((x - x_lo) / bin_width);
     return static_cast<int>(std::clamp(k, 0.0, static_cast<double>(bins - 1)));
   }
   std::span<const int> faces_near(double c) const {
@@ -155,19 +161,44 @@ bool cut_face(const Context& ctx, int f, double c, Chord& out) {
   return true;
 }
 
-// The part of chord parameter [0, 1] whose y lies in the row window.
-bool clip_to_window(const Context& ctx, const Chord& ch, double& t0, double& t1) {
+// The part of chord parameter [0, 1] whose y lies in [y_lo, y_hi].
+bool clip_to_span(const Chord& ch, double y_lo, double y_hi, double& t0, double& t1) {
   if (ch.yb == ch.ya) {
     t0 = 0.0;
     t1 = 1.0;
-    return ch.ya >= ctx.y_lo && ch.ya <= ctx.y_hi;
+    return ch.ya >= y_lo && ch.ya <= y_hi;
   }
-  double ta = (ctx.y_lo - ch.ya) / (ch.yb - ch.ya);
-  double tb = (ctx.y_hi - ch.ya) / (ch.yb - ch.ya);
+  double ta = (y_lo - ch.ya) / (ch.yb - ch.ya);
+  double tb = (y_hi - ch.ya) / (ch.yb - ch.ya);
   if (ta > tb) std::swap(ta, tb);
   t0 = std::max(0.0, ta);
   t1 = std::min(1.0, tb);
   return t0 <= t1;
+}
+
+bool clip_to_window(const Context& ctx, const Chord& ch, double& t0, double& t1) {
+  return clip_to_span(ch, ctx.y_lo, ctx.y_hi, t0, t1);
+}
+
+// The stretches of plane x = c inside the row window and the region
+// polygon, by increasing y (the polygon's edges crossed, half-open at their
+// ends so a corner on the plane is crossed once).
+std::vector<std::pair<double, double>> region_spans(const Context& ctx, double c) {
+  const std::vector<Eigen::Vector2d>& poly = ctx.approach.region;
+  if (poly.size() < 3) return {{ctx.y_lo, ctx.y_hi}};
+  std::vector<double> ys;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Eigen::Vector2d &p = poly[i], &q = poly[j];
+    if ((p.x() <= c) != (q.x() <= c))
+      ys.push_back(p.y() + (c - p.x()) / (q.x() - p.x()) * (q.y() - p.y()));
+  }
+  std::sort(ys.begin(), ys.end());
+  std::vector<std::pair<double, double>> spans;
+  for (size_t k = 0; k + 1 < ys.size(); k += 2) {
+    const double lo = std::max(ys[k], ctx.y_lo), hi = std::min(ys[k + 1], ctx.y_hi);
+    if (lo <= hi) spans.emplace_back(lo, hi);
+  }
+  return spans;
 }
 
 // Whether a surface point is what a ray from the approach plane along -z
@@ -241,13 +272,14 @@ double rate_at(const Context& ctx, double c, FaceVisibility& visible) {
 std::vector<double> place_planes(const Context& ctx) {
   const double step = ctx.steps.row;
   if (step <= 0.0) return {0.0};
-  const double w = 2.0 * ctx.half_w;
+  if (ctx.x_lo > ctx.x_hi) return {};  // the polygon or face set misses the rectangle
+  const double w = ctx.x_hi - ctx.x_lo;
   const long fine = std::clamp(static_cast<long>(std::ceil(w / step * kFinePerStep - 1e-9)),
                                long{1}, kMaxFinePlanes);
   std::vector<double> xs(static_cast<size_t>(fine) + 1), inv(xs.size());
   for (size_t j = 0; j < xs.size(); ++j)
-    xs[j] = -ctx.half_w + w * static_cast<double>(j) / static_cast<double>(fine);
-  xs.back() = ctx.half_w;
+    xs[j] = ctx.x_lo + w * static_cast<double>(j) / static_cast<double>(fine);
+  xs.back() = ctx.x_hi;
   FaceVisibility visible(ctx);
   tbb::parallel_for(size_t{0}, xs.size(),
                     [&](size_t j) { inv[j] = 1.0 / rate_at(ctx, xs[j], visible); });
@@ -258,7 +290,7 @@ std::vector<double> place_planes(const Context& ctx) {
   const auto x_at = [&](double target) {
     const auto it = std::upper_bound(s.begin(), s.end(), target);
     const auto j = static_cast<size_t>(std::max<std::ptrdiff_t>(1, it - s.begin())) - 1;
-    if (j + 1 >= s.size()) return ctx.half_w;
+    if (j + 1 >= s.size()) return ctx.x_hi;
     const double f = (target - s[j]) / (s[j + 1] - s[j]);
     return xs[j] + std::clamp(f, 0.0, 1.0) * (xs[j + 1] - xs[j]);
   };
@@ -271,14 +303,14 @@ std::vector<double> place_planes(const Context& ctx) {
     const double target = static_cast<double>(k) * step;
     if (target > end + tol) break;
     if (target >= end - tol) {
-      planes.push_back(ctx.half_w);
+      planes.push_back(ctx.x_hi);
       last = end;
       break;
     }
-    planes.push_back(k == 0 ? -ctx.half_w : x_at(target));
+    planes.push_back(k == 0 ? ctx.x_lo : x_at(target));
     last = target;
   }
-  if (planes.back() < ctx.half_w && end - last > 0.5 * step) planes.push_back(ctx.half_w);
+  if (planes.back() < ctx.x_hi && end - last > 0.5 * step) planes.push_back(ctx.x_hi);
   return planes;
 }
 
@@ -351,38 +383,55 @@ std::vector<Piece> region_pieces(const Context& ctx, double c, long& dropped_bac
       ++dropped_back;
     current = Piece{};
   };
+  const std::vector<std::pair<double, double>> spans = region_spans(ctx, c);
   std::vector<unsigned char> seen(n, 0);
+  // One stretch [t0, t1] of a chord, in its visible parts of at most a step.
+  const auto stretch = [&](const Chord& ch, double t0, double t1) {
+    // Visibility per stretch of at most one along-row step, so a waypoint
+    // is at most a step inside an occluded area on a coarse mesh.
+    const double length = (ch.b - ch.a).norm() * (t1 - t0);
+    const long parts = ctx.steps.along > 0.0
+                           ? std::max(1L, static_cast<long>(std::ceil(length / ctx.steps.along)))
+                           : 1L;
+    for (long k = 0; k < parts; ++k) {
+      const double s0 = t0 + (t1 - t0) * static_cast<double>(k) / static_cast<double>(parts);
+      const double s1 = t0 + (t1 - t0) * static_cast<double>(k + 1) / static_cast<double>(parts);
+      const double sm = 0.5 * (s0 + s1);
+      const Eigen::Vector3d mid = ch.a + sm * (ch.b - ch.a);
+      if (!is_seen(ctx, mid, ch.za + sm * (ch.zb - ch.za), ch.face, ch.side)) {
+        close();
+        continue;
+      }
+      current.side = ch.side;
+      current.subs.push_back({ch.face, ch.a + s0 * (ch.b - ch.a), ch.a + s1 * (ch.b - ch.a),
+                              ch.ya + s0 * (ch.yb - ch.ya), ch.ya + s1 * (ch.yb - ch.ya)});
+    }
+  };
   const auto walk = [&](size_t head) {
     for (auto i = static_cast<int>(head); i >= 0 && !seen[static_cast<size_t>(i)];
          i = next[static_cast<size_t>(i)]) {
       seen[static_cast<size_t>(i)] = 1;
       const Chord& ch = chords[static_cast<size_t>(i)];
-      double t0 = 0.0, t1 = 0.0;
-      if (!clip_to_window(ctx, ch, t0, t1)) {
+      // A face outside the face set ends the piece at its edge: exactly on
+      // the set's border.
+      if (!in_face_region(ctx.approach, ch.face)) {
         close();
         continue;
       }
-      if (t0 > 0.0) close();
-      // Visibility per stretch of at most one along-row step, so a waypoint
-      // is at most a step inside an occluded area on a coarse mesh.
-      const double length = (ch.b - ch.a).norm() * (t1 - t0);
-      const long parts = ctx.steps.along > 0.0
-                             ? std::max(1L, static_cast<long>(std::ceil(length / ctx.steps.along)))
-                             : 1L;
-      for (long k = 0; k < parts; ++k) {
-        const double s0 = t0 + (t1 - t0) * static_cast<double>(k) / static_cast<double>(parts);
-        const double s1 = t0 + (t1 - t0) * static_cast<double>(k + 1) / static_cast<double>(parts);
-        const double sm = 0.5 * (s0 + s1);
-        const Eigen::Vector3d mid = ch.a + sm * (ch.b - ch.a);
-        if (!is_seen(ctx, mid, ch.za + sm * (ch.zb - ch.za), ch.face, ch.side)) {
-          close();
-          continue;
-        }
-        current.side = ch.side;
-        current.subs.push_back({ch.face, ch.a + s0 * (ch.b - ch.a), ch.a + s1 * (ch.b - ch.a),
-                                ch.ya + s0 * (ch.yb - ch.ya), ch.ya + s1 * (ch.yb - ch.ya)});
+      // The chord's parts in the window and the polygon; the piece goes on
+      // through a chord only if it is inside from end to end.
+      std::vector<std::pair<double, double>> parts;  // by t (a back face's chord runs toward -y)
+      for (const auto& [y0, y1] : spans)
+        if (double t0 = 0.0, t1 = 0.0; clip_to_span(ch, y0, y1, t0, t1)) parts.emplace_back(t0, t1);
+      std::sort(parts.begin(), parts.end());
+      bool through = false;
+      for (const auto& [t0, t1] : parts) {
+        if (t0 > 0.0) close();
+        stretch(ch, t0, t1);
+        through = t1 >= 1.0;
+        if (!through) close();
       }
-      if (t1 < 1.0) close();
+      if (!through) close();
     }
     close();
   };
@@ -482,9 +531,9 @@ void resample(const Frames& fr, const Piece& piece, double u_plane, int first_co
 Context make_context(const Mesh& mesh, const raycast::Scene& scene, const Approach& approach,
                      const PlanOptions& options) {
   const Pose& T = approach.T_world_approach;
-  Context ctx(mesh, scene, options, T);
+  Context ctx(mesh, scene, options, approach);
   ctx.steps = steps_of(approach);
-  ctx.half_w = 0.5 * std::max(0.0, approach.width_m);
+  const double half_w = 0.5 * std::max(0.0, approach.width_m);
   const double half_h = 0.5 * std::max(0.0, approach.height_m);
   ctx.y_lo = ctx.steps.along > 0.0 ? -half_h : 0.0;
   ctx.y_hi = -ctx.y_lo;
@@ -498,13 +547,38 @@ Context make_context(const Mesh& mesh, const raycast::Scene& scene, const Approa
                     [&](size_t i) { ctx.q[i] = Rt * (mesh.vertices[i] - o); });
   double extent = 0.0;
   for (const Eigen::Vector3d& p : mesh.vertices) extent = std::max(extent, p.cwiseAbs().maxCoeff());
+  ctx.x_lo = -half_w;
+  ctx.x_hi = half_w;
+  if (approach.region.size() >= 3) {
+    double lo = approach.region.front().x(), hi = lo;
+    for (const Eigen::Vector2d& c : approach.region) {
+      lo = std::min(lo, c.x());
+      hi = std::max(hi, c.x());
+    }
+    ctx.x_lo = std::max(ctx.x_lo, lo);
+    ctx.x_hi = std::min(ctx.x_hi, hi);
+  }
+  if (approach.face_mask) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (size_t f = 0; f < mesh.triangles.size(); ++f)
+      if ((*approach.face_mask)[f] != 0)
+        for (int k = 0; k < 3; ++k) {
+          const double x = ctx.q[static_cast<size_t>(mesh.triangles[f][k])].x();
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
+    ctx.x_lo = std::max(ctx.x_lo, lo);
+    ctx.x_hi = std::min(ctx.x_hi, hi);
+  }
   // Float round-off at this size is ~6e-8 of it; this is 170 times that.
   ctx.eps = 1e-5 * std::max(extent, 1e-3);
 
   // Bucket faces by x-extent so a plane looks only at faces it can cut.
   ctx.bin_width = ctx.steps.row > 0.0 ? ctx.steps.row : 1.0;
   ctx.bins = ctx.steps.row > 0.0
-                 ? static_cast<int>(std::min(std::ceil(2.0 * ctx.half_w / ctx.bin_width), 1e8)) + 1
+                 ? static_cast<int>(std::min(
+                       std::ceil(std::max(0.0, ctx.x_hi - ctx.x_lo) / ctx.bin_width), 1e8)) +
+                       1
                  : 1;
   const size_t faces = mesh.triangles.size();
   std::vector<std::pair<int, int>> span(faces, {0, -1});
@@ -514,7 +588,7 @@ Context make_context(const Mesh& mesh, const raycast::Scene& scene, const Approa
                  x1 = ctx.q[static_cast<size_t>(t[1])].x(),
                  x2 = ctx.q[static_cast<size_t>(t[2])].x();
     const double lo = std::min({x0, x1, x2}), hi = std::max({x0, x1, x2});
-    if (hi < -ctx.half_w || lo > ctx.half_w) return;
+    if (hi < ctx.x_lo || lo > ctx.x_hi) return;
     span[f] = {ctx.bin_of(lo), ctx.bin_of(hi)};
   });
   ctx.bin_offsets.assign(static_cast<size_t>(ctx.bins) + 1, 0);
@@ -563,7 +637,7 @@ ApproachStats plan_slices(const Mesh& mesh, const raycast::Scene& scene, const A
     const double nudge = 1e-6 * std::max(ctx.steps.row, ctx.eps);
     for (const double side : {1.0, -1.0}) {
       if (!pieces.empty()) break;
-      const double beside = std::clamp(planes[k] + side * nudge, -ctx.half_w, ctx.half_w);
+      const double beside = std::clamp(planes[k] + side * nudge, ctx.x_lo, ctx.x_hi);
       if (beside == planes[k]) continue;
       long dropped = 0;
       pieces = region_pieces(ctx, beside, dropped);

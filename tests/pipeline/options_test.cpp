@@ -109,6 +109,8 @@ TEST(Options, EveryDefaultWrittenOutIsAccepted) {
       if (d.default_text.empty() || d.kind == "section" || d.kind == "list") continue;
       std::vector<Override> o = {{concrete(d.key), d.default_text}};
       if (section == "reconstruct") o.push_back({"reconstruct.capture", "."});  // required
+      if (const size_t at = d.key.find(".region_mesh."); at != std::string::npos)
+        o.push_back({concrete(d.key.substr(0, at)) + ".region_mesh.path", "patch.ply"});
       EXPECT_EQ(refused_field(o), "")
           << d.key << ": its default '" << d.default_text << "' is refused";
       ++tried;

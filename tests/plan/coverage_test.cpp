@@ -231,18 +231,43 @@ TEST(Region, APolygonRegionIsScannedAndMeasuredAlone) {
   const raycast::Scene scene(plate);
   Approach a = from_above(V::Zero(), 0.3, 0.3, 0.005, 0.005);
   a.region = {{-0.1, -0.1}, {0.12, -0.1}, {-0.1, 0.12}};
-  for (const Method method : {Method::ray_grid, Method::slice}) {
+  for (const auto& [method, spacing] :
+       {std::pair{Method::ray_grid, Spacing::plane}, std::pair{Method::ray_grid, Spacing::surface},
+        std::pair{Method::slice, Spacing::plane}}) {
+    SCOPED_TRACE(static_cast<int>(method) * 2 + static_cast<int>(spacing));
     PlanOptions po;
     po.approaches = {a};
     po.method = method;
+    po.spacing = spacing;
     const PlanResult planned = plan_toolpath(&plate, &scene, po);
     ASSERT_FALSE(planned.path.waypoints.empty());
-    EXPECT_GT(planned.approaches[0].outside_region, 0);
     for (const Waypoint& w : planned.path.waypoints) {
-      EXPECT_TRUE(in_region(a, w.u, w.v)) << w.u << " " << w.v;
       EXPECT_GE(w.u, -0.1 - 1e-9);
       EXPECT_GE(w.v, -0.1 - 1e-9);
       EXPECT_LE(w.u + w.v, 0.02 + 1e-9);
+    }
+    if (spacing == Spacing::plane && method == Method::ray_grid) {
+      EXPECT_GT(planned.approaches[0].outside_region, 0);
+      for (const Waypoint& w : planned.path.waypoints)
+        EXPECT_TRUE(in_region(a, w.u, w.v)) << w.u << " " << w.v;
+    } else {
+      // Slices and surface-spaced rows are cut at the polygon: the first row
+      // on its left edge, each row from its bottom edge to within half a
+      // step of its slanted one.
+      EXPECT_EQ(planned.approaches[0].outside_region, 0);
+      EXPECT_NEAR(planned.path.waypoints.front().u, -0.1, 1e-9);
+      for (size_t i = 0; i < planned.path.waypoints.size(); ++i) {
+        const Waypoint& w = planned.path.waypoints[i];
+        const bool first = i == 0 || planned.path.waypoints[i - 1].row != w.row;
+        const bool last =
+            i + 1 == planned.path.waypoints.size() || planned.path.waypoints[i + 1].row != w.row;
+        if (first) {
+          EXPECT_NEAR(w.v, -0.1, 1e-9) << "row " << w.row;
+        }
+        if (last) {
+          EXPECT_GE(w.u + w.v, 0.02 - 0.0025 - 1e-9) << "row " << w.row;
+        }
+      }
     }
     const CoverageReport c = measure_coverage(plate, scene, {a}, planned.path, 0.0, {});
     EXPECT_NEAR(c.region_area_m2, 0.5 * 0.22 * 0.22, 0.01 * 0.5 * 0.22 * 0.22);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -36,6 +37,42 @@ double area(const Mesh& m, const std::vector<char>& in) {
   for (size_t f = 0; f < m.triangles.size(); ++f)
     if (in[f] != 0) a += 0.5 * face_normal_area(m, static_cast<int>(f)).norm();
   return a;
+}
+
+// Whether surface point `p` on `face` lies on an edge whose other face is
+// not in `mask` (or that has none), within a micron (rays are cast in float:
+// a border found by rays is off by ~1e-8 m).
+bool on_set_border(const Mesh& m, const std::vector<char>& mask, int face, const V& p) {
+  const Eigen::Vector3i t = m.triangles[static_cast<size_t>(face)];
+  for (int k = 0; k < 3; ++k) {
+    const int a = t[k], b = t[(k + 1) % 3];
+    const V& pa = m.vertices[static_cast<size_t>(a)];
+    const V& pb = m.vertices[static_cast<size_t>(b)];
+    const double u = std::clamp((p - pa).dot(pb - pa) / (pb - pa).squaredNorm(), 0.0, 1.0);
+    if ((pa + u * (pb - pa) - p).norm() > 1e-6) continue;
+    bool inside_neighbour = false;
+    for (size_t g = 0; g < m.triangles.size(); ++g) {
+      const Eigen::Vector3i s = m.triangles[g];
+      const bool has_a = s[0] == a || s[1] == a || s[2] == a;
+      const bool has_b = s[0] == b || s[1] == b || s[2] == b;
+      if (static_cast<int>(g) != face && has_a && has_b && mask[g] != 0) inside_neighbour = true;
+    }
+    if (!inside_neighbour) return true;
+  }
+  return false;
+}
+
+// Each piece of a row (a new row, or col + 2) starts on the set's border.
+void expect_pieces_start_on_the_border(const Mesh& m, const std::vector<char>& mask,
+                                       const Toolpath& path, double standoff) {
+  for (size_t i = 0; i < path.waypoints.size(); ++i) {
+    const Waypoint& w = path.waypoints[i];
+    const bool starts =
+        i == 0 || path.waypoints[i - 1].row != w.row || w.col != path.waypoints[i - 1].col + 1;
+    if (!starts) continue;
+    const V p = w.T_world_tool * V(0, 0, standoff);
+    EXPECT_TRUE(on_set_border(m, mask, w.face, p)) << "row " << w.row << " col " << w.col;
+  }
 }
 
 // A wavy sheet, a disk of its faces picked at random: each planner's
@@ -73,9 +110,17 @@ TEST(FaceRegion, EveryPlannerKeepsToAFaceSetAndCoverageMeasuresIt) {
       po.standoff_m = 0.005;
       const PlanResult planned = plan_toolpath(&sheet, &scene, po);
       ASSERT_FALSE(planned.path.waypoints.empty());
-      EXPECT_GT(planned.approaches[0].outside_region, 0);
       EXPECT_EQ(planned.approaches[0].region_faces, std::count(mask->begin(), mask->end(), 1));
       for (const Waypoint& w : planned.path.waypoints) ASSERT_TRUE(in_face_region(ap, w.face));
+      if (method == Method::slice || spacing == Spacing::surface) {
+        // Slices and surface-spaced rows cut each piece at the set's border:
+        // it starts on an edge to a face outside the set, and nothing is
+        // made outside.
+        EXPECT_EQ(planned.approaches[0].outside_region, 0);
+        expect_pieces_start_on_the_border(sheet, *mask, planned.path, po.standoff_m);
+      } else {
+        EXPECT_GT(planned.approaches[0].outside_region, 0);
+      }
       const CoverageReport cov =
           measure_coverage(sheet, scene, {ap}, planned.path, po.standoff_m, {});
       EXPECT_EQ(static_cast<long>(cov.region_faces), planned.approaches[0].region_faces);

@@ -127,7 +127,9 @@ ApproachStats plan_ray_grid(const Mesh& mesh, const raycast::Scene& scene, const
 /// at most 1/8 of the along step apart, both ends of the rectangle included,
 /// is split into runs of consecutive waypoint hits, broken also where two
 /// hits lie more than a step apart (a wall steeper than ~83° that the rays
-/// cannot see); each run is resampled every along step of 3D arc length from
+/// cannot see) and where the row leaves the polygon or face set (a run
+/// starts and ends there, on its border to the float rays' precision,
+/// found by halving between the line rays either side); each run is resampled every along step of 3D arc length from
 /// its start, its end added when the remainder exceeds half a step, and a ray
 /// is cast at each sample's interpolated approach y. Steps are surface_steps';
 /// an along step of 0 gives one point per row at y = 0. Waypoints as

@@ -30,7 +30,9 @@ namespace nde5d::plan {
 /// long: one occlusion ray from its midpoint toward +z, up to the approach
 /// plane. A row therefore ends within a step of an overhang's shadow.
 ///
-/// Planes. Rows start at x = -width/2. The next plane is where the distance
+/// Planes. Rows start at the region's first x: -width/2, or the polygon's or
+/// face set's least x where that is inside (their greatest x ends them, as
+/// +width/2 does the rectangle's; no plane when they miss it). The next plane is where the distance
 /// on the surface since the previous one reaches the row step: the local
 /// rate dx/ds is the length-weighted median over a cut's region of |t.x|
 /// (t the unit surface tangent across the row, = sqrt(1 - n_x^2) on a face),
@@ -41,12 +43,13 @@ namespace nde5d::plan {
 /// surface (the median at one cut, applied as a step, would miss by up to
 /// a factor 2 there, and by ~5 % on a cylinder at 60°). A last row at
 /// exactly +width/2 is added when the surface distance left after the last
-/// regular row exceeds half a step. `resolution` = {rows, points} gives steps = size / (count - 1);
+/// regular row exceeds half a step (at that end of the region). `resolution` = {rows, points} gives steps = size / (count - 1);
 /// a size of 0 or a count of 1 gives one row at x = 0 or one point at y = 0 of every piece.
 ///
 /// Rows. A cut is split into pieces wherever the region ends (a boundary or
-/// hole of the mesh, a face outside the region, an occluded stretch, the
-/// rectangle's y edges). Each piece is resampled from its start at constant
+/// hole of the mesh, a face outside the region or the face set, an occluded
+/// stretch, the rectangle's y edges, the polygon's edges), each piece
+/// starting and ending exactly there. Each piece is resampled from its start at constant
 /// 3D arc length (the along-row step); its end point is added when the
 /// remainder exceeds half a step.
 ///
