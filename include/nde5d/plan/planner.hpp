@@ -129,16 +129,15 @@ ApproachStats plan_ray_grid(const Mesh& mesh, const raycast::Scene& scene, const
 /// hits lie more than a step apart (a wall steeper than ~83° that the rays
 /// cannot see) and where the row leaves the polygon or face set (a run
 /// starts and ends there, on its border to the float rays' precision,
-/// found by halving between the line rays either side); each run is resampled every along step of 3D arc length from
-/// its start, its end added when the remainder exceeds half a step, and a ray
-/// is cast at each sample's interpolated approach y. Steps are surface_steps';
-/// an along step of 0 gives one point per row at y = 0. Waypoints as
-/// plan_ray_grid's (u, v the ray's approach coordinates), but `row` counts
-/// only rows that made waypoints, and `col` steps by 1 within a run and by 2
-/// to the next run (or past a sample whose ray makes no waypoint), so no scan
-/// move crosses a gap. Stats: rays = line and sample rays cast; hits =
-/// waypoints; misses, back_faces and misses_per_row (one per row position)
-/// count the line's rays; grazing_hits the boundary rays recovered.
+/// found by halving between the line rays either side); each run is resampled every along step of
+/// 3D arc length from its start, its end added when the remainder exceeds half a step, and a ray is
+/// cast at each sample's interpolated approach y. Steps are surface_steps'; an along step of 0
+/// gives one point per row at y = 0. Waypoints as plan_ray_grid's (u, v the ray's approach
+/// coordinates), but `row` counts only rows that made waypoints, and `col` steps by 1 within a run
+/// and by 2 to the next run (or past a sample whose ray makes no waypoint), so no scan move crosses
+/// a gap. Stats: rays = line and sample rays cast; hits = waypoints; misses, back_faces and
+/// misses_per_row (one per row position) count the line's rays; grazing_hits the boundary rays
+/// recovered.
 ApproachStats plan_ray_grid_surface(const Mesh& mesh, const raycast::Scene& scene,
                                     const Approach& approach, const PlanOptions& options,
                                     int segment, std::vector<Waypoint>& out);

@@ -43,8 +43,9 @@ namespace nde5d::plan {
 /// surface (the median at one cut, applied as a step, would miss by up to
 /// a factor 2 there, and by ~5 % on a cylinder at 60°). A last row at
 /// exactly +width/2 is added when the surface distance left after the last
-/// regular row exceeds half a step (at that end of the region). `resolution` = {rows, points} gives steps = size / (count - 1);
-/// a size of 0 or a count of 1 gives one row at x = 0 or one point at y = 0 of every piece.
+/// regular row exceeds half a step (at that end of the region). `resolution` = {rows, points} gives
+/// steps = size / (count - 1); a size of 0 or a count of 1 gives one row at x = 0 or one point at y
+/// = 0 of every piece.
 ///
 /// Rows. A cut is split into pieces wherever the region ends (a boundary or
 /// hole of the mesh, a face outside the region or the face set, an occluded
