@@ -97,6 +97,7 @@ void add_extras(JobFlags& f, const CheckExtras& x) {
 }
 
 void run_check(JobFlags& f, const CheckExtras& x) {
+  f.check_out();
   add_extras(f, x);
   const pipeline::CheckJob job =
       f.naming_flags([&] { return pipeline::load_check_job(f.job_file(), f.overrides()); });

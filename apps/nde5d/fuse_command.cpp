@@ -41,6 +41,7 @@ constexpr FieldFlag kSimulateFields[] = {
 };
 
 void run_fuse(const JobFlags& f) {
+  f.check_out();
   const pipeline::FuseJob job =
       f.naming_flags([&] { return pipeline::load_fuse_job(f.job_file(), f.overrides()); });
   // A channel or defect the files contradict is found only once they are read.
@@ -60,6 +61,7 @@ void run_fuse(const JobFlags& f) {
 }
 
 void run_simulate(const JobFlags& f) {
+  f.check_out();
   const pipeline::SimulateJob job =
       f.naming_flags([&] { return pipeline::load_simulate_job(f.job_file(), f.overrides()); });
   const pipeline::SimulateSummary s = pipeline::run_simulate(job, f.out, terminal_progress().get());

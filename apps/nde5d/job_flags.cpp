@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "nde5d/core/error.hpp"
+#include "nde5d/io/staged_output.hpp"
 
 namespace nde5d::cli {
 
@@ -85,6 +86,10 @@ std::string flag_help(const FieldFlag& f, const JobFlags& flags) {
 
 }  // namespace
 
+void JobFlags::check_out() const {
+  if (!out.empty()) io::check_output_folder(out, force);
+}
+
 void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
                    std::span<const FieldFlag> fields, bool has_job, bool is_out_required) {
   if (has_job)
@@ -92,6 +97,8 @@ void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
         ->check(CLI::ExistingFile);
   CLI::Option* out = cmd.add_option("--out", flags->out, "Output folder");
   if (is_out_required) out->required();
+  cmd.add_flag("--force", flags->force,
+               "Write into --out even if it holds files and no nde5d outputs (they stay)");
   flags->fields.resize(fields.size());
   for (size_t i = 0; i < fields.size(); ++i) {
     const FieldFlag& f = fields[i];

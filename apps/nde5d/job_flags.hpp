@@ -51,9 +51,14 @@ struct JobFlags {
   /// that set each field (field, flag).
   std::vector<pipeline::Override> extra;
   std::vector<std::pair<std::string, std::string>> extra_flags;
+  bool force = false;         ///< --force: write into a folder that is not nde5d's
   bool no_view = false;       ///< nde5d run --no-view
   std::string report = "md";  ///< nde5d run --report md|html|none
   std::string from;           ///< nde5d run --from STAGE
+
+  /// Refuses --out before any work (io::check_output_folder): a non-empty
+  /// folder holding no nde5d outputs, unless --force. Throws FileError.
+  void check_out() const;
 
   /// The overrides in the order the job decoder applies them. Throws OptionError.
   [[nodiscard]] std::vector<pipeline::Override> overrides() const;

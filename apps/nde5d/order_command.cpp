@@ -22,6 +22,7 @@ constexpr FieldFlag kOrderFields[] = {
 };
 
 void run_order(const JobFlags& f) {
+  f.check_out();
   const pipeline::OrderJob job = pipeline::load_order_job(f.job_file(), f.overrides());
   const pipeline::OrderSummary s = pipeline::run_order(job, f.out);
   for (const order::Candidate& c : s.report.candidates)

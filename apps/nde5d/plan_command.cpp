@@ -58,6 +58,7 @@ void judge_plan(const pipeline::PlanSummary& s, const std::string& out) {
 }
 
 void run_plan(const JobFlags& f) {
+  f.check_out();
   const pipeline::PlanJob job = pipeline::load_plan_job(f.job_file(), f.overrides());
   const pipeline::PlanSummary s = pipeline::run_plan(job, f.out, terminal_progress().get());
   spdlog::info(
@@ -81,6 +82,7 @@ void add_plan_command(CLI::App& app, Action& action) {
 }
 
 void run_job(const JobFlags& f) {
+  f.check_out();
   const pipeline::Job job = pipeline::load_job(f.job_file(), f.overrides());
   pipeline::RunControl control;
   if (!f.from.empty()) control.from = enum_from_name<pipeline::RunStage>(f.from);

@@ -31,6 +31,7 @@ constexpr FieldFlag kPostFields[] = {
 };
 
 void run_post(const JobFlags& f) {
+  f.check_out();
   const pipeline::RobotPathJob job =
       f.naming_flags([&] { return pipeline::load_post_job(f.job_file(), f.overrides()); });
   const pipeline::RobotPathSummary s = pipeline::run_post(job, f.out, terminal_progress().get());

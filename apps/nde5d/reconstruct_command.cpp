@@ -17,6 +17,7 @@ constexpr FieldFlag kReconstructFields[] = {
 };
 
 void run_reconstruct(const JobFlags& f) {
+  f.check_out();
   const pipeline::ReconstructJob job = pipeline::load_reconstruct_job(f.job_file(), f.overrides());
   const pipeline::ReconstructSummary s =
       pipeline::run_reconstruct(job, f.out, terminal_progress().get());

@@ -21,6 +21,7 @@ constexpr FieldFlag kTimingFields[] = {
 };
 
 void run_solve(const JobFlags& f) {
+  f.check_out();
   const pipeline::RobotPathJob job =
       f.naming_flags([&] { return pipeline::load_solve_job(f.job_file(), f.overrides()); });
   const pipeline::RobotPathSummary s = pipeline::run_solve(job, f.out, terminal_progress().get());

@@ -33,6 +33,7 @@ OrderSummary run_order(const OrderJob& job, const std::filesystem::path& out_dir
                              {"total", after.total_m()},
                              {"input_total", before.total_m()}};
   report["timings"] = timings.finish();
+  report["manifest"] = out.manifest();
   out.stage("report.json", report.dump(2) + "\n");
   out.commit();
   return summary;

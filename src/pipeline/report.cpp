@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "nde5d/core/error.hpp"
+#include "nde5d/io/toolpath_io.hpp"
 
 namespace nde5d::pipeline {
 
@@ -46,6 +47,20 @@ void write_outputs(const std::filesystem::path& out_dir, nlohmann::json& report,
   io::StagedOutput out(out_dir);
   stage(out);
   report["timings"] = timings.finish();
+  report["manifest"] = out.manifest();
+  out.stage("report.json", report.dump(2) + "\n");
+  out.commit();
+}
+
+void commit_added(io::StagedOutput& out) {
+  const std::filesystem::path file = out.dir() / "report.json";
+  nlohmann::json report;
+  try {
+    report = nlohmann::json::parse(io::read_text_file(file));
+  } catch (const nlohmann::json::exception& e) {
+    throw FileError(file.string(), std::string("is not JSON: ") + e.what());
+  }
+  report["manifest"] = out.manifest();
   out.stage("report.json", report.dump(2) + "\n");
   out.commit();
 }

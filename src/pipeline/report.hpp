@@ -7,6 +7,7 @@
 #include <string>
 
 #include "nde5d/core/progress.hpp"
+#include "nde5d/io/staged_output.hpp"
 #include "nde5d/order/organizer.hpp"
 
 namespace nde5d::pipeline {
@@ -36,6 +37,11 @@ class Timings {
 /// Path, size and 64-bit XXH3 hash (`xxh3_64`) of an input file, so a report says
 /// exactly which bytes it was made from.
 nlohmann::json describe_input(const std::filesystem::path& path);
+
+/// Commits files added to an output folder (`out` in OutputMode::add: the
+/// view, the report page) with the folder's report.json staged again, its
+/// `manifest` listing them too. Throws FileError if report.json is not JSON.
+void commit_added(io::StagedOutput& out);
 
 /// The organizer's choice and every candidate it weighed, in the weight's unit.
 nlohmann::json order_report_json(const order::OrderReport& report);

@@ -19,6 +19,7 @@
 #include "nde5d/nde/formats.hpp"
 #include "nde5d/nde/image.hpp"
 #include "nde5d/viz/scene.hpp"
+#include "report.hpp"
 
 extern char** environ;
 
@@ -293,7 +294,7 @@ ReportPageSummary write_report_page(const fs::path& dir, ReportFormat format) {
     throw FileError(report_file.string(), std::string("is not JSON: ") + e.what());
   }
   std::vector<Section> page = sections(r);
-  io::StagedOutput out(dir);
+  io::StagedOutput out(dir, io::OutputMode::add);
   // The pictures made here: files beside report.md, inlined in report.html.
   std::map<std::string, std::string> made;
 
@@ -383,7 +384,7 @@ ReportPageSummary write_report_page(const fs::path& dir, ReportFormat format) {
     out.stage("report.html", text);
     summary.files.push_back("report.html");
   }
-  out.commit();
+  commit_added(out);
   return summary;
 }
 

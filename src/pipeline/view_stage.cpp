@@ -11,6 +11,7 @@
 #include "nde5d/io/toolpath_io.hpp"
 #include "nde5d/nde/formats.hpp"
 #include "nde5d/nde/image.hpp"
+#include "report.hpp"
 
 namespace nde5d::pipeline {
 
@@ -209,9 +210,9 @@ ViewSummary run_view(const fs::path& dir, const viz::Budget& budget) {
                       std::string("holds a field nde5d view cannot read: ") + e.what());
     }
   }();
-  io::StagedOutput out(dir);
+  io::StagedOutput out(dir, io::OutputMode::add);
   out.stage("scene.html", viz::scene_html(scene, budget));
-  out.commit();
+  commit_added(out);
   return summary;
 }
 

@@ -2,14 +2,20 @@
 // naming the file, field or flag, and no output at all.
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "fixtures/shapes.hpp"
 #include "nde5d/depth/virtual_camera.hpp"
@@ -385,6 +391,99 @@ TEST(CliBadInput, FaceRegions) {
                    "give at most one of faces and region_mesh", f.out);
   expect_bad_input(run(f.flags + " --mode gantry --set 'plan.approaches[0].faces=[1]'", f.dir),
                    "plan.approaches[0].faces: a gantry approach has no mesh", f.out);
+}
+
+// Output folders: a later command replaces exactly the last one's files,
+// and refuses a folder that is not nde5d's.
+TEST(CliOutputs, ALaterCommandLeavesNoStaleFileAndKeepsTheUsers) {
+  const Fixture f = make_fixture("stale");
+  ASSERT_EQ(run(f.flags, f.dir).exit_code, 0);
+  ASSERT_TRUE(fs::exists(f.out / "certificate.json"));
+  write(f.out / "notes.txt", "probe 5 MHz");
+  // `order` writes a path, no certificate: the plan's certificate of the old
+  // path must not stay beside the new one.
+  const Result r = run(
+      "order --toolpath " + (f.out / "toolpath.csv").string() + " --out " + f.out.string(), f.dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(f.out / "certificate.json"));
+  EXPECT_FALSE(fs::exists(f.out / "coverage.ply"));
+  EXPECT_EQ(read(f.out / "notes.txt"), "probe 5 MHz");
+  const auto report = nlohmann::json::parse(read(f.out / "report.json"));
+  EXPECT_EQ(report["manifest"], nlohmann::json({"report.json", "toolpath.csv", "toolpath.json"}));
+}
+
+TEST(CliBadInput, AnOutputFolderThatIsNotNde5ds) {
+  const Fixture f = make_fixture("foreign");
+  fs::create_directories(f.out);
+  write(f.out / "thesis.tex", "chapter 4");
+  const Result r = run(f.flags, f.dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(f.out.string() + ": is not empty and holds no nde5d outputs"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(f.out / "toolpath.csv"));
+  ASSERT_EQ(run(f.flags + " --force", f.dir).exit_code, 0);
+  EXPECT_TRUE(fs::exists(f.out / "toolpath.csv"));
+  EXPECT_EQ(read(f.out / "thesis.tex"), "chapter 4");
+}
+
+// Two plans of different grids and files (a raycast plan writes
+// coverage.ply, a gantry raster none) into one folder, each killed (SIGKILL)
+// at a random moment of its run, 100 times: the folder always holds one of
+// the two whole (every file its manifest lists, no other file of nde5d's,
+// the toolpath its report counts), never a mix, and the user's file survives.
+TEST(CliOutputs, AKilledRunLeavesThePreviousOutputsOrTheNewOnes) {
+  const Fixture f = make_fixture("kill");
+  const std::array<std::string, 2> flags = {
+      f.flags, f.flags + " --mode gantry --set 'plan.approaches[0].resolution=[7, 9]'"};
+  ASSERT_EQ(run(flags[0], f.dir).exit_code, 0);
+  write(f.out / "notes.txt", "probe 5 MHz");
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(run(flags[1], f.dir).exit_code, 0);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::mt19937 rng(20261222);
+  std::uniform_real_distribution<double> when(0.0, 1.3 * seconds);
+  std::set<size_t> seen;
+  int finished = 0;
+  for (int i = 0; i < 100; ++i) {
+    const std::string cmd =
+        "exec " + std::string(NDE5D_CLI) + " " + flags[i % 2] + " >/dev/null 2>&1";
+    const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+    std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    finished += WIFEXITED(status) ? 1 : 0;
+
+    SCOPED_TRACE(i);
+    const auto report = nlohmann::json::parse(read(f.out / "report.json"));
+    std::set<std::string> files = {"notes.txt"};
+    for (const auto& name : report["manifest"]) files.insert(name.get<std::string>());
+    std::set<std::string> present;
+    for (const auto& e : fs::directory_iterator(f.out))
+      present.insert(e.path().filename().string());
+    ASSERT_EQ(present, files);
+    const size_t waypoints = report["waypoints"].get<size_t>();
+    ASSERT_TRUE(waypoints == 330 || waypoints == 63) << waypoints;
+    ASSERT_EQ(fs::exists(f.out / "coverage.ply"), waypoints == 330);
+    const std::string csv = read(f.out / "toolpath.csv");
+    ASSERT_EQ(static_cast<size_t>(std::count(csv.begin(), csv.end(), '\n')), waypoints + 1);
+    ASSERT_EQ(nlohmann::json::parse(read(f.out / "toolpath.json"))["waypoints"].size(), waypoints);
+    ASSERT_EQ(read(f.out / "notes.txt"), "probe 5 MHz");
+    seen.insert(waypoints);
+  }
+  // The kills fell both before and after commits.
+  EXPECT_EQ(seen.size(), 2u);
+  EXPECT_GT(finished, 0);
+  EXPECT_LT(finished, 100);
+  // A run after them clears every killed run's staging folder.
+  ASSERT_EQ(run(flags[0], f.dir).exit_code, 0);
+  for (const auto& e : fs::directory_iterator(f.dir))
+    EXPECT_EQ(e.path().filename().string().find("out."), std::string::npos) << e.path();
 }
 
 TEST(CliBadInput, NegativeStandoff) {
