@@ -69,7 +69,7 @@ nde5d_module(io
           src/io/input_file.cpp src/io/mapped_file.cpp src/io/mesh_io.cpp src/io/mesh_repair.cpp
           src/io/open3d_reader.cpp
           src/io/ply_writer.cpp src/io/read_obj.cpp src/io/read_off.cpp src/io/read_ply.cpp
-          src/io/read_stl.cpp src/io/staged_output.cpp src/io/text_scanner.cpp
+          src/io/mesh_size.cpp src/io/read_stl.cpp src/io/staged_output.cpp src/io/text_scanner.cpp
           src/io/toolpath_io.cpp
   PUBLIC nde5d::core
   PRIVATE Open3D::Open3D TBB::tbb yaml-cpp nlohmann_json::nlohmann_json PkgConfig::turbojpeg
@@ -159,7 +159,7 @@ target_compile_definitions(nde5d_viz PRIVATE
 set_source_files_properties(src/viz/assets.cpp PROPERTIES OBJECT_DEPENDS "${NDE5D_VIEWER_FILES}")
 nde5d_module(pipeline
   SOURCES src/pipeline/certificate_report.cpp src/pipeline/check_stage.cpp src/pipeline/face_region.cpp
-          src/pipeline/job.cpp
+          src/pipeline/job.cpp src/pipeline/memory_budget.cpp
           src/pipeline/job_schema.cpp src/pipeline/nde_stage.cpp src/pipeline/order_stage.cpp
           src/pipeline/plan_stage.cpp src/pipeline/reconstruct_stage.cpp src/pipeline/report.cpp
           src/pipeline/robot_stage.cpp src/pipeline/run_stage.cpp src/pipeline/solve_report.cpp

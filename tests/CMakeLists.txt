@@ -10,6 +10,13 @@ set(NDE5D_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
 # top-level CMakeLists.txt); its top_down() needs plan::look_at_frame.
 target_sources(nde5d_fixtures PRIVATE fixtures/spacing_family.cpp)
 target_link_libraries(nde5d_fixtures PUBLIC nde5d::plan)
+# Running the CLI, and the bad-input rows its tests record (docs/bad-input.md).
+target_sources(nde5d_fixtures PRIVATE fixtures/cli.cpp)
+target_link_libraries(nde5d_fixtures PRIVATE GTest::gtest)
+target_include_directories(nde5d_fixtures PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(nde5d_fixtures PRIVATE
+  NDE5D_CLI="$<TARGET_FILE:nde5d>" NDE5D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  NDE5D_BAD_INPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/bad_input")
 
 function(nde5d_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
@@ -60,7 +67,7 @@ nde5d_test(nde_tests
   LIBS nde5d::nde nde5d::plan nde5d::order TBB::tbb PkgConfig::hdf5)
 nde5d_test(pipeline_tests
   SOURCES pipeline/certificate_report_test.cpp pipeline/chain_job_test.cpp pipeline/job_test.cpp
-          pipeline/options_test.cpp
+          pipeline/memory_budget_test.cpp pipeline/options_test.cpp
           pipeline/progress_test.cpp pipeline/reconstruct_real_test.cpp
   LIBS nde5d::pipeline)
 nde5d_test(reconstruct_family_tests

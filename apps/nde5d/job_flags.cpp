@@ -99,6 +99,10 @@ void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
   if (is_out_required) out->required();
   cmd.add_flag("--force", flags->force,
                "Write into --out even if it holds files and no nde5d outputs (they stay)");
+  cmd.add_option("--max-memory", flags->max_memory,
+                 "Refuse a job estimated to need more memory: 8 GB, 512 MB, or a % of this "
+                 "machine's")
+      ->capture_default_str();
   flags->fields.resize(fields.size());
   for (size_t i = 0; i < fields.size(); ++i) {
     const FieldFlag& f = fields[i];

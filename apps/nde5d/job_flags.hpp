@@ -51,10 +51,11 @@ struct JobFlags {
   /// that set each field (field, flag).
   std::vector<pipeline::Override> extra;
   std::vector<std::pair<std::string, std::string>> extra_flags;
-  bool force = false;         ///< --force: write into a folder that is not nde5d's
-  bool no_view = false;       ///< nde5d run --no-view
-  std::string report = "md";  ///< nde5d run --report md|html|none
-  std::string from;           ///< nde5d run --from STAGE
+  bool force = false;               ///< --force: write into a folder that is not nde5d's
+  std::string max_memory = "80 %";  ///< --max-memory: refuse jobs estimated above it
+  bool no_view = false;             ///< nde5d run --no-view
+  std::string report = "md";        ///< nde5d run --report md|html|none
+  std::string from;                 ///< nde5d run --from STAGE
 
   /// Refuses --out before any work (io::check_output_folder): a non-empty
   /// folder holding no nde5d outputs, unless --force. Throws FileError.

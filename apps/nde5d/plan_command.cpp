@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "job_flags.hpp"
 #include "nde5d/core/enum_names.hpp"
+#include "nde5d/pipeline/memory_budget.hpp"
 #include "nde5d/pipeline/plan_stage.hpp"
 #include "nde5d/pipeline/run_stage.hpp"
 
@@ -60,6 +61,8 @@ void judge_plan(const pipeline::PlanSummary& s, const std::string& out) {
 void run_plan(const JobFlags& f) {
   f.check_out();
   const pipeline::PlanJob job = pipeline::load_plan_job(f.job_file(), f.overrides());
+  pipeline::check_memory_budget(pipeline::estimate_plan_memory(job),
+                                pipeline::parse_memory_budget(f.max_memory));
   const pipeline::PlanSummary s = pipeline::run_plan(job, f.out, terminal_progress().get());
   spdlog::info(
       "{} rays: {} waypoints, {} misses, {} back faces; path {:.6f} m ({:.6f} m on the surface)",
@@ -84,6 +87,9 @@ void add_plan_command(CLI::App& app, Action& action) {
 void run_job(const JobFlags& f) {
   f.check_out();
   const pipeline::Job job = pipeline::load_job(f.job_file(), f.overrides());
+  if (job.plan)
+    pipeline::check_memory_budget(pipeline::estimate_plan_memory(*job.plan),
+                                  pipeline::parse_memory_budget(f.max_memory));
   pipeline::RunControl control;
   if (!f.from.empty()) control.from = enum_from_name<pipeline::RunStage>(f.from);
   const pipeline::RunSummary s = pipeline::run_job(job, f.out, terminal_progress().get(), control);

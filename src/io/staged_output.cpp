@@ -140,7 +140,15 @@ void check_output_folder(const fs::path& dir, bool force) {
 }
 
 StagedOutput::StagedOutput(fs::path dir, OutputMode mode) : dir_(std::move(dir)), mode_(mode) {
-  if (dir_.filename().empty()) dir_ = dir_.parent_path();  // "out/" is "out"
+  // "out/" is "out"; ".", ".." and "a/.." are named by their absolute path,
+  // so the staging folder lands beside the folder, not inside it.
+  const std::string last = dir_.filename().string();
+  if (last.empty() || last == "." || last == "..") {
+    std::error_code ec;
+    fs::path whole = fs::absolute(dir_, ec).lexically_normal();
+    if (whole.filename().empty()) whole = whole.parent_path();
+    dir_ = whole;
+  }
   staging_ = parent_of(dir_) / sibling(dir_, kStaging);
 }
 
@@ -252,6 +260,8 @@ void StagedOutput::commit() {
   committed_ = true;
   sync_path(parent_of(dir_), true);
   if (old.empty()) return;
+  // A process working in the output folder (`--out .`) follows it to the new one.
+  if (fs::equivalent(fs::current_path(ec), old, ec)) fs::current_path(dir_, ec);
   // Files the user put in the folder while this run worked are moved over;
   // then the previous folder (its outputs, and links to the user's files) goes.
   for (const fs::directory_entry& e : fs::directory_iterator(old, ec)) {

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "fixtures/cli.hpp"
 #include "fixtures/shapes.hpp"
 #include "nde5d/depth/virtual_camera.hpp"
 #include "nde5d/io/depth_io.hpp"
@@ -29,10 +30,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string err;
-};
+using Result = nde5d::fixtures::CliResult;
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::path(::testing::TempDir()) / ("nde5d_cli_" + name);
@@ -42,14 +40,7 @@ fs::path scratch(const std::string& name) {
 }
 
 Result run(const std::string& args, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string cmd =
-      std::string(NDE5D_CLI) + " " + args + " 2>" + err.string() + " >/dev/null";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(err);
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+  return nde5d::fixtures::run_cli(args, dir);
 }
 
 void write(const fs::path& path, const std::string& text) {
@@ -82,6 +73,7 @@ Fixture make_fixture(const std::string& name) {
 }
 
 void expect_bad_input(const Result& r, const std::string& needle, const fs::path& out) {
+  nde5d::fixtures::record_bad_input(r);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
@@ -417,6 +409,7 @@ TEST(CliBadInput, AnOutputFolderThatIsNotNde5ds) {
   fs::create_directories(f.out);
   write(f.out / "thesis.tex", "chapter 4");
   const Result r = run(f.flags, f.dir);
+  nde5d::fixtures::record_bad_input(r);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(f.out.string() + ": is not empty and holds no nde5d outputs"),
             std::string::npos)
@@ -484,6 +477,23 @@ TEST(CliOutputs, AKilledRunLeavesThePreviousOutputsOrTheNewOnes) {
   ASSERT_EQ(run(flags[0], f.dir).exit_code, 0);
   for (const auto& e : fs::directory_iterator(f.dir))
     EXPECT_EQ(e.path().filename().string().find("out."), std::string::npos) << e.path();
+}
+
+// A job estimated above --max-memory is refused before any work; so is a
+// budget that is not one.
+TEST(CliBadInput, AJobOverTheMemoryBudget) {
+  const Fixture f = make_fixture("memory");
+  expect_bad_input(run(f.flags + " --max-memory 1kB", f.dir), "more than --max-memory 1 kB allows",
+                   f.out);
+  expect_bad_input(run(f.flags + " --max-memory '8 parsecs'", f.dir), "--max-memory: unknown unit",
+                   f.out);
+  // A mesh whose header claims 10^9 triangles: refused on its size, not read.
+  write(f.mesh,
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1000000000\n"
+        "property list uchar int vertex_indices\nend_header\n");
+  expect_bad_input(run(f.flags, f.dir), "1e+09 triangles of panel.ply", f.out);
+  EXPECT_EQ(run(f.flags + " --max-memory 1TB", f.dir).exit_code, 2);  // then read, and refused
 }
 
 TEST(CliBadInput, NegativeStandoff) {

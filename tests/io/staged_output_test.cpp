@@ -116,6 +116,24 @@ TEST(StagedOutput, ScratchFilesAreNotCommitted) {
   EXPECT_EQ(entries(dir), std::vector<std::string>{"a.txt"});
 }
 
+// `--out .` from inside the folder: staged beside it, not in it.
+TEST(StagedOutput, TheCurrentFolderIsCommittedInPlace) {
+  const fs::path dir = fresh_dir("dot");
+  commit_run(dir, {{"toolpath.csv", "old"}});
+  write(dir / "notes.txt", "mine");
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);
+  commit_run(".", {{"toolpath.csv", "new"}});
+  EXPECT_TRUE(fs::equivalent(fs::current_path(), dir));  // in the new folder, not the removed one
+  commit_run(".", {{"scene.html", "view"}}, OutputMode::add);
+  fs::current_path(cwd);
+  EXPECT_TRUE(fs::exists(dir / "scene.html"));
+  EXPECT_EQ(read(dir / "toolpath.csv"), "new");
+  EXPECT_EQ(read(dir / "notes.txt"), "mine");
+  EXPECT_EQ(entries(dir),
+            (std::vector<std::string>{"notes.txt", "report.json", "scene.html", "toolpath.csv"}));
+}
+
 // A staged name that is a file of the user's in an nde5d folder is
 // refused, and the folder is left as it was.
 TEST(StagedOutput, AUsersFileIsNeverReplaced) {

@@ -9,16 +9,14 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "fixtures/cli.hpp"
 #include "nde5d/io/toolpath_io.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string err;
-};
+using Result = nde5d::fixtures::CliResult;
 
 class SolveCli : public ::testing::Test {
  protected:
@@ -47,16 +45,7 @@ class SolveCli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Result run(const std::string& args) {
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd =
-        std::string(NDE5D_CLI) + " solve " + args + " 2>" + err.string() + " >/dev/null";
-    const int status = std::system(cmd.c_str());
-    std::ifstream in(err);
-    std::stringstream s;
-    s << in.rdbuf();
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
-  }
+  Result run(const std::string& args) { return nde5d::fixtures::run_cli("solve " + args, dir_); }
   std::string good(const std::string& extra = "") {
     return "--toolpath " + (dir_ / "toolpath.csv").string() + " --out " + (dir_ / "out").string() +
            " --tool-xyz 0,0,0.15 " + extra;
@@ -111,6 +100,7 @@ TEST_F(SolveCli, BadInputExitsTwoWithNoOutput) {
   };
   for (const auto& [args, names] : cases) {
     const Result r = run(args);
+    nde5d::fixtures::record_bad_input(r);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
     EXPECT_NE(r.err.find(names), std::string::npos) << "want '" << names << "' in: " << r.err;
     EXPECT_FALSE(fs::exists(dir_ / "out")) << args;

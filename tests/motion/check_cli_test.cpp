@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "fixtures/cell.hpp"
+#include "fixtures/cli.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/toolpath_io.hpp"
 #include "nde5d/motion/link.hpp"
@@ -20,10 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace nde5d;
 
-struct Result {
-  int exit_code = -1;
-  std::string err;
-};
+using Result = fixtures::CliResult;
 
 std::string read(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -37,13 +35,7 @@ void write(const fs::path& path, const std::string& text) {
   out << text;
 }
 
-Result run(const std::string& args, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string cmd =
-      std::string(NDE5D_CLI) + " " + args + " 2>" + err.string() + " >/dev/null";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(err)};
-}
+Result run(const std::string& args, const fs::path& dir) { return fixtures::run_cli(args, dir); }
 
 // The cell's meshes and a linked (clean) and an unlinked (violating) path.
 struct Files {
@@ -87,6 +79,7 @@ const Files& files() {
 }
 
 void expect_bad_input(const Result& r, const std::string& needle) {
+  fixtures::record_bad_input(r);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

@@ -1,0 +1,42 @@
+#pragma once
+// Limits up front: a job whose inputs and grid would take more memory than
+// the machine gives it is refused before any work, with the estimate and
+// the option that controls it (docs/troubleshooting.md, "memory").
+
+#include <string>
+
+#include "nde5d/pipeline/job.hpp"
+
+namespace nde5d::pipeline {
+
+/// Bytes per triangle of a planned part or obstacle at peak (the mesh, its
+/// Embree scene, shading normals and the certificate's cell), and per ray
+/// of a grid (its hit and waypoint); the measurement behind them is in
+/// docs/troubleshooting.md ("too much memory").
+inline constexpr double kBytesPerTriangle = 170.0;
+inline constexpr double kBytesPerRay = 250.0;
+
+struct MemoryEstimate {
+  double bytes = 0.0;
+  std::string
+      what;  ///< its parts: "1e+07 triangles of panel.ply ~ 1.7 GB, 1e+06 grid points ~ 250 MB"
+};
+
+/// The peak memory of planning `job`: its mesh files' triangles (from their
+/// headers, io::mesh_file_triangles) and its approaches' rays. A mesh that
+/// comes from a reconstruction is not counted.
+MemoryEstimate estimate_plan_memory(const PlanJob& job);
+
+/// The machine's memory in bytes.
+double machine_memory_bytes();
+
+/// A memory budget: "8 GB", "512 MB", "16 GiB", a plain number of bytes,
+/// or "75 %" of the machine's memory. Throws OptionError(`flag`).
+double parse_memory_budget(const std::string& text, const std::string& flag = "--max-memory");
+
+/// Throws InputError naming the estimate, the budget and `flag` when the
+/// estimate exceeds the budget.
+void check_memory_budget(const MemoryEstimate& estimate, double budget_bytes,
+                         const std::string& flag = "--max-memory");
+
+}  // namespace nde5d::pipeline
