@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -96,12 +97,19 @@ namespace {
 
 constexpr int kMaxDepth = 64;
 
-Value from_yaml(const YAML::Node& node, const std::string& source, int depth) {
+// How many values a text may expand to: aliases (`*a`) repeat a node without
+// repeating its text, so `&a [1, 1]`, `&b [*a, *a]`, ... doubles the tree at
+// every line. Without aliases a value takes at least a byte of text.
+size_t max_values(std::string_view text) { return std::max<size_t>(1 << 16, 4 * text.size()); }
+
+Value from_yaml(const YAML::Node& node, const std::string& source, int depth, size_t& values_left) {
   const int line = node.Mark().line + 1;
   const auto fail = [&](const std::string& what) {
     throw FileError(source, "line " + std::to_string(line) + ": " + what);
   };
   if (depth > kMaxDepth) fail("nested deeper than " + std::to_string(kMaxDepth) + " levels");
+  if (values_left == 0) fail("aliases expand the document to too many values");
+  --values_left;
   Value out;
   switch (node.Type()) {
     case YAML::NodeType::Scalar:
@@ -109,7 +117,8 @@ Value from_yaml(const YAML::Node& node, const std::string& source, int depth) {
       break;
     case YAML::NodeType::Sequence:
       out = Value::list();
-      for (const YAML::Node& item : node) out.push_back(from_yaml(item, source, depth + 1));
+      for (const YAML::Node& item : node)
+        out.push_back(from_yaml(item, source, depth + 1, values_left));
       break;
     case YAML::NodeType::Map:
       out = Value::map();
@@ -117,7 +126,7 @@ Value from_yaml(const YAML::Node& node, const std::string& source, int depth) {
         if (!kv.first.IsScalar()) fail("a key must be a plain name");
         const std::string key = kv.first.Scalar();
         if (out.has(key)) fail("'" + key + "' is given twice");
-        out.set(key, from_yaml(kv.second, source, depth + 1));
+        out.set(key, from_yaml(kv.second, source, depth + 1, values_left));
       }
       break;
     default:  // Null, Undefined
@@ -131,7 +140,8 @@ Value from_yaml(const YAML::Node& node, const std::string& source, int depth) {
 
 Value parse_yaml(std::string_view text, const std::string& source) {
   try {
-    return from_yaml(YAML::Load(std::string(text)), source, 0);
+    size_t values_left = max_values(text);
+    return from_yaml(YAML::Load(std::string(text)), source, 0, values_left);
   } catch (const YAML::ParserException& e) {
     throw FileError(source, "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   } catch (const YAML::Exception& e) {

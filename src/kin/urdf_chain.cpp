@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include "nde5d/core/error.hpp"
 
@@ -20,14 +21,56 @@ int UrdfChain::actuated_count() const {
       std::count_if(joints.begin(), joints.end(), [](const UrdfJoint& j) { return !j.is_fixed; }));
 }
 
+namespace {
+
+// Where `text` stops being UTF-8 (its size when it is). TinyXML 2.6, under
+// liburdfdom, steps over a multi-byte character by its lead byte alone, so a
+// stray lead byte walks it past the end of the text (a heap overflow in
+// TiXmlComment::Parse, fuzz/regressions/urdf/crash-2de1fc45...).
+size_t utf8_end(std::string_view text) {
+  size_t i = 0;
+  while (i < text.size()) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const size_t n = c < 0x80             ? 1
+                     : (c & 0xE0) == 0xC0 ? 2
+                     : (c & 0xF0) == 0xE0 ? 3
+                     : (c & 0xF8) == 0xF0 ? 4
+                                          : 0;
+    if (n == 0 || (n == 2 && c < 0xC2) || i + n > text.size()) return i;
+    for (size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return i;
+    i += n;
+  }
+  return i;
+}
+
+}  // namespace
+
 UrdfChain read_urdf_chain(const std::string& path, const std::string& base_link,
                           const std::string& tip_link) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path, "cannot open URDF file");
-  std::stringstream text;
-  text << in.rdbuf();
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text.str());
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  if (const size_t bad = utf8_end(text); bad != text.size())
+    throw FileError(
+        path, "line " +
+                  std::to_string(
+                      1 + std::count(text.begin(), text.begin() + static_cast<long>(bad), '\n')) +
+                  ": not UTF-8 (byte " + std::to_string(bad) + ")");
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   if (!model) throw FileError(path, "not a valid URDF (the parser rejected it)");
+  // liburdfdom accepts joints that form a loop (a link that is its own
+  // ancestor); its links then own each other through child_links, so the
+  // model would never be freed. Drop those links when leaving.
+  struct BreakCycles {
+    urdf::ModelInterface& model;
+    ~BreakCycles() {
+      for (auto& entry : model.links_)
+        if (entry.second) entry.second->child_links.clear();
+    }
+  } break_cycles{*model};
   if (!model->getLink(base_link)) throw FileError(path, "no link named '" + base_link + "'");
   urdf::LinkConstSharedPtr link = model->getLink(tip_link);
   if (!link) throw FileError(path, "no link named '" + tip_link + "'");
@@ -36,6 +79,10 @@ UrdfChain read_urdf_chain(const std::string& path, const std::string& base_link,
   while (link->name != base_link) {
     const urdf::JointSharedPtr& j = link->parent_joint;
     if (!j) throw FileError(path, "link '" + tip_link + "' is not below '" + base_link + "'");
+    // A walk longer than the model has links has come round a loop.
+    if (chain.joints.size() >= model->links_.size())
+      throw FileError(path, "the joints above link '" + tip_link + "' form a loop (through '" +
+                                link->name + "'), never reaching '" + base_link + "'");
     UrdfJoint out;
     out.name = j->name;
     const urdf::Pose& o = j->parent_to_joint_origin_transform;

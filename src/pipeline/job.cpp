@@ -198,7 +198,15 @@ void decode_scan_sections(const Value& root, const schema::Context& ctx, Job& jo
   }
   if (!f) return;
   Value fuse = *f;
+  // The keys run sets below need a mapping; `fuse:` with nothing under it is
+  // all defaults, as for any section.
+  const auto as_map = [](Value& v, const std::string& field) {
+    if (v.is_null()) v = Value::map();
+    if (!v.is_map())
+      throw OptionError(field, "expected a mapping of options, got '" + to_flow_text(v) + "'");
+  };
   if (s) {
+    as_map(fuse, "fuse");
     for (const char* key : {"poses", "readings"})
       if (fuse.has(key))
         throw OptionError(std::string("fuse.") + key,
@@ -206,6 +214,7 @@ void decode_scan_sections(const Value& root, const schema::Context& ctx, Job& jo
                           "simulate: out to fuse a real scan's logs");
     fuse.set("poses", Value::text("poses.csv"));  // the simulation's, set by run
     if (Value* a = fuse.find("ascans")) {
+      as_map(*a, "fuse.ascans");
       if (!job.simulate->options.ascans)
         throw OptionError("fuse.ascans", "needs simulate.ascans (the simulated waveforms)");
       for (const char* key : {"data", "times"})

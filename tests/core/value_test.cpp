@@ -36,6 +36,29 @@ TEST(Value, MalformedTextNamesSourceAndLine) {
   }
 }
 
+// Nine lines of anchors stand for 9^9 values ("billion laughs", found by
+// fuzzing: fuzz/regressions/yaml_tree): refused, not copied.
+TEST(Value, AliasesThatExpandWithoutBoundAreRefused) {
+  std::string text = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (char c = 'b'; c <= 'i'; ++c) {
+    const char prev = static_cast<char>(c - 1);
+    text += std::string(1, c) + ": &" + c + " [";
+    for (int k = 0; k < 9; ++k) text += std::string(k ? ", " : "") + "*" + prev;
+    text += "]\n";
+  }
+  try {
+    parse_yaml(text, "job.yaml");
+    FAIL() << "accepted";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("job.yaml: line"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("aliases expand the document to too many values"),
+              std::string::npos)
+        << e.what();
+  }
+  // A few aliases, as job files use them, are fine.
+  EXPECT_NO_THROW(parse_yaml("a: &p [0, 0, 1]\nb: *p\nc: *p\n", "job.yaml"));
+}
+
 TEST(Value, AKeyGivenTwiceIsRefused) {
   EXPECT_THROW((void)parse_yaml("a: 1\nb: 2\na: 3\n", "job.yaml"), FileError);
 }

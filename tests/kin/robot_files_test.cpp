@@ -208,6 +208,16 @@ TEST_F(RobotFiles, EachBadUrdfIsAClearError) {
             std::string::npos);
   EXPECT_NE(error_of([&] { read_urdf_chain(good, "tool0", "base_link"); }).find("not below"),
             std::string::npos);
+  // Found by fuzzing (fuzz/regressions/urdf): joints in a loop, and a byte
+  // that is not UTF-8 (TinyXML read past the end of such text).
+  const std::string fuzzed = std::string(NDE5D_SOURCE_DIR) + "/fuzz/regressions/urdf/";
+  EXPECT_NE(
+      error_of([&] { read_urdf_chain(fuzzed + "timeout-joint-loop.urdf"); }).find("form a loop"),
+      std::string::npos);
+  EXPECT_NE(error_of([&] {
+              read_urdf_chain(fuzzed + "crash-2de1fc456b6fa75b6d64e6a96c3b4a4311eacd29");
+            }).find("not UTF-8"),
+            std::string::npos);
   const std::string prismatic = write("prismatic.urdf", R"(<robot name="p">
   <link name="base_link"/><link name="tool0"/>
   <joint name="slide" type="prismatic"><parent link="base_link"/><child link="tool0"/>

@@ -194,6 +194,11 @@ TEST(ChainJobBadInput, ErrorsNameTheField) {
   EXPECT_NE(error_of(no_robot).find("post"), std::string::npos);
   const std::string no_post = no_robot.substr(0, no_robot.find("post:"));
   EXPECT_NE(error_of(no_post + "order: {weight: time}\n").find("order.weight"), std::string::npos);
+  // A scan's fuse: that is not a table (found by fuzzing, fuzz/regressions/job_yaml: it was an
+  // internal error).
+  EXPECT_NE(error_of(job + "simulate: {}\nfuse: mm\n").find("fuse: expected a mapping"),
+            std::string::npos)
+      << error_of(job + "simulate: {}\nfuse: mm\n");
   // Face numbers name a mesh file's faces; a run planning on its reconstruction has none.
   EXPECT_NE(
       error_of(replaced(replaced(job, "mesh: {path: plate.ply}", "reconstruct: {capture: cap}"),

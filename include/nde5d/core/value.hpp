@@ -72,7 +72,8 @@ class Value {
 };
 
 /// Parses YAML (JSON is YAML too). Throws FileError(source, "line N: ...")
-/// for malformed text, a key given twice, or nesting deeper than 64.
+/// for malformed text, a key given twice, nesting deeper than 64, or aliases
+/// that expand it to more than 4 values a byte of text (at least 65536).
 Value parse_yaml(std::string_view text, const std::string& source);
 
 /// Reads and parses a YAML file; FileError naming it when it is missing,

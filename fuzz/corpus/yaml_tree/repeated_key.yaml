@@ -1,0 +1,3 @@
+plan:
+  standoff: 5 mm
+  standoff: 6 mm

@@ -1,0 +1,21 @@
+// libFuzzer target fuzz_program_fanuc_ls (docs/fuzzing.md): post::read_program for
+// Format::fanuc_ls, program NDE_SAMPLE; the input is its files, each after a line `==> NAME <==`
+// (text before the first is NDE_SAMPLE.LS). InputError is the expected refusal; anything else
+// escapes for the fuzzer to report.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz_common.hpp"
+#include "nde5d/core/error.hpp"
+#include "nde5d/post/program.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  try {
+    const auto files = nde5d::fuzz::split_files(nde5d::fuzz::as_text(data, size), "NDE_SAMPLE.LS");
+    (void)nde5d::post::read_program(files, nde5d::post::Format::fanuc_ls, "NDE_SAMPLE");
+  } catch (const nde5d::InputError& e) {
+    nde5d::fuzz::refused(e);
+  }
+  return 0;
+}
