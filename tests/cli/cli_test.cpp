@@ -492,7 +492,8 @@ TEST(CliBadInput, AJobOverTheMemoryBudget) {
         "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
         "property float y\nproperty float z\nelement face 1000000000\n"
         "property list uchar int vertex_indices\nend_header\n");
-  expect_bad_input(run(f.flags, f.dir), "1e+09 triangles of panel.ply", f.out);
+  expect_bad_input(run(f.flags + " --max-memory 16GB", f.dir), "1e+09 triangles of panel.ply",
+                   f.out);
   EXPECT_EQ(run(f.flags + " --max-memory 1TB", f.dir).exit_code, 2);  // then read, and refused
 }
 
