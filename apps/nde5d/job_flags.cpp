@@ -90,6 +90,13 @@ void JobFlags::check_out() const {
   if (!out.empty()) io::check_output_folder(out, force);
 }
 
+void add_max_memory_flag(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags) {
+  cmd.add_option("--max-memory", flags->max_memory,
+                 "Refuse a job estimated to need more memory: 8 GB, 512 MB, or a % of this "
+                 "machine's")
+      ->capture_default_str();
+}
+
 void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
                    std::span<const FieldFlag> fields, bool has_job, bool is_out_required) {
   if (has_job)
@@ -99,10 +106,7 @@ void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
   if (is_out_required) out->required();
   cmd.add_flag("--force", flags->force,
                "Write into --out even if it holds files and no nde5d outputs (they stay)");
-  cmd.add_option("--max-memory", flags->max_memory,
-                 "Refuse a job estimated to need more memory: 8 GB, 512 MB, or a % of this "
-                 "machine's")
-      ->capture_default_str();
+
   flags->fields.resize(fields.size());
   for (size_t i = 0; i < fields.size(); ++i) {
     const FieldFlag& f = fields[i];

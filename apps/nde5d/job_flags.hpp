@@ -52,7 +52,7 @@ struct JobFlags {
   std::vector<pipeline::Override> extra;
   std::vector<std::pair<std::string, std::string>> extra_flags;
   bool force = false;               ///< --force: write into a folder that is not nde5d's
-  std::string max_memory = "80 %";  ///< --max-memory: refuse jobs estimated above it
+  std::string max_memory = "80 %";  ///< plan and run --max-memory: refuse jobs estimated above it
   bool no_view = false;             ///< nde5d run --no-view
   std::string report = "md";        ///< nde5d run --report md|html|none
   std::string from;                 ///< nde5d run --from STAGE
@@ -89,8 +89,11 @@ std::unique_ptr<Progress> terminal_progress();
 /// (`nde5d --log-json FILE`). Throws FileError if it cannot be opened.
 void log_progress_json(const std::string& file);
 
+/// --max-memory, for the commands that estimate their memory (plan, run).
+void add_max_memory_flag(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags);
+
 /// Adds --job (unless `has_job` is false), --out (required unless
-/// `is_out_required` is false), every field flag and --set to `cmd`.
+/// `is_out_required` is false), --force, every field flag and --set to `cmd`.
 void add_job_flags(CLI::App& cmd, const std::shared_ptr<JobFlags>& flags,
                    std::span<const FieldFlag> fields, bool has_job = true,
                    bool is_out_required = true);

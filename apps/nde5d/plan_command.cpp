@@ -81,6 +81,7 @@ void add_plan_command(CLI::App& app, Action& action) {
   CLI::App* cmd = app.add_subcommand(
       "plan", "Plan surface waypoints from approach ray grids and order them in rows");
   add_job_flags(*cmd, flags, kPlanFields);
+  add_max_memory_flag(*cmd, flags);
   cmd->callback([flags, &action] { action = [flags] { run_plan(*flags); }; });
 }
 
@@ -130,6 +131,7 @@ void add_run_command(CLI::App& app, Action& action) {
       "run", "Run a job file: every stage it has a section for, into one folder");
   cmd->add_option("job", flags->job, "Job file (YAML)")->required()->check(CLI::ExistingFile);
   add_job_flags(*cmd, flags, {}, false);
+  add_max_memory_flag(*cmd, flags);
   cmd->add_flag("--no-view", flags->no_view, "Do not write scene.html (the run's 3D view)");
   cmd->add_option("--from", flags->from,
                   "Rerun from this stage on; earlier stages unchanged since the last run in the "
