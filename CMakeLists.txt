@@ -12,13 +12,14 @@ option(NDE5D_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(NDE5D_WERROR "Treat warnings as errors" ${NDE5D_TOP_LEVEL})
 option(NDE5D_FUZZ "Build the libFuzzer targets in fuzz/ (clang; docs/fuzzing.md)" OFF)
 if(NDE5D_FUZZ)
-  # Every object is instrumented for libFuzzer, ASan and UBSan; the fuzz
-  # build has no tests, benchmarks or CLI, and no -Werror (clang's warnings).
-  set(NDE5D_BUILD_TESTS OFF CACHE BOOL "" FORCE)
+  # Every object is instrumented for libFuzzer, ASan and UBSan: the fuzz
+  # targets and the sanitized test suite (scripts/sanitize) share one build.
+  # No benchmarks, and no -Werror (clang's warnings are not g++'s).
   set(NDE5D_BUILD_BENCH OFF CACHE BOOL "" FORCE)
   set(NDE5D_WERROR OFF CACHE BOOL "" FORCE)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)  # fuzz targets add libFuzzer's driver
 endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -180,24 +181,22 @@ nde5d_module(pipeline
 target_compile_definitions(nde5d_pipeline PRIVATE NDE5D_VERSION="${PROJECT_VERSION}")
 
 # The CLI: one source per subcommand.
-if(NOT NDE5D_FUZZ)
-  add_executable(nde5d
-    apps/nde5d/job_flags.cpp
-    apps/nde5d/check_command.cpp
-    apps/nde5d/fuse_command.cpp
-    apps/nde5d/main.cpp
-    apps/nde5d/options_command.cpp
-    apps/nde5d/order_command.cpp
-    apps/nde5d/plan_command.cpp
-    apps/nde5d/post_command.cpp
-    apps/nde5d/reconstruct_command.cpp
-    apps/nde5d/solve_command.cpp
-    apps/nde5d/tsp_command.cpp
-    apps/nde5d/view_command.cpp
-  )
-  target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog
-                        nlohmann_json::nlohmann_json nde5d_warnings)
-endif()
+add_executable(nde5d
+  apps/nde5d/job_flags.cpp
+  apps/nde5d/check_command.cpp
+  apps/nde5d/fuse_command.cpp
+  apps/nde5d/main.cpp
+  apps/nde5d/options_command.cpp
+  apps/nde5d/order_command.cpp
+  apps/nde5d/plan_command.cpp
+  apps/nde5d/post_command.cpp
+  apps/nde5d/reconstruct_command.cpp
+  apps/nde5d/solve_command.cpp
+  apps/nde5d/tsp_command.cpp
+  apps/nde5d/view_command.cpp
+)
+target_link_libraries(nde5d PRIVATE nde5d::nde5d CLI11::CLI11 spdlog::spdlog
+                      nlohmann_json::nlohmann_json nde5d_warnings)
 
 if(NDE5D_BUILD_TESTS OR NDE5D_BUILD_BENCH)
   # Shapes built in code, shared by the tests and the benchmarks.

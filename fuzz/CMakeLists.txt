@@ -27,11 +27,4 @@ foreach(format fanuc_ls kuka_krl abb_rapid urscript robodk csv)
   nde5d_fuzz(program_${format} nde5d::post)
 endforeach()
 nde5d_fuzz(yaml_tree nde5d::core)
-# The job decoder's sources capture structured bindings in lambdas (C++20,
-# P1091R3), which clang implements from 16 (Debian 12: clang-16, libclang-rt-16-dev;
-# docs/fuzzing.md).
-if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 16)
-  message(STATUS "fuzz_job_yaml skipped: src/pipeline/job.cpp needs clang 16 or later")
-else()
-  nde5d_fuzz(job_yaml nde5d::pipeline)
-endif()
+nde5d_fuzz(job_yaml nde5d::pipeline)

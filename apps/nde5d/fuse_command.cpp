@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "job_flags.hpp"
+#include "nde5d/pipeline/memory_budget.hpp"
 #include "nde5d/pipeline/nde_stage.hpp"
 
 namespace nde5d::cli {
@@ -44,6 +45,8 @@ void run_fuse(const JobFlags& f) {
   f.check_out();
   const pipeline::FuseJob job =
       f.naming_flags([&] { return pipeline::load_fuse_job(f.job_file(), f.overrides()); });
+  pipeline::check_memory_budget(pipeline::estimate_fuse_memory(job),
+                                pipeline::parse_memory_budget(f.max_memory));
   // A channel or defect the files contradict is found only once they are read.
   const pipeline::FuseSummary s =
       f.naming_flags([&] { return pipeline::run_fuse(job, f.out, terminal_progress().get()); });
@@ -77,6 +80,7 @@ void add_fuse_command(CLI::App& app, Action& action) {
   CLI::App* cmd = app.add_subcommand(
       "fuse", "The NDE image: readings placed on the part from a pose log and a readings log");
   add_job_flags(*cmd, flags, kFuseFields);
+  add_max_memory_flag(*cmd, flags);
   cmd->callback([flags, &action] { action = [flags] { run_fuse(*flags); }; });
 }
 

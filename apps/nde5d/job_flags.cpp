@@ -50,11 +50,12 @@ void JobFlags::rename(const OptionError& e) const {
         e.field().starts_with(field + "."))
       throw OptionError(flag + e.field().substr(field.size()), e.message());
   };
-  for (const auto& [field, flag] : flag_of_field) {
+  for (const auto& entry : flag_of_field) {
+    const std::string& field = entry.first;  // captured below: not a binding (clang 14)
     const bool was_given = std::any_of(fields.begin(), fields.end(), [&](const auto& f) {
       return f.first == field && !f.second.empty();
     });
-    if (was_given) rename_under(field, flag);
+    if (was_given) rename_under(field, entry.second);
   }
   for (const auto& [field, flag] : extra_flags) rename_under(field, flag);
 }

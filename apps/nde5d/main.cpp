@@ -24,9 +24,7 @@ void print_causes(const std::exception& e) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_st("nde5d"));
   spdlog::set_pattern("nde5d: %v");
 
@@ -83,6 +81,17 @@ int main(int argc, char** argv) {
     return 1;
   } catch (const std::exception& e) {
     print_causes(e);
+    return 1;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (...) {  // the logger or the flags' set-up failed: nothing else may escape
+    std::cerr << "nde5d: internal error before the command ran\n";
     return 1;
   }
 }

@@ -88,9 +88,10 @@ void add_plan_command(CLI::App& app, Action& action) {
 void run_job(const JobFlags& f) {
   f.check_out();
   const pipeline::Job job = pipeline::load_job(f.job_file(), f.overrides());
-  if (job.plan)
-    pipeline::check_memory_budget(pipeline::estimate_plan_memory(*job.plan),
-                                  pipeline::parse_memory_budget(f.max_memory));
+  // The stages run one after the other: each has its own peak.
+  const double budget = pipeline::parse_memory_budget(f.max_memory);
+  if (job.plan) pipeline::check_memory_budget(pipeline::estimate_plan_memory(*job.plan), budget);
+  if (job.fuse) pipeline::check_memory_budget(pipeline::estimate_fuse_memory(*job.fuse), budget);
   pipeline::RunControl control;
   if (!f.from.empty()) control.from = enum_from_name<pipeline::RunStage>(f.from);
   const pipeline::RunSummary s = pipeline::run_job(job, f.out, terminal_progress().get(), control);

@@ -86,7 +86,9 @@ ProgramPath read_program_path(const fs::path& file, const RobotJob& robot,
 
 CheckJob load_check_job(const std::optional<fs::path>& job_file,
                         const std::vector<Override>& overrides) {
-  const auto [root, ctx] = load_tree(job_file, overrides);
+  const JobTree tree = load_tree(job_file, overrides);
+  const Value& root = tree.root;
+  const schema::Context& ctx = tree.ctx;
   CheckJob job = decode_naming_file(job_file, [&] {
     CheckJob job;
     if (const Value* program = root.find("program_file")) {

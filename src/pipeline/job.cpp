@@ -143,8 +143,7 @@ void refuse_time_weight(const std::optional<order::OrderOptions>& o) {
 
 }  // namespace
 
-std::pair<Value, schema::Context> load_tree(const std::optional<fs::path>& job_file,
-                                            const std::vector<Override>& overrides) {
+JobTree load_tree(const std::optional<fs::path>& job_file, const std::vector<Override>& overrides) {
   Value root = Value::map();
   schema::Context ctx;
   if (job_file) {
@@ -235,7 +234,9 @@ void decode_scan_sections(const Value& root, const schema::Context& ctx, Job& jo
 }  // namespace
 
 Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override>& overrides) {
-  const auto [root, ctx] = load_tree(job_file, overrides);
+  const JobTree tree = load_tree(job_file, overrides);
+  const Value& root = tree.root;
+  const schema::Context& ctx = tree.ctx;
   Job job = decode_naming_file(job_file, [&] {
     Job job;
     // The chain starts at the capture (reconstruct:), at the part (plan:),
@@ -281,7 +282,9 @@ Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override
 
 PlanJob load_plan_job(const std::optional<fs::path>& job_file,
                       const std::vector<Override>& overrides) {
-  const auto [root, ctx] = load_tree(job_file, overrides);
+  const JobTree tree = load_tree(job_file, overrides);
+  const Value& root = tree.root;
+  const schema::Context& ctx = tree.ctx;
   return decode_naming_file(job_file, [&] {
     PlanJob job = decode_plan(root, ctx, false);
     refuse_time_weight(job.organize);
@@ -291,7 +294,9 @@ PlanJob load_plan_job(const std::optional<fs::path>& job_file,
 
 ReconstructJob load_reconstruct_job(const std::optional<fs::path>& job_file,
                                     const std::vector<Override>& overrides) {
-  const auto [root, ctx] = load_tree(job_file, overrides);
+  const JobTree tree = load_tree(job_file, overrides);
+  const Value& root = tree.root;
+  const schema::Context& ctx = tree.ctx;
   return decode_naming_file(job_file, [&] {
     const Value* r = root.find("reconstruct");
     if (!r) throw OptionError("reconstruct.capture", "is required (a folder with capture.yaml)");
@@ -301,7 +306,9 @@ ReconstructJob load_reconstruct_job(const std::optional<fs::path>& job_file,
 
 OrderJob load_order_job(const std::optional<fs::path>& job_file,
                         const std::vector<Override>& overrides) {
-  const auto [root, ctx] = load_tree(job_file, overrides);
+  const JobTree tree = load_tree(job_file, overrides);
+  const Value& root = tree.root;
+  const schema::Context& ctx = tree.ctx;
   return decode_naming_file(job_file, [&] {
     const Value* o = root.find("order");
     if (!o || !o->has("toolpath"))

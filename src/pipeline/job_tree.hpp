@@ -14,10 +14,19 @@
 namespace nde5d::pipeline {
 
 /// The job file's tree (an empty map without one) with the overrides
-/// applied, and the folder its relative paths resolve against. Unknown
-/// sections are refused. Throws FileError for a missing or malformed file.
-std::pair<Value, schema::Context> load_tree(const std::optional<std::filesystem::path>& job_file,
-                                            const std::vector<Override>& overrides);
+/// applied, and the folder its relative paths resolve against. Callers take
+/// references to its parts rather than a structured binding: clang before 16
+/// cannot capture a binding in the decoder lambdas, and the sanitizer, fuzz
+/// and clang-tidy runs use Debian 12's clang 14.
+struct JobTree {
+  Value root;
+  schema::Context ctx;
+};
+
+/// Reads the job file and applies the overrides. Unknown sections are
+/// refused. Throws FileError for a missing or malformed file.
+JobTree load_tree(const std::optional<std::filesystem::path>& job_file,
+                  const std::vector<Override>& overrides);
 
 /// Runs a decoder, naming the job file in any option error it raises.
 template <typename F>

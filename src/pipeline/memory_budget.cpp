@@ -3,7 +3,10 @@
 #include <spdlog/fmt/fmt.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
+#include <filesystem>
+#include <fstream>
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/core/units.hpp"
@@ -30,19 +33,66 @@ void add(MemoryEstimate& e, double bytes, const std::string& what) {
   e.what += (e.what.empty() ? "" : ", ") + what + " ~ " + bytes_text(bytes);
 }
 
+void mesh_bytes(MemoryEstimate& e, const MeshSource& m) {
+  const double triangles = io::mesh_file_triangles(m.path);
+  if (triangles > 0.0)
+    add(e, triangles * kBytesPerTriangle,
+        count_text(triangles) + " triangles of " + m.path.filename().string());
+}
+
+/// A text log read whole: its bytes, and its rows parsed. Rows and columns
+/// come from the first MiB (a header line and comma-separated fields).
+void add_log(MemoryEstimate& e, const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size == 0) return;
+  std::ifstream in(path, std::ios::binary);
+  std::string head(std::min<std::uintmax_t>(size, std::uintmax_t{1} << 20), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  const auto lines = static_cast<double>(std::count(head.begin(), head.end(), '\n'));
+  const std::string first = head.substr(0, head.find('\n'));
+  const auto columns = static_cast<double>(std::count(first.begin(), first.end(), ',') + 1);
+  const double bytes = static_cast<double>(size);
+  const double rows =
+      head.empty() ? 0.0 : std::max(1.0, lines) * bytes / static_cast<double>(head.size());
+  add(e, bytes + rows * (8.0 * columns + kBytesPerLogRow),
+      count_text(rows) + " rows of " + path.filename().string());
+}
+
+/// A-scans: the file read whole and its samples as 4-byte floats (at most
+/// twice the file's bytes, for 2-byte samples).
+void add_ascans(MemoryEstimate& e, const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size == 0) return;
+  add(e, 3.0 * static_cast<double>(size), "the A-scans of " + path.filename().string());
+}
+
 }  // namespace
+
+MemoryEstimate estimate_fuse_memory(const FuseJob& job) {
+  MemoryEstimate e;
+  mesh_bytes(e, job.mesh);
+  add_log(e, job.poses);
+  if (job.readings) add_log(e, *job.readings);
+  if (job.toolpath) add_log(e, *job.toolpath);
+  if (job.ascans) {
+    add_ascans(e, job.ascans->data);
+    if (job.ascans->times.extension() == ".npy")
+      add_ascans(e, job.ascans->times);
+    else
+      add_log(e, job.ascans->times);
+  }
+  return e;
+}
 
 MemoryEstimate estimate_plan_memory(const PlanJob& job) {
   MemoryEstimate e;
   std::vector<const MeshSource*> meshes;
   if (job.mesh) meshes.push_back(&*job.mesh);
   for (const MeshSource& o : job.obstacles) meshes.push_back(&o);
-  for (const MeshSource* m : meshes) {
-    const double triangles = io::mesh_file_triangles(m->path);
-    if (triangles > 0.0)
-      add(e, triangles * kBytesPerTriangle,
-          count_text(triangles) + " triangles of " + m->path.filename().string());
-  }
+  for (const MeshSource* m : meshes) mesh_bytes(e, *m);
   double rays = 0.0;
   for (const plan::Approach& a : job.plan.approaches) {
     const auto [rows, cols] = plan::grid_counts(a);
@@ -99,7 +149,7 @@ void check_memory_budget(const MemoryEstimate& estimate, double budget_bytes,
   if (estimate.bytes <= budget_bytes) return;
   throw InputError(fmt::format(
       "this job would take about {} of memory ({}), more than {} {} allows of this machine's {}: "
-      "plan fewer points or a smaller mesh (split the job), or raise {}",
+      "split the job (fewer points, a smaller mesh, shorter logs), or raise {}",
       bytes_text(estimate.bytes), estimate.what, flag, bytes_text(budget_bytes),
       bytes_text(machine_memory_bytes()), flag));
 }

@@ -113,7 +113,9 @@ nlohmann::json clock_json(const nde::ClockOffset& c) {
 
 FuseJob load_fuse_job(const std::optional<fs::path>& job_file,
                       const std::vector<Override>& overrides) {
-  const auto [root, ctx] = load_tree(job_file, overrides);
+  const JobTree tree = load_tree(job_file, overrides);
+  const Value& root = tree.root;
+  const schema::Context& ctx = tree.ctx;
   FuseJob job = decode_naming_file(job_file, [&] {
     FuseJob j;
     j.mesh = decode_mesh(root, ctx);
@@ -458,7 +460,9 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
 
 SimulateJob load_simulate_job(const std::optional<fs::path>& job_file,
                               const std::vector<Override>& overrides) {
-  const auto [root, ctx] = load_tree(job_file, overrides);
+  const JobTree tree = load_tree(job_file, overrides);
+  const Value& root = tree.root;
+  const schema::Context& ctx = tree.ctx;
   SimulateJob job = decode_naming_file(job_file, [&] {
     SimulateJob j;
     j.mesh = decode_mesh(root, ctx);

@@ -20,7 +20,9 @@ namespace fs = std::filesystem;
 
 RobotPathJob load(const std::optional<fs::path>& job_file, const std::vector<Override>& overrides,
                   bool with_post) {
-  const auto [root, ctx] = load_tree(job_file, overrides);
+  const JobTree tree = load_tree(job_file, overrides);
+  const Value& root = tree.root;
+  const schema::Context& ctx = tree.ctx;
   RobotPathJob job = decode_naming_file(job_file, [&] {
     RobotPathJob j;
     j.toolpath = decode_toolpath(root, ctx);

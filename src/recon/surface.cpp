@@ -287,10 +287,11 @@ Mesh reconstruct_surface(const std::vector<View>& views, const SurfaceOptions& o
   std::vector<double> distance(poisson->vertices_.size(), 0.0);
   if (r.max_distance_m > 0 || r.rim_distance_m > 0) {
     const o3d::KDTreeFlann tree(*cloud);
-    tbb::parallel_for(size_t{0}, poisson->vertices_.size(), [&](size_t i) {
+    const auto& vertices = poisson->vertices_;  // a binding is not captured by clang 14
+    tbb::parallel_for(size_t{0}, vertices.size(), [&](size_t i) {
       std::vector<int> idx(1);
       std::vector<double> d2(1);
-      distance[i] = tree.SearchKNN(poisson->vertices_[i], 1, idx, d2) < 1
+      distance[i] = tree.SearchKNN(vertices[i], 1, idx, d2) < 1
                         ? std::numeric_limits<double>::infinity()
                         : std::sqrt(d2[0]);
     });

@@ -991,6 +991,16 @@ TEST(CliNde, SimulatesThenFusesAndEveryReadingIsCounted) {
                             {"nde_points.ply", "nde_mesh.ply", "cscan.png", "cscan.npy"});
 }
 
+// The logs are read whole, so a fusion above --max-memory is refused before
+// they are, naming the log.
+TEST(CliBadInput, AFusionOverTheMemoryBudget) {
+  const ScanFiles s = simulated_scan("nde_memory");
+  const fs::path out = s.dir / "fused";
+  expect_bad_input(
+      run("fuse --job " + s.job.string() + " --max-memory 100kB --out " + out.string(), s.dir),
+      "rows of readings.csv", out);
+}
+
 // Every reading set aside (the probe's standoff given wrong) is no error,
 // but it is said: on the terminal and in report.json's warnings.
 TEST(CliNde, AFusionThatImagesNothingSaysSo) {

@@ -48,6 +48,28 @@ TEST(MemoryBudget, MeshSizesComeFromTheHeaders) {
   EXPECT_EQ(io::mesh_file_triangles(dir / "absent.ply"), 0.0);
 }
 
+// A log's rows are counted from its first MiB; its text and parsed rows
+// both count, and a log not written yet (a simulated scan's) does not.
+TEST(MemoryBudget, LogsAreEstimatedFromTheirHeads) {
+  const fs::path dir = scratch("logs");
+  {
+    std::ofstream readings(dir / "readings.csv");
+    readings << "t,amp,tof\n";
+    for (int i = 0; i < 200'000; ++i) readings << i * 1e-3 << ',' << (i % 97) * 0.01 << ",1.5e-6\n";
+  }
+  FuseJob job;
+  job.mesh.path = dir / "absent.ply";
+  job.poses = dir / "not_yet.csv";
+  job.readings = dir / "readings.csv";
+  const MemoryEstimate e = estimate_fuse_memory(job);
+  const auto size = static_cast<double>(fs::file_size(dir / "readings.csv"));
+  // 200,001 lines, their lengths growing: the head's rate is within 10 %.
+  const double rows = (e.bytes - size) / (3 * 8.0 + kBytesPerLogRow);
+  EXPECT_NEAR(rows, 200'001.0, 20'000.0) << e.what;
+  EXPECT_NE(e.what.find("rows of readings.csv"), std::string::npos) << e.what;
+  EXPECT_EQ(e.what.find("not_yet"), std::string::npos) << e.what;
+}
+
 TEST(MemoryBudget, BudgetsInBytesOrAShareOfTheMachine) {
   EXPECT_DOUBLE_EQ(parse_memory_budget("8 GB"), 8e9);
   EXPECT_DOUBLE_EQ(parse_memory_budget("512MB"), 512e6);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "nde5d/pipeline/job.hpp"
+#include "nde5d/pipeline/nde_stage.hpp"
 
 namespace nde5d::pipeline {
 
@@ -15,6 +16,9 @@ namespace nde5d::pipeline {
 /// docs/troubleshooting.md ("too much memory").
 inline constexpr double kBytesPerTriangle = 170.0;
 inline constexpr double kBytesPerRay = 250.0;
+/// Bytes per row of a text log once parsed, beside 8 per column (its time
+/// or index, its line number, and the reading's place on the part).
+inline constexpr double kBytesPerLogRow = 64.0;
 
 struct MemoryEstimate {
   double bytes = 0.0;
@@ -26,6 +30,13 @@ struct MemoryEstimate {
 /// headers, io::mesh_file_triangles) and its approaches' rays. A mesh that
 /// comes from a reconstruction is not counted.
 MemoryEstimate estimate_plan_memory(const PlanJob& job);
+
+/// The peak memory of fusing `job`'s logs, which are read whole: each log's
+/// text, and its rows (counted from the first MiB's lines per byte) once
+/// parsed; the A-scans' file and its samples as floats; the part's
+/// triangles. A log that does not exist yet (a simulated scan's) is not
+/// counted.
+MemoryEstimate estimate_fuse_memory(const FuseJob& job);
 
 /// The machine's memory in bytes.
 double machine_memory_bytes();
