@@ -67,8 +67,8 @@ Eigen::Matrix3d rotation_entry(const std::string& key, const Value& v, const std
   if (key == "matrix") {
     const auto m = fixed_list<9>(v, field, units::parse_number);
     Eigen::Matrix3d R;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) R(r, c) = m[static_cast<size_t>(3 * r + c)];
+    for (size_t r = 0; r < 3; ++r)
+      for (size_t c = 0; c < 3; ++c) R(r, c) = m[3 * r + c];
     return checked_rotation(R, field);
   }
   const Eigen::Vector3d a = triple(v, field, units::parse_angle);
@@ -120,7 +120,7 @@ Eigen::Vector3d parse_point(const Value& v, const std::string& field) {
 }
 
 Eigen::Vector3d parse_direction(const Value& v, const std::string& field) {
-  const Eigen::Vector3d d = triple(v, field, units::parse_number);
+  Eigen::Vector3d d = triple(v, field, units::parse_number);
   if (d.norm() < 1e-12) throw OptionError(field, "must not be the zero vector");
   return d;
 }
@@ -154,8 +154,8 @@ Pose parse_pose(const Value& v, const std::string& field) {
   if (v.is_list()) {
     const auto m = fixed_list<16>(v, field, units::parse_number);
     Eigen::Matrix4d M;
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) M(r, c) = m[static_cast<size_t>(4 * r + c)];
+    for (size_t r = 0; r < 4; ++r)
+      for (size_t c = 0; c < 4; ++c) M(r, c) = m[4 * r + c];
     if (M.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
       throw OptionError(field, "not a rigid transform: the last row must be 0 0 0 1");
     T.linear() = checked_rotation(M.topLeftCorner<3, 3>(), field);
@@ -183,7 +183,7 @@ Value encode_vector(const Eigen::Vector3d& p) {
 
 Value encode_pose(const Pose& T) {
   Value out = Value::list();
-  const Eigen::Matrix4d M = T.matrix();
+  const Eigen::Matrix4d& M = T.matrix();
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) out.push_back(Value::number(M(r, c)));
   return out;

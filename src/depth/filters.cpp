@@ -105,6 +105,7 @@ inline std::uint16_t blend(std::uint16_t x, std::uint16_t state, float alpha,
   const float xf = static_cast<float>(x);
   const float sf = static_cast<float>(state);
   const float f = std::clamp(xf * alpha + sf * one_minus_alpha, std::min(xf, sf), std::max(xf, sf));
+  // NOLINTNEXTLINE(bugprone-incorrect-roundings): f >= 0; bit-exact with librealsense
   return static_cast<std::uint16_t>(f + 0.5f);
 }
 
@@ -120,13 +121,13 @@ inline int pad4(int n) { return (n + 3) / 4 * 4; }
 /// as librealsense's sorting networks pick it (n = 2 gives the minimum).
 std::uint16_t lower_median(std::array<std::uint16_t, 9>& v, int n) {
   for (int i = 1; i < n; ++i) {  // insertion sort, n <= 9
-    const std::uint16_t key = v[static_cast<size_t>(i)];
-    int j = i - 1;
-    while (j >= 0 && v[static_cast<size_t>(j)] > key) {
-      v[static_cast<size_t>(j + 1)] = v[static_cast<size_t>(j)];
+    auto j = static_cast<size_t>(i);
+    const std::uint16_t key = v[j];
+    while (j > 0 && v[j - 1] > key) {
+      v[j] = v[j - 1];
       --j;
     }
-    v[static_cast<size_t>(j + 1)] = key;
+    v[j] = key;
   }
   return v[static_cast<size_t>((n - 1) / 2)];
 }
@@ -457,15 +458,12 @@ DisparityImage TemporalFilter::apply(const DisparityImage& in) {
     const float cur = out.data[i];
     const float prev = last_[i];
     if (is_valid(cur)) {
-      if (!is_valid(prev)) {
-        last_[i] = cur;
-        history_[i] = mask;
-      } else if (std::fabs(cur - prev) < delta) {
+      if (is_valid(prev) && std::fabs(cur - prev) < delta) {
         const float f = blend(cur, prev, alpha, one_minus_alpha);
         out.data[i] = f;
         last_[i] = f;
         history_[i] = static_cast<std::uint8_t>(history_[i] | mask);
-      } else {  // edge or motion: pass through and restart the history
+      } else {  // no previous value, or an edge or motion: pass through and restart the history
         last_[i] = cur;
         history_[i] = mask;
       }

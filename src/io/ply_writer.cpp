@@ -81,6 +81,7 @@ std::string to_ply(const Mesh& mesh, const std::vector<Eigen::Vector3d>& face_co
       for (int c = 0; c < 3; ++c)
         body.f32(mesh.vertices[static_cast<size_t>(mesh.triangles[f][k])][c]);
       for (int c = 0; c < 3; ++c)
+        // NOLINTNEXTLINE(bugprone-incorrect-roundings): clamped >= 0; keeps golden-file rounding
         body.u8(static_cast<std::uint8_t>(std::clamp(face_colors[f][c], 0.0, 1.0) * 255.0 + 0.5));
       body.f32(face_values[f]);
     }
@@ -105,6 +106,7 @@ std::string to_ply(const PointCloud& cloud) {
       for (int k = 0; k < 3; ++k) body.f32(cloud.normals[i][k]);
     if (colors)
       for (int k = 0; k < 3; ++k)
+        // NOLINTNEXTLINE(bugprone-incorrect-roundings): clamped >= 0; keeps golden-file rounding
         body.u8(static_cast<std::uint8_t>(std::clamp(cloud.colors[i][k], 0.0, 1.0) * 255.0 + 0.5));
   }
   return out;

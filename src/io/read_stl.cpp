@@ -49,16 +49,15 @@ RawMesh read_stl(const std::filesystem::path& path) {
     for (size_t t = 0; t < n; ++t, p += 50) {
       float xyz[9];
       std::memcpy(xyz, p + 12, sizeof xyz);
-      for (int c = 0; c < 3; ++c) {
+      for (size_t c = 0; c < 3; ++c) {
         if constexpr (std::endian::native == std::endian::big)
-          for (int k = 0; k < 3; ++k) {
+          for (size_t k = 0; k < 3; ++k) {
             std::uint32_t u;
             std::memcpy(&u, &xyz[3 * c + k], 4);
             u = __builtin_bswap32(u);
             std::memcpy(&xyz[3 * c + k], &u, 4);
           }
-        raw.vertices[3 * t + static_cast<size_t>(c)] =
-            Eigen::Vector3d(xyz[3 * c], xyz[3 * c + 1], xyz[3 * c + 2]);
+        raw.vertices[3 * t + c] = Eigen::Vector3d(xyz[3 * c], xyz[3 * c + 1], xyz[3 * c + 2]);
       }
       const int b = static_cast<int>(3 * t);
       raw.triangles[t] = Eigen::Vector3i(b, b + 1, b + 2);

@@ -113,7 +113,7 @@ void opw_inverse(const OpwParameters& p, const Pose& T, std::array<Joints, 8>& o
   const double r21 = R(1, 0), r22 = R(1, 1), r23 = R(1, 2);
   const double r31 = R(2, 0), r32 = R(2, 1), r33 = R(2, 2);
 
-  for (int arm = 0; arm < 4; ++arm) {
+  for (std::size_t arm = 0; arm < 4; ++arm) {
     const double sn1 = std::sin(theta1[arm]), cs1 = std::cos(theta1[arm]);
     const double s23 = std::sin(theta2[arm] + theta3[arm]);
     const double c23 = std::cos(theta2[arm] + theta3[arm]);
@@ -125,10 +125,10 @@ void opw_inverse(const OpwParameters& p, const Pose& T, std::array<Joints, 8>& o
     const double theta6 = std::atan2(r12 * s23 * cs1 + r22 * s23 * sn1 + r32 * c23,
                                      -r11 * s23 * cs1 - r21 * s23 * sn1 - r31 * c23);
     const double wrist[2][3] = {{theta4, theta5, theta6}, {theta4 + kPi, -theta5, theta6 - kPi}};
-    for (int w = 0; w < 2; ++w) {
+    for (std::size_t w = 0; w < 2; ++w) {
       const double th[6] = {theta1[arm], theta2[arm], theta3[arm],
                             wrist[w][0], wrist[w][1], wrist[w][2]};
-      Joints& q = out[static_cast<std::size_t>(arm * 2 + w)];
+      Joints& q = out[arm * 2 + w];
       for (int i = 0; i < 6; ++i)
         q[i] = wrap_pi((th[i] + p.offsets_rad[i]) * p.sign_corrections[i]);
     }

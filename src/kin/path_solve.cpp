@@ -336,7 +336,7 @@ PathSolution solve_path(const RobotModel& robot, const CellFrames& cell, const T
   }
   const std::size_t n_runs = out.runs.size();
   auto run_size = [&](std::size_t r) {
-    return static_cast<std::size_t>(out.runs[r].last - out.runs[r].first + 1);
+    return static_cast<std::size_t>(out.runs[r].last - out.runs[r].first) + 1;
   };
 
   // Rows within runs: the groups that share one tool-z turn; run r's are

@@ -188,7 +188,7 @@ void ArmChecker::check(const kin::Joints& q, std::vector<LinkApproach>& cell_app
   for (size_t l = 0; meshes_ && l + 1 < n; ++l) {
     if (!meshes_->links[l]) continue;
     LinkApproach& worst = cell_approach[l];
-    const Pose T = frames[static_cast<size_t>(arm_.links[l].frame)];
+    const Pose& T = frames[static_cast<size_t>(arm_.links[l].frame)];
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = -lo;
     for (int corner = 0; corner < 8; ++corner) {
       const Eigen::Vector3d p((corner & 1 ? meshes_->link_hi : meshes_->link_lo)[l].x(),

@@ -223,7 +223,7 @@ std::vector<TransitCandidate> transit_candidates(const Pose& start, const Eigen:
                                                  const Pose& end, const Eigen::Vector3d& up_end,
                                                  const LinkOptions& o) {
   std::vector<TransitCandidate> out;
-  const auto push = [&](std::string label, std::vector<Pose> via) {
+  const auto push = [&](std::string label, const std::vector<Pose>& via) {
     // Zero-length legs (an up leg from home, which has none) are dropped.
     std::vector<Pose> kept;
     Eigen::Vector3d last = start.translation();
@@ -288,7 +288,7 @@ std::vector<TransitCandidate> transit_candidates(const Pose& start, const Eigen:
           via.push_back(at(interpolate(start, end, t), c + o.safe_sphere->radius_m * d));
         }
         via.push_back(at(end, *b));
-        push("sphere", std::move(via));
+        push("sphere", via);
       }
     }
   }
@@ -481,7 +481,7 @@ class Linker {
   [[nodiscard]] Pose lead_point(const Waypoint& w, bool count) {
     const Eigen::Vector3d out = outward(w);
     for (int k = 1; k <= o_.retract_levels; ++k) {
-      const Pose p = translated(w.T_world_tool, k * o_.lead_m * out);
+      Pose p = translated(w.T_world_tool, k * o_.lead_m * out);
       if (o_.safety.workspace.outside_by(p.translation()) > 0.0) break;
       if (transit_test_.pose_hits(p, false) >= 0) continue;
       if (k > 1 && count) ++result_.report.leads_lengthened;

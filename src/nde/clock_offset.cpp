@@ -39,8 +39,9 @@ std::optional<double> time_of_pass(const PoseLog& log, const Eigen::Vector3d& p,
       best = dist;
       t = log.t_s[i] + f * (log.t_s[i + 1] - log.t_s[i]);
       from = i;
-    } else if (t && dist > best + reach) {
-      break;  // the pass is over
+    } else if (t && dist > best + reach) {  // NOLINT(bugprone-branch-clone): distinct stop reasons
+      // the pass is over
+      break;
     } else if (t && dist > best && f == 0.0 && best < 1e-9) {
       break;  // arrived exactly, then moved on
     }

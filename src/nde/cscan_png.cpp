@@ -95,7 +95,7 @@ std::string png_bytes(const Raster& r) {
   for (int y = 0; y < r.height; ++y) {
     raw.push_back(0);  // filter: none
     const auto* row = &r.rgb[static_cast<size_t>(y) * r.width * 3];
-    raw.insert(raw.end(), row, row + r.width * 3);
+    raw.insert(raw.end(), row, row + static_cast<size_t>(r.width) * 3);
   }
   uLongf size = compressBound(static_cast<uLong>(raw.size()));
   std::vector<std::uint8_t> z(size);
@@ -118,7 +118,7 @@ std::string png_bytes(const Raster& r) {
   std::vector<std::uint8_t> ihdr(13, 0);
   for (int k = 0; k < 4; ++k) {
     ihdr[static_cast<size_t>(k)] = static_cast<std::uint8_t>((r.width >> (24 - 8 * k)) & 0xFF);
-    ihdr[static_cast<size_t>(4 + k)] = static_cast<std::uint8_t>((r.height >> (24 - 8 * k)) & 0xFF);
+    ihdr[4 + static_cast<size_t>(k)] = static_cast<std::uint8_t>((r.height >> (24 - 8 * k)) & 0xFF);
   }
   ihdr[8] = 8;  // bit depth
   ihdr[9] = 2;  // RGB

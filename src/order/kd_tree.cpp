@@ -26,7 +26,7 @@ KdTree::KdTree(const std::vector<Eigen::Vector3d>& points) : points_(points) {
   for (int i = 0; i < n; ++i) order_[static_cast<size_t>(i)] = i;
   leaf_of_.assign(static_cast<size_t>(n), -1);
   removed_.assign(static_cast<size_t>(n), 0);
-  nodes_.reserve(static_cast<size_t>(2 * n / kLeafSize + 2));
+  nodes_.reserve(2 * static_cast<size_t>(n) / static_cast<size_t>(kLeafSize) + 2);
   if (n > 0) build(0, n, 0);
   sorted_.reserve(static_cast<size_t>(n));
   for (int q : order_) sorted_.push_back(points_[static_cast<size_t>(q)]);

@@ -197,7 +197,7 @@ motion::Certificate run_check(const CheckJob& job, const std::optional<fs::path>
     report["options"] = to_json(options);
     timings.start("check");
   }
-  const motion::Certificate certificate =
+  motion::Certificate certificate =
       motion::check_path(path, cell, safety, commanded ? &*commanded : nullptr);
   if (out_dir) {
     const nlohmann::ordered_json file = certificate_json(certificate, safety);

@@ -146,7 +146,11 @@ void reserve_with_huge_pages(std::vector<T>& v, size_t count) {
   const auto end = reinterpret_cast<uintptr_t>(v.data() + v.capacity());
   const uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
   const uintptr_t last = end & ~(kHuge - 1);
-  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+  // The aligned start as an offset into the buffer, not a pointer cast back
+  // from an integer.
+  char* const base = reinterpret_cast<char*>(v.data());
+  if (last > first)
+    madvise(base + (first - reinterpret_cast<uintptr_t>(base)), last - first, MADV_HUGEPAGE);
 }
 
 // Line rays per along step on a surface-spaced row: arc length is measured on
@@ -212,6 +216,7 @@ class SurfaceRows {
   }
   std::pair<double, raycast::Hit> border(SurfaceRow& row, double u, double v_in,
                                          const raycast::Hit& hit_in, double v_out) const;
+  void cut_at_region_border(SurfaceRow& row, double u) const;
 
   const raycast::Scene& scene_;
   const HitContext& c_;
@@ -281,6 +286,45 @@ std::pair<double, raycast::Hit> SurfaceRows::border(SurfaceRow& row, double u, d
     }
   }
   return {v_in, best};
+}
+
+// Between two line rays inside the region the row may still leave it (a
+// face set's jagged border, a polygon's corner): an own ray outside ends its
+// run there. The block of such samples becomes the two border points, the
+// row's exit and its re-entry, and the re-entry starts a new run.
+void SurfaceRows::cut_at_region_border(SurfaceRow& row, double u) const {
+  std::vector<Sample>& s = row.samples;
+  const auto outside = [&](const Sample& x) { return x.own_ray && x.ok && !inside(u, x.v, x.hit); };
+  if (std::none_of(s.begin(), s.end(), outside)) return;
+  int next_run = 0;
+  for (const Sample& x : s) next_run = std::max(next_run, x.run + 1);
+  const auto border_sample = [&](const Sample& in, double v_out, int run) {
+    auto [v, hit] = border(row, u, in.v, in.hit, v_out);
+    raycast::refine_hit(c_.mesh, {origin(u, v), c_.direction, t_max_}, hit);
+    return Sample{v, hit, run, 0, false, true};
+  };
+  std::vector<Sample> out;
+  out.reserve(s.size() + 2);
+  for (size_t i = 0; i < s.size();) {
+    if (!outside(s[i])) {
+      out.push_back(s[i++]);
+      continue;
+    }
+    size_t j = i;
+    while (j < s.size() && s[j].run == s[i].run && outside(s[j])) ++j;
+    const int run = s[i].run;
+    const Sample* before =
+        !out.empty() && out.back().run == run && out.back().ok ? &out.back() : nullptr;
+    const Sample* after = j < s.size() && s[j].run == run && s[j].ok ? &s[j] : nullptr;
+    if (before) out.push_back(border_sample(*before, s[i].v, run));
+    if (after) {
+      out.push_back(border_sample(*after, s[j - 1].v, next_run));
+      for (size_t k = j; k < s.size() && s[k].run == run; ++k) s[k].run = next_run;
+      ++next_run;
+    }
+    i = j;
+  }
+  s = std::move(out);
 }
 
 SurfaceRow SurfaceRows::walk(double u) const {
@@ -408,6 +452,7 @@ SurfaceRow SurfaceRows::walk(double u) const {
     cast_own_rays(row, first_new, u, inward);
   }
   end_run();
+  cut_at_region_border(row, u);
 
   // col: +1 along a run, +2 across a gap (a new run or a dropped sample).
   int col = -1;

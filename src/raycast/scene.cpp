@@ -65,7 +65,8 @@ struct Scene::Impl {
   }
 
   [[nodiscard]] Eigen::Vector3d vertex(unsigned i) const {
-    return {vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]};
+    const size_t k = 3 * static_cast<size_t>(i);
+    return {vertices[k], vertices[k + 1], vertices[k + 2]};
   }
 };
 
@@ -228,7 +229,7 @@ ClosestPoint Scene::closest_point(const Eigen::Vector3d& p, double max_distance_
   // and shrinks the search radius when it finds a nearer one.
   auto visit = [](RTCPointQueryFunctionArguments* args) -> bool {
     auto* st = static_cast<State*>(args->userPtr);
-    const unsigned* tri = st->scene->indices + 3 * args->primID;
+    const unsigned* tri = st->scene->indices + 3 * static_cast<size_t>(args->primID);
     const Eigen::Vector3d q = closest_point_on_triangle(
         st->query, st->scene->vertex(tri[0]), st->scene->vertex(tri[1]), st->scene->vertex(tri[2]));
     const double d = (q - st->query).norm();

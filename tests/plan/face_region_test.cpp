@@ -40,10 +40,16 @@ double area(const Mesh& m, const std::vector<char>& in) {
 }
 
 // Whether surface point `p` on `face` lies on an edge whose other face is
-// not in `mask` (or that has none), within a micron (rays are cast in float:
-// a border found by rays is off by ~1e-8 m).
+// not in `mask` (or that has none), or on a vertex of a face not in `mask`
+// (a row may cross the border through a corner), within a micron (rays are
+// cast in float: a border found by rays is off by ~1e-8 m).
 bool on_set_border(const Mesh& m, const std::vector<char>& mask, int face, const V& p) {
   const Eigen::Vector3i t = m.triangles[static_cast<size_t>(face)];
+  for (int k = 0; k < 3; ++k) {
+    if ((m.vertices[static_cast<size_t>(t[k])] - p).norm() > 1e-6) continue;
+    for (size_t g = 0; g < m.triangles.size(); ++g)
+      if (mask[g] == 0 && (m.triangles[g].array() == t[k]).any()) return true;
+  }
   for (int k = 0; k < 3; ++k) {
     const int a = t[k], b = t[(k + 1) % 3];
     const V& pa = m.vertices[static_cast<size_t>(a)];
@@ -88,7 +94,8 @@ TEST(FaceRegion, EveryPlannerKeepsToAFaceSetAndCoverageMeasuresIt) {
         fixtures::lin(-0.2, 0.2, 80), fixtures::lin(-0.2, 0.2, 80),
         [a](double x, double y) { return a * std::sin(12 * x) * std::cos(9 * y); });
     const raycast::Scene scene(sheet);
-    const Eigen::Vector2d c(at(rng), at(rng));
+    const double cx = at(rng);  // one statement each: argument order is the compiler's
+    const Eigen::Vector2d c(cx, at(rng));
     const double r = radius(rng);
     auto mask = std::make_shared<std::vector<char>>(sheet.triangles.size(), 0);
     for (size_t f = 0; f < sheet.triangles.size(); ++f)
@@ -157,7 +164,8 @@ TEST(FaceRegion, FacesNearARegionMeshAreThoseItLiesOn) {
     const Mesh sheet =
         fixtures::height_field(fixtures::lin(-0.1, 0.1, 60), fixtures::lin(-0.1, 0.1, 40),
                                [](double x, double y) { return 0.02 * std::sin(20 * x + 7 * y); });
-    const Eigen::Vector2d c(at(rng), at(rng));
+    const double cx = at(rng);  // one statement each: argument order is the compiler's
+    const Eigen::Vector2d c(cx, at(rng));
     std::vector<char> in(sheet.triangles.size(), 0);
     for (size_t f = 0; f < sheet.triangles.size(); ++f)
       in[f] = std::abs(centroid(sheet, f).x() - c.x()) < 0.03 &&
