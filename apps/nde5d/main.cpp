@@ -88,10 +88,12 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  try {  // run() reports every failure of a command; this is for its set-up
     return run(argc, argv);
-  } catch (...) {  // the logger or the flags' set-up failed: nothing else may escape
+  } catch (const std::exception& e) {
+    std::cerr << "nde5d: internal error: " << e.what() << "\n";
+  } catch (...) {
     std::cerr << "nde5d: internal error before the command ran\n";
-    return 1;
   }
+  return 1;
 }
