@@ -155,12 +155,19 @@ PointCloud remove_outliers(const PointCloud& cloud, const OutlierOptions& o) {
     out = select(cloud, sorted(kept));
   }
   if (o.radius_m > 0 && !out.points.empty()) {
+    // Kept: at least min_in_radius *other* points within the radius, as
+    // Open3D's RemoveRadiusOutliers keeps them; not that call itself, which
+    // fills a std::vector<bool> from an OpenMP loop (a data race on shared
+    // words: a sanitized run once lost every point of a four-point cloud).
     const o3d::PointCloud pcd = to_open3d(out);
-    // Open3D keeps a point when more than nb_points lie within the radius,
-    // itself included; i.e. at least min_in_radius *other* points.
-    const auto [kept_cloud, kept] =
-        pcd.RemoveRadiusOutliers(static_cast<std::size_t>(o.min_in_radius), o.radius_m);
-    out = select(out, sorted(kept));
+    const o3d::KDTreeFlann tree(pcd);
+    std::vector<size_t> kept;
+    std::vector<int> idx;
+    std::vector<double> d2;
+    for (size_t i = 0; i < out.points.size(); ++i)
+      if (tree.SearchRadius(out.points[i], o.radius_m, idx, d2) > o.min_in_radius)  // counts i
+        kept.push_back(i);
+    out = select(out, kept);
   }
   return out;
 }
