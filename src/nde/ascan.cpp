@@ -107,6 +107,10 @@ T at(std::string_view b, size_t offset) {
 
 }  // namespace
 
+size_t npy_item_bytes(std::string_view head, const std::string& source) {
+  return item_size(npy_header(head, source).descr);
+}
+
 AScans parse_npy(std::string_view b, const std::string& source) {
   const NpyHeader h = npy_header(b, source);
   if (h.fortran) throw FileError(source, "is in Fortran order; write it in C order");

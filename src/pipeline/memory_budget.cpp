@@ -11,6 +11,7 @@
 #include "nde5d/core/error.hpp"
 #include "nde5d/core/units.hpp"
 #include "nde5d/io/mesh_size.hpp"
+#include "nde5d/nde/ascan.hpp"
 #include "nde5d/plan/planner.hpp"
 
 namespace nde5d::pipeline {
@@ -60,13 +61,26 @@ void add_log(MemoryEstimate& e, const std::filesystem::path& path) {
       count_text(rows) + " rows of " + path.filename().string());
 }
 
-/// A-scans: the file read whole and its samples as 4-byte floats (at most
-/// twice the file's bytes, for 2-byte samples).
-void add_ascans(MemoryEstimate& e, const std::filesystem::path& path) {
+/// A .npy read whole and parsed: its bytes, and each value as
+/// `parsed_bytes` (A-scans become floats, times doubles). The value size
+/// comes from the header; a header that cannot be read (refused later,
+/// when the file is read) counts as 1-byte values, the worst case.
+void add_npy(MemoryEstimate& e, const std::filesystem::path& path, double parsed_bytes) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (ec || size == 0) return;
-  add(e, 3.0 * static_cast<double>(size), "the A-scans of " + path.filename().string());
+  std::ifstream in(path, std::ios::binary);
+  std::string head(std::min<std::uintmax_t>(size, std::uintmax_t{1} << 16), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  size_t item = 1;
+  try {
+    item = std::max<size_t>(1, nde::npy_item_bytes(head, path.string()));
+  } catch (const InputError&) {
+  }
+  const double bytes = static_cast<double>(size);
+  add(e, bytes * (1.0 + parsed_bytes / static_cast<double>(item)),
+      path.filename().string() + " read and parsed");
 }
 
 }  // namespace
@@ -78,9 +92,9 @@ MemoryEstimate estimate_fuse_memory(const FuseJob& job) {
   if (job.readings) add_log(e, *job.readings);
   if (job.toolpath) add_log(e, *job.toolpath);
   if (job.ascans) {
-    add_ascans(e, job.ascans->data);
+    add_npy(e, job.ascans->data, 4.0);
     if (job.ascans->times.extension() == ".npy")
-      add_ascans(e, job.ascans->times);
+      add_npy(e, job.ascans->times, 8.0);
     else
       add_log(e, job.ascans->times);
   }

@@ -165,7 +165,7 @@ PointCloud remove_outliers(const PointCloud& cloud, const OutlierOptions& o) {
     std::vector<int> idx;
     std::vector<double> d2;
     for (size_t i = 0; i < out.points.size(); ++i)
-      if (tree.SearchRadius(out.points[i], o.radius_m, idx, d2) > o.min_in_radius)  // counts i
+      if (tree.SearchRadius(out.points[i], o.radius_m, idx, d2) > o.min_in_radius)  // i among them
         kept.push_back(i);
     out = select(out, kept);
   }

@@ -12,6 +12,7 @@
 #include "nde5d/core/error.hpp"
 #include "nde5d/io/mesh_io.hpp"
 #include "nde5d/io/mesh_size.hpp"
+#include "nde5d/nde/ascan.hpp"
 
 namespace nde5d::pipeline {
 namespace {
@@ -68,6 +69,26 @@ TEST(MemoryBudget, LogsAreEstimatedFromTheirHeads) {
   EXPECT_NEAR(rows, 200'001.0, 20'000.0) << e.what;
   EXPECT_NE(e.what.find("rows of readings.csv"), std::string::npos) << e.what;
   EXPECT_EQ(e.what.find("not_yet"), std::string::npos) << e.what;
+}
+
+// A-scans count their file and their samples as floats, by the value size
+// their header gives; a header that cannot be read counts the worst case.
+TEST(MemoryBudget, AScansCountTheirSamplesAsFloats) {
+  const fs::path dir = scratch("npy");
+  const std::vector<float> values(3000, 0.5f);
+  std::ofstream(dir / "f4.npy", std::ios::binary) << nde::npy_bytes(values, 30, 100);
+  std::ofstream(dir / "i2.npy", std::ios::binary) << nde::npy_bytes(values, 30, 100, true);
+  std::ofstream(dir / "bad.npy", std::ios::binary) << std::string(500, 'x');
+  const auto estimate = [&](const std::string& name) {
+    FuseJob job;
+    job.mesh.path = dir / "absent.ply";
+    job.poses = dir / "not_yet.csv";
+    job.ascans = AScanInput{dir / name, dir / "no_times.csv", {}};
+    return estimate_fuse_memory(job).bytes / static_cast<double>(fs::file_size(dir / name));
+  };
+  EXPECT_DOUBLE_EQ(estimate("f4.npy"), 2.0);
+  EXPECT_DOUBLE_EQ(estimate("i2.npy"), 3.0);
+  EXPECT_DOUBLE_EQ(estimate("bad.npy"), 5.0);
 }
 
 TEST(MemoryBudget, BudgetsInBytesOrAShareOfTheMachine) {

@@ -30,6 +30,11 @@ struct AScans {
 /// match it (both sizes given).
 AScans parse_npy(std::string_view bytes, const std::string& source);
 
+/// The bytes per value of the .npy whose first bytes (its header at least)
+/// are `head`: 1, 2, 4 or 8, or 0 for a type parse_npy does not read. Throws
+/// FileError naming `source` for a bad or truncated header.
+size_t npy_item_bytes(std::string_view head, const std::string& source);
+
 /// The A-scans' time stamps: a CSV with a `t` column (s), or a .npy of
 /// float64 or float32 of shape (count,) or (count, 1). Throws FileError.
 std::vector<double> parse_ascan_times(std::string_view bytes, const std::string& source);

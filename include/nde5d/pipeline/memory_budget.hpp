@@ -34,7 +34,8 @@ MemoryEstimate estimate_plan_memory(const PlanJob& job);
 
 /// The peak memory of fusing `job`'s logs, which are read whole: each log's
 /// text, and its rows (counted from the first MiB's lines per byte) once
-/// parsed; the A-scans' file and its samples as floats; the part's
+/// parsed; each .npy's bytes and its values as parsed (A-scans as floats,
+/// times as doubles; the value size from its header); the part's
 /// triangles. A log that does not exist yet (a simulated scan's) is not
 /// counted.
 MemoryEstimate estimate_fuse_memory(const FuseJob& job);
