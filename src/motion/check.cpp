@@ -99,6 +99,9 @@ struct Worst {
   double clearance_m = raycast::kInfinity;
   Eigen::Vector3d where = Eigen::Vector3d::Zero();
   int body = -1;
+  // What the rules allow on top (a contact probe's body against the part).
+  double slack_m = 0.0;
+  [[nodiscard]] double judged_m() const { return clearance_m + slack_m; }
 };
 
 class Checker {
@@ -142,7 +145,10 @@ class Checker {
       const raycast::ClosestPoint c = cell_.scene(0).closest_point(tcp, probe_.query_radius_m);
       double depth = -face_s;
       if (inside[0] != 0) depth = c.face >= 0 ? c.distance : probe_.query_radius_m;
-      add(t, i, false, ViolationKind::waypoint_inside_part, depth, tcp, "part");
+      // A contact probe's TCP lies on the surface, inside it by round-off
+      // half the time; within the standoff tolerance it is where it should be.
+      if (depth > o_.standoff_tolerance_m)
+        add(t, i, false, ViolationKind::waypoint_inside_part, depth, tcp, "part");
     }
     emit_body(t, i, false, worst);
     if (commanded_ && commanded_->q[i]) {
@@ -234,14 +240,17 @@ class Checker {
         const double clearance = s - o_.probe.radius_m;
         if (b == 0 && contact && a < probe_.nose_end_a_m) {
           // The nose may come near the part by design, never into it.
-          if (s < -o_.standoff_tolerance_m && clearance < worst.clearance_m)
+          if (s < -o_.standoff_tolerance_m && clearance < worst.judged_m())
             worst = {clearance, x, b};
           continue;
         }
         if (sd.is_near && std::tie(clearance, at.waypoint, at.is_move) <
                               std::tie(t.min.distance_m, t.min.waypoint, t.min.is_move))
           t.min = {clearance, at.waypoint, at.is_move, x, cell_.name(b)};
-        if (clearance < worst.clearance_m) worst = {clearance, x, b};
+        // In contact the TCP may sit the standoff tolerance into the part
+        // (a chord over a convex stretch), and the body above it with it.
+        const double slack = b == 0 && contact ? o_.standoff_tolerance_m : 0.0;
+        if (clearance + slack < worst.judged_m()) worst = {clearance, x, b, slack};
       }
     }
   }
@@ -370,17 +379,76 @@ class Checker {
     }
     const bool crosses = cell_.scene(0).occluded(p, q, 1e-9);
     ++t.queries;
+    if (crosses && limit < 0.0) {
+      contact_line_depth(i, p, q, limit, t);
+      return;
+    }
     if (crosses) nearest = std::min(nearest, 0.0);
     if (crosses || nearest < limit)
       add(t, i, true, ViolationKind::segment_cuts_part, nearest, where, "part");
   }
 
+  // A contact probe's TCP line (standoff below its tolerance) joins two
+  // points on the surface, so on a convex stretch it dips into the part by
+  // the chord's sag: allowed down to standoff - tolerance, like the nose.
+  // The signed distance s is 1-Lipschitz, so over a span of length L with
+  // ends s_a, s_b it is at least (s_a + s_b - L) / 2: spans are halved until
+  // that bound clears the limit (one midpoint for a short scan move) or an
+  // end falls below it.
+  void contact_line_depth(size_t i, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                          double limit, Tally& t) const {
+    const Eigen::Vector3d back = -path_.waypoints[i].T_world_tool.linear().col(2);
+    const auto signed_at = [&](const Eigen::Vector3d& x) {
+      const SignedDistance sd = cell_.signed_distance(0, x, probe_.query_radius_m);
+      ++t.queries;
+      int side = sd.side;
+      if (side == 0) {  // on the surface, or farther than the radius
+        if (sd.is_near) return sd.distance_m;
+        side = cell_.is_inside(0, x, back) ? -1 : 1;
+        ++t.queries;
+      }
+      return side * (sd.is_near ? sd.distance_m : probe_.query_radius_m);
+    };
+    struct Span {
+      Eigen::Vector3d a, b;
+      double sa, sb;
+    };
+    // Shorter than this, a span's bound is taken as it is.
+    const double min_span = 0.0625 * o_.standoff_tolerance_m;
+    std::vector<Span> spans = {{p, q, signed_at(p), signed_at(q)}};
+    double deepest = raycast::kInfinity;
+    Eigen::Vector3d where = p;
+    while (!spans.empty()) {
+      const Span sp = spans.back();
+      spans.pop_back();
+      const double length = (sp.b - sp.a).norm();
+      const double bound = 0.5 * (sp.sa + sp.sb - length);
+      if (bound >= limit) continue;
+      const double end = std::min(sp.sa, sp.sb);
+      if (end < limit || length <= min_span) {
+        const double depth = end < limit ? end : bound;
+        if (depth < deepest) {
+          deepest = depth;
+          where = sp.sa <= sp.sb ? sp.a : sp.b;
+        }
+        continue;
+      }
+      const Eigen::Vector3d m = 0.5 * (sp.a + sp.b);
+      const double sm = signed_at(m);
+      spans.push_back({sp.a, m, sp.sa, sm});
+      spans.push_back({m, sp.b, sm, sp.sb});
+    }
+    if (deepest < limit) add(t, i, true, ViolationKind::segment_cuts_part, deepest, where, "part");
+  }
+
   void emit_body(Tally& t, size_t i, bool is_move, const Worst& worst) const {
     if (worst.body < 0) return;
-    if (worst.clearance_m < 0.0)
+    if (worst.judged_m() < 0.0)
       add(t, i, is_move, ViolationKind::body_collision, worst.clearance_m, worst.where,
           cell_.name(worst.body));
-    else if (worst.clearance_m < o_.clearance_m)
+    // The probe's nose ends exactly at the clearance from a flat surface
+    // under it: a shortfall within float round-off is that, not a violation.
+    else if (worst.judged_m() < o_.clearance_m - round_off_m_)
       add(t, i, is_move, ViolationKind::clearance, worst.clearance_m, worst.where,
           cell_.name(worst.body));
   }

@@ -12,6 +12,8 @@
 #include "nde5d/core/error.hpp"
 #include "nde5d/motion/check.hpp"
 #include "nde5d/motion/link.hpp"
+#include "nde5d/order/raster_order.hpp"
+#include "nde5d/plan/planner.hpp"
 #include "nde5d/raycast/scene.hpp"
 
 namespace nde5d::motion {
@@ -474,6 +476,72 @@ TEST(Check, FarCoordinatesAreRefusedAndLongMovesNotSampled) {
   const Certificate c = check_path(path, cell, o);
   EXPECT_TRUE(has(c, 0, true, ViolationKind::outside_workspace)) << describe(c);
   EXPECT_LT(c.poses_sampled, 10u);  // not the 10^6 poses of 900 m at 2.5 mm
+}
+
+// A contact probe (standoff 0, the plan's default) on a seeded family of
+// gently curved sheets, planned and ordered with defaults and left unlinked:
+// its TCP sits on the surface (inside it by round-off half the time), its
+// nose ends exactly at the clearance, and its scan moves and row changes are
+// chords that dip below convex stretches by microns. None of that is a
+// violation; a chord that dips deeper than the tolerance is.
+TEST(Check, AContactPathIsCleanWithinItsTolerance) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    const double amplitude = 0.005 + 0.025 * unit(rng);
+    const double kx = 2.0 + 6.0 * unit(rng);
+    const double ky = 2.0 + 6.0 * unit(rng);
+    const double phase = 6.0 * unit(rng);
+    const Mesh mesh = trial % 3 == 2
+                          ? fixtures::cylinder_arc(0.1 + 0.4 * unit(rng), 0.6, 0.3, 120, 60)
+                          : fixtures::height_field(
+                                fixtures::lin(-0.2, 0.2, 160), fixtures::lin(-0.2, 0.2, 160),
+                                [&](double x, double y) {
+                                  return amplitude * std::sin(kx * x + phase) * std::cos(ky * y);
+                                });
+    plan::Approach a;
+    a.T_world_approach = plan::look_at_frame({0, 0, 0.8}, {0, 0, 0}, {0, 1, 0}, "test");
+    a.width_m = 0.1;
+    a.height_m = 0.1;
+    a.resolution = std::array{25, 25};
+    plan::PlanOptions po;
+    po.approaches = {a};
+    const raycast::Scene scene(mesh);
+    const Toolpath path = order::order_rows(plan::plan_toolpath(&mesh, &scene, po).path, {});
+    ASSERT_EQ(path.waypoints.size(), 625u) << "trial " << trial;
+    const Cell cell(mesh, {});
+    SafetyOptions safety;
+    safety.standoff_m = po.standoff_m;
+    const Certificate c = check_path(path, cell, safety);
+    EXPECT_TRUE(c.ok()) << "trial " << trial << "\n" << describe(c);
+    EXPECT_EQ(c.on_surface, path.waypoints.size()) << "trial " << trial;
+  }
+  // Two contact points 40 mm apart on a cylinder of radius 0.1 m: the chord
+  // between them sags 0.04^2 / (8 * 0.1) = 2 mm into it.
+  const Mesh cylinder = fixtures::cylinder_arc(0.1, 0.6, 0.1, 400, 20);
+  const Cell cell(cylinder, {});
+  Toolpath p;
+  for (int k = 0; k < 2; ++k) {
+    const double theta = (k - 0.5) * 2.0 * std::asin(0.02 / 0.1);
+    const Eigen::Vector3d n(std::sin(theta), 0.0, std::cos(theta));
+    Waypoint w;
+    w.T_world_tool.linear().col(0) = Eigen::Vector3d::UnitY();
+    w.T_world_tool.linear().col(2) = -n;
+    w.T_world_tool.linear().col(1) = (-n).cross(Eigen::Vector3d::UnitY());
+    w.T_world_tool.translation() = 0.1 * n;
+    w.normal = n;
+    w.col = k;
+    p.waypoints.push_back(w);
+  }
+  SafetyOptions safety;
+  const Certificate c = check_path(p, cell, safety);
+  ASSERT_TRUE(has(c, 0, true, ViolationKind::segment_cuts_part)) << describe(c);
+  for (const Violation& v : c.violations) {
+    EXPECT_TRUE(v.is_move && v.waypoint == 0) << describe(c);  // the probe's face dips too
+    if (v.kind == ViolationKind::segment_cuts_part) {
+      EXPECT_NEAR(v.distance_m, -0.002, 1e-4);
+    }
+  }
 }
 
 }  // namespace
