@@ -73,14 +73,14 @@ nde5d_module(core
           src/core/toolpath.cpp
           src/core/schema.cpp src/core/units.cpp src/core/value.cpp
   PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp)
+  PRIVATE yaml-cpp TBB::tbb)
 target_include_directories(nde5d_core SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 nde5d_module(io
   SOURCES src/io/atomic_write.cpp src/io/capture_yaml.cpp src/io/csv_rows.cpp src/io/depth_tiff.cpp src/io/image_io.cpp
           src/io/input_file.cpp src/io/mapped_file.cpp src/io/mesh_io.cpp src/io/mesh_repair.cpp
           src/io/open3d_reader.cpp
           src/io/ply_writer.cpp src/io/read_obj.cpp src/io/read_off.cpp src/io/read_ply.cpp
-          src/io/mesh_size.cpp src/io/read_stl.cpp src/io/staged_output.cpp src/io/text_scanner.cpp
+          src/io/mesh_size.cpp src/io/npy.cpp src/io/read_stl.cpp src/io/staged_output.cpp src/io/text_scanner.cpp
           src/io/toolpath_io.cpp
   PUBLIC nde5d::core
   PRIVATE Open3D::Open3D TBB::tbb yaml-cpp nlohmann_json::nlohmann_json PkgConfig::turbojpeg
@@ -144,7 +144,7 @@ nde5d_module(nde
   SOURCES src/nde/ascan.cpp src/nde/clock_offset.cpp src/nde/detrend.cpp src/nde/cscan_png.cpp src/nde/fuse.cpp src/nde/image.cpp
           src/nde/logs.cpp src/nde/nde_file.cpp src/nde/options_schema.cpp src/nde/ply_in.cpp src/nde/ply_out.cpp
           src/nde/simulate.cpp
-  PUBLIC nde5d::core nde5d::raycast nde5d::kin
+  PUBLIC nde5d::core nde5d::io nde5d::raycast nde5d::kin
   PRIVATE TBB::tbb ZLIB::ZLIB PkgConfig::hdf5 nlohmann_json::nlohmann_json)
 nde5d_module(post
   SOURCES src/post/abb_rapid.cpp src/post/common.cpp src/post/fanuc_ls.cpp src/post/kuka_krl.cpp

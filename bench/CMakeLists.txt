@@ -2,15 +2,20 @@ find_package(benchmark REQUIRED)
 
 # The bare-Embree reference loops live here, beside the figures they check.
 add_library(nde5d_bench_reference STATIC bare_embree.cpp)
-target_link_libraries(nde5d_bench_reference PUBLIC nde5d::core PRIVATE embree TBB::tbb nde5d_warnings)
+target_link_libraries(nde5d_bench_reference PUBLIC nde5d::core nde5d::raycast PRIVATE embree TBB::tbb
+                      nde5d_warnings)
 
 add_executable(bench_ray_grid ray_grid_bench.cpp)
 target_link_libraries(bench_ray_grid PRIVATE nde5d::plan nde5d_bench_reference nde5d_fixtures
                       benchmark::benchmark TBB::tbb nde5d_warnings)
 
-add_executable(bench_large_mesh large_mesh_bench.cpp)
-target_link_libraries(bench_large_mesh PRIVATE nde5d::plan nde5d::io nde5d::order
-                      nde5d_bench_reference nde5d_fixtures TBB::tbb nde5d_warnings)
+# The CLI end to end on a 10M-triangle part, each stage beside its bare reference.
+add_executable(bench_end_to_end end_to_end_bench.cpp)
+target_link_libraries(bench_end_to_end PRIVATE nde5d::io nde5d_bench_reference nde5d_fixtures Open3D::Open3D
+                      nlohmann_json::nlohmann_json TBB::tbb nde5d_warnings)
+target_include_directories(bench_end_to_end SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
+target_compile_definitions(bench_end_to_end PRIVATE NDE5D_CLI="$<TARGET_FILE:nde5d>")
+add_dependencies(bench_end_to_end nde5d)
 
 add_executable(bench_tsp tsp_bench.cpp)
 target_link_libraries(bench_tsp PRIVATE nde5d::order nde5d_warnings)

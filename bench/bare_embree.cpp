@@ -7,11 +7,15 @@
 
 #include <cmath>
 
+#include "nde5d/raycast/scene.hpp"
+
 namespace nde5d::bench {
 
 struct BareEmbree::Impl {
   RTCDevice device = rtcNewDevice("verbose=0");
   RTCScene scene = rtcNewScene(device);
+  const float* vertices = nullptr;
+  const unsigned* indices = nullptr;
   ~Impl() {
     rtcReleaseScene(scene);
     rtcReleaseDevice(device);
@@ -28,6 +32,8 @@ BareEmbree::BareEmbree(const Mesh& mesh) : impl_(std::make_unique<Impl>()) {
     for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(mesh.vertices[i][k]);
   for (size_t i = 0; i < mesh.triangles.size(); ++i)
     for (int k = 0; k < 3; ++k) t[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
+  impl_->vertices = v;
+  impl_->indices = t;
   rtcCommitGeometry(g);
   rtcAttachGeometry(impl_->scene, g);
   rtcReleaseGeometry(g);
@@ -81,6 +87,79 @@ std::pair<long, double> BareEmbree::cast_grid(const Eigen::Vector3d& corner,
   return total.combine([](auto a, auto b) {
     return std::pair{a.first + b.first, a.second + b.second};
   });
+}
+
+std::pair<long, double> BareEmbree::closest_points(const std::vector<Eigen::Vector3d>& points,
+                                                   double radius) const {
+  struct Query {
+    const Impl* s;
+    Eigen::Vector3d p;
+    double best;
+    bool found;
+  };
+  auto visit = [](RTCPointQueryFunctionArguments* args) -> bool {
+    auto* q = static_cast<Query*>(args->userPtr);
+    const unsigned* t = q->s->indices + 3 * static_cast<size_t>(args->primID);
+    const auto vertex = [&](unsigned i) {
+      const float* v = q->s->vertices + 3 * static_cast<size_t>(i);
+      return Eigen::Vector3d(v[0], v[1], v[2]);
+    };
+    const double d =
+        (raycast::closest_point_on_triangle(q->p, vertex(t[0]), vertex(t[1]), vertex(t[2])) - q->p)
+            .norm();
+    if (d >= q->best) return false;
+    q->best = d;
+    q->found = true;
+    args->query->radius = static_cast<float>(d);
+    return true;
+  };
+  tbb::combinable<std::pair<long, double>> total([] { return std::pair<long, double>{0, 0.0}; });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 256), [&](const auto& r) {
+    auto& acc = total.local();
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      Query q{impl_.get(), points[i], radius, false};
+      alignas(16) RTCPointQuery query{};
+      query.x = static_cast<float>(q.p.x());
+      query.y = static_cast<float>(q.p.y());
+      query.z = static_cast<float>(q.p.z());
+      query.radius = static_cast<float>(radius);
+      RTCPointQueryContext context;
+      rtcInitPointQueryContext(&context);
+      rtcPointQuery(impl_->scene, &query, &context, visit, &q);
+      if (q.found) {
+        ++acc.first;
+        acc.second += q.best;
+      }
+    }
+  });
+  return total.combine([](auto a, auto b) {
+    return std::pair{a.first + b.first, a.second + b.second};
+  });
+}
+
+long BareEmbree::occluded(const std::vector<Eigen::Vector3d>& origins, const Eigen::Vector3d& dir,
+                          double length) const {
+  tbb::combinable<long> total([] { return 0L; });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size(), 256), [&](const auto& r) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    long& blocked = total.local();
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      RTCRay ray{};
+      ray.org_x = static_cast<float>(origins[i].x());
+      ray.org_y = static_cast<float>(origins[i].y());
+      ray.org_z = static_cast<float>(origins[i].z());
+      ray.dir_x = static_cast<float>(dir.x());
+      ray.dir_y = static_cast<float>(dir.y());
+      ray.dir_z = static_cast<float>(dir.z());
+      ray.tnear = 0.0f;
+      ray.tfar = static_cast<float>(length);
+      ray.mask = 0xFFFFFFFFu;
+      rtcOccluded1(impl_->scene, &ctx, &ray);
+      blocked += ray.tfar == -INFINITY ? 1 : 0;
+    }
+  });
+  return total.combine([](long a, long b) { return a + b; });
 }
 
 }  // namespace nde5d::bench

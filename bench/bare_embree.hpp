@@ -5,6 +5,8 @@
 // tiles, hits counted and nothing else.
 
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "nde5d/core/mesh.hpp"
 
@@ -19,6 +21,14 @@ class BareEmbree {
   std::pair<long, double> cast_grid(const Eigen::Vector3d& corner, const Eigen::Vector3d& step_row,
                                     const Eigen::Vector3d& step_col, const Eigen::Vector3d& dir,
                                     int rows, int cols) const;
+  /// The nearest surface point of each query point within `radius` (Embree's
+  /// point query, the radius shrunk on each nearer triangle); returns the
+  /// number found and the sum of their distances.
+  std::pair<long, double> closest_points(const std::vector<Eigen::Vector3d>& points,
+                                         double radius) const;
+  /// One occlusion ray per origin along `dir` up to `length`; returns how many are blocked.
+  long occluded(const std::vector<Eigen::Vector3d>& origins, const Eigen::Vector3d& dir,
+                double length) const;
 
  private:
   struct Impl;

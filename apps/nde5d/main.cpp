@@ -5,14 +5,36 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <iostream>
 #include <new>
+#include <string>
 
 #include "commands.hpp"
 #include "job_flags.hpp"
 #include "nde5d/core/error.hpp"
 
 namespace {
+
+// A large part's arrays are hundreds of MB each (a 10M-triangle mesh, its
+// edges, normals, scene, coverage samples), and with 4 kB pages much of the
+// time is the kernel's page faults on first touch. glibc backs its large
+// allocations with transparent huge pages when the tunable
+// glibc.malloc.hugetlb=1 is set, and it reads tunables only at start-up: so
+// the CLI sets it and executes itself once more (docs/scaling.md: the
+// 10M-triangle plan, 24.5 s -> 18.6 s). NDE5D_NO_HUGE_PAGES=1 leaves it out;
+// where exec fails, the command runs as it is.
+void use_huge_pages(char** argv) {
+  if (std::getenv("NDE5D_NO_HUGE_PAGES") != nullptr) return;
+  const char* given = std::getenv("GLIBC_TUNABLES");
+  std::string tunables = given != nullptr ? given : "";
+  if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  tunables += tunables.empty() ? "glibc.malloc.hugetlb=1" : ":glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+}
 
 // One line per cause, outermost first (std::throw_with_nested chains).
 void print_causes(const std::exception& e) {
@@ -88,6 +110,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  use_huge_pages(argv);
   try {  // run() reports every failure of a command; this is for its set-up
     return run(argc, argv);
   } catch (const std::exception& e) {

@@ -19,6 +19,8 @@ constexpr FieldFlag kOrderFields[] = {
     {"--time", "order.time_limit", FieldFlag::value},
     {"--seed", "order.seed", FieldFlag::value},
     {"--max-kicks", "order.max_kicks", FieldFlag::value},
+    {"--toolpath-csv", "output.toolpath_csv", FieldFlag::value},
+    {"--toolpath-json", "output.toolpath_json", FieldFlag::toggle},
 };
 
 void run_order(const JobFlags& f) {
@@ -27,9 +29,9 @@ void run_order(const JobFlags& f) {
   const pipeline::OrderSummary s = pipeline::run_order(job, f.out);
   for (const order::Candidate& c : s.report.candidates)
     spdlog::info("{:<13} {:.6f} ({:.3f} s)", order::to_string(c.method), c.cost, c.seconds);
-  spdlog::info(
-      "chose {}: {} waypoints, cost {:.6f}; wrote {}/toolpath.csv, toolpath.json, report.json",
-      order::to_string(s.report.chosen), s.path.waypoints.size(), s.report.cost, f.out);
+  spdlog::info("chose {}: {} waypoints, cost {:.6f}; wrote {}/{}, report.json",
+               order::to_string(s.report.chosen), s.path.waypoints.size(), s.report.cost, f.out,
+               fmt::join(job.files.names(s.path.waypoints.size()), ", "));
 }
 
 }  // namespace

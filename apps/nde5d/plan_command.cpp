@@ -27,6 +27,14 @@ constexpr FieldFlag kPlanFields[] = {
     {"--step", "plan.approaches[0].step", FieldFlag::list},
     {"--max-distance", "plan.approaches[0].max_distance", FieldFlag::value},
     {"--mode", "plan.approaches[0].mode", FieldFlag::value},
+    {"--toolpath-csv", "output.toolpath_csv", FieldFlag::value},
+    {"--toolpath-json", "output.toolpath_json", FieldFlag::toggle},
+};
+
+// The run's own flags: the files of the path it writes.
+constexpr FieldFlag kRunFields[] = {
+    {"--toolpath-csv", "output.toolpath_csv", FieldFlag::value},
+    {"--toolpath-json", "output.toolpath_json", FieldFlag::toggle},
 };
 
 // A linked path must be safe, and a plan must reach the coverage its job
@@ -68,7 +76,8 @@ void run_plan(const JobFlags& f) {
       "{} rays: {} waypoints, {} misses, {} back faces; path {:.6f} m ({:.6f} m on the surface)",
       s.rays, s.path.waypoints.size(), s.misses, s.back_faces, s.length.total_m(),
       s.length.surface_m);
-  spdlog::info("wrote {}/toolpath.csv, toolpath.json, {}report.json", f.out,
+  spdlog::info("wrote {}/{}, {}report.json", f.out,
+               fmt::join(job.files.names(s.path.waypoints.size()), ", "),
                s.coverage ? "coverage.ply, " : "");
   for (const std::string& w : s.warnings) spdlog::warn("{}", w);
   judge_plan(s, f.out);
@@ -104,7 +113,8 @@ void run_job(const JobFlags& f) {
                  s.plan->path.waypoints.size(), s.plan->length.total_m(), s.plan->length.surface_m);
   if (s.reconstruct) spdlog::info("wrote {}/mesh.ply, cloud.ply", f.out);
   if (s.plan)
-    spdlog::info("wrote {}/toolpath.csv, toolpath.json, certificate.json{}", f.out,
+    spdlog::info("wrote {}/{}, certificate.json{}", f.out,
+                 fmt::join(job.files.names(s.plan->path.waypoints.size()), ", "),
                  s.plan->coverage ? ", coverage.ply" : "");
   if (s.robot)
     spdlog::info("robot: {} unreachable waypoints; scan time {:.1f} s; wrote {}/joints.csv",
@@ -131,7 +141,7 @@ void add_run_command(CLI::App& app, Action& action) {
   CLI::App* cmd = app.add_subcommand(
       "run", "Run a job file: every stage it has a section for, into one folder");
   cmd->add_option("job", flags->job, "Job file (YAML)")->required()->check(CLI::ExistingFile);
-  add_job_flags(*cmd, flags, {}, false);
+  add_job_flags(*cmd, flags, kRunFields, false);
   add_max_memory_flag(*cmd, flags);
   cmd->add_flag("--no-view", flags->no_view, "Do not write scene.html (the run's 3D view)");
   cmd->add_option("--from", flags->from,

@@ -253,7 +253,7 @@ OrientReport orient_faces(Mesh& mesh) {
   std::vector<std::uint8_t> face_open(nt, 0);  // touches a boundary or non-manifold edge
   std::vector<Index> parent(nt);
   for (size_t f = 0; f < nt; ++f) parent[f] = static_cast<Index>(f);
-  size_t boundary = 0, non_manifold = 0;
+  size_t boundary = 0, non_manifold = 0, same_way = 0;
   {
     std::vector<Index> offsets(nv + 1, 0);
     for (const Eigen::Vector3i& t : tris)
@@ -286,6 +286,7 @@ OrientReport orient_faces(Mesh& mesh) {
         } else if (count == 2) {
           const Index h1 = half_edge(run[0]), h2 = half_edge(run[1]);
           const Index same = from(h1) == from(h2) ? 1 : 0;
+          same_way += same;
           neighbour[h1] = (h2 / 3) << 1 | same;
           neighbour[h2] = (h1 / 3) << 1 | same;
           unite(parent, h1 / 3, h2 / 3);
@@ -308,7 +309,9 @@ OrientReport orient_faces(Mesh& mesh) {
   // shared edge the same way as its (possibly flipped) parent is flipped.
   // Each patch then keeps the orientation of its majority of faces.
   std::vector<std::uint8_t> flip(nt, 0), seen(nt, 0);
-  {
+  // With no pair of faces running their shared edge the same way (every
+  // mesh nde5d writes, most others) the walk would flip nothing.
+  if (same_way > 0) {
     std::vector<Index> queue;
     queue.reserve(nt);
     for (size_t seed = 0; seed < nt; ++seed) {

@@ -304,9 +304,11 @@ double read_binary(const unsigned char* p, PlyType t, bool swap) {
 /// Walks a PLY body the way rply will, checking what Open3D does not: every
 /// record present, each face with 3..kMaxPolygonCorners corners and indices
 /// in range, finite vertex coordinates. Returns the number of triangles
-/// Open3D will produce (a polygon of n corners gives n - 2).
+/// Open3D will produce (a polygon of n corners gives n - 2). With `mesh`,
+/// the walk also keeps the vertices and triangles it reads, and clears
+/// `mesh` to null at the first polygon (Open3D's ear clipping reads those).
 size_t validate_ply_body(const std::filesystem::path& path, const PlyHeader& h, const char* data,
-                         size_t size) {
+                         size_t size, RawMesh*& mesh) {
   const std::string file = path.string();
   const double n_vertices =
       static_cast<double>(h.elements[static_cast<size_t>(h.vertex_element)].count);
@@ -324,6 +326,12 @@ size_t validate_ply_body(const std::filesystem::path& path, const PlyHeader& h, 
                                                                : "'" + el.name + "'";
     return FileError(file, "PLY is truncated in the " + what + " block (" + what + " " +
                                std::to_string(r) + " of " + std::to_string(el.count) + ")");
+  };
+  auto out_of_range = [&](std::uint64_t r, double idx) {
+    return FileError(file, "face " + std::to_string(r) + " has vertex index " +
+                               std::to_string(static_cast<long long>(idx)) +
+                               " out of range (the file has " +
+                               std::to_string(static_cast<long long>(n_vertices)) + " vertices)");
   };
   // ASCII: next whitespace-separated token as a number of type t.
   auto ascii_value = [&](size_t e, std::uint64_t r, PlyType t, double& value) {
@@ -359,6 +367,13 @@ size_t validate_ply_body(const std::filesystem::path& path, const PlyHeader& h, 
     return v;
   };
 
+  if (mesh) {
+    mesh->vertices.resize(static_cast<size_t>(n_vertices));
+    if (h.face_element >= 0)
+      mesh->triangles.reserve(
+          static_cast<size_t>(h.elements[static_cast<size_t>(h.face_element)].count));
+  }
+  std::uint64_t first_face = 0;  // faces the fast path below has read
   for (size_t e = 0; e < h.elements.size(); ++e) {
     const PlyElement& el = h.elements[e];
     const bool is_vertex = static_cast<int>(e) == h.vertex_element;
@@ -369,6 +384,53 @@ size_t validate_ply_body(const std::filesystem::path& path, const PlyHeader& h, 
       has_list |= prop.is_list;
       record_bytes += ply_type_size(prop.type);
     }
+    // The common binary layout, read without a type switch per value:
+    // fixed-size vertex records, faces of a byte count and 32-bit indices.
+    if (binary && !swap && is_vertex && !has_list) {
+      const std::uint64_t have = static_cast<std::uint64_t>(end - p);
+      if (sat_mul(el.count, record_bytes) > have)
+        throw truncated(e, record_bytes ? have / record_bytes : 0);
+      std::array<size_t, 3> offset{};
+      for (size_t k = 0, at = 0; k < el.properties.size();
+           at += ply_type_size(el.properties[k].type), ++k)
+        for (size_t a = 0; a < 3; ++a)
+          if (static_cast<int>(k) == h.xyz[a]) offset[a] = at;
+      for (std::uint64_t r = 0; r < el.count; ++r, p += record_bytes)
+        for (size_t a = 0; a < 3; ++a) {
+          const PlyProperty& prop = el.properties[static_cast<size_t>(h.xyz[a])];
+          const double v =
+              read_binary(reinterpret_cast<const unsigned char*>(p + offset[a]), prop.type, false);
+          if (!std::isfinite(v))
+            throw FileError(file, "vertex " + std::to_string(r) + " has a non-finite coordinate (" +
+                                      prop.name + " = " + std::to_string(v) + ")");
+          if (mesh) mesh->vertices[static_cast<size_t>(r)][static_cast<int>(a)] = v;
+        }
+      continue;
+    }
+    const PlyProperty* list = is_face && el.properties.size() == 1 ? &el.properties[0] : nullptr;
+    if (binary && !swap && list && list->is_list &&
+        (list->count_type == PlyType::UInt8 || list->count_type == PlyType::Int8) &&
+        (list->type == PlyType::Int32 || list->type == PlyType::UInt32)) {
+      const bool is_signed = list->type == PlyType::Int32;
+      for (std::uint64_t r = 0; r < el.count; ++r) {
+        if (end - p < 1) throw truncated(e, r);
+        if (static_cast<unsigned char>(*p) != 3) break;  // the walk below reads it and the rest
+        if (end - p < 13) throw truncated(e, r);
+        std::array<std::uint32_t, 3> corner{};
+        std::memcpy(corner.data(), p + 1, 12);
+        for (size_t j = 0; j < 3; ++j) {
+          const double idx = is_signed ? static_cast<double>(static_cast<std::int32_t>(corner[j]))
+                                       : static_cast<double>(corner[j]);
+          if (!(idx >= 0.0 && idx < n_vertices)) throw out_of_range(r, idx);
+        }
+        if (mesh)
+          mesh->triangles.emplace_back(static_cast<int>(corner[0]), static_cast<int>(corner[1]),
+                                       static_cast<int>(corner[2]));
+        ++triangles;
+        p += 13;
+        ++first_face;
+      }
+    }
     // Binary records of fixed size that nobody needs to look into: skip.
     if (binary && !has_list && !is_vertex) {
       const std::uint64_t have = static_cast<std::uint64_t>(end - p);
@@ -377,7 +439,7 @@ size_t validate_ply_body(const std::filesystem::path& path, const PlyHeader& h, 
       p += el.count * record_bytes;
       continue;
     }
-    for (std::uint64_t r = 0; r < el.count; ++r) {
+    for (std::uint64_t r = is_face ? first_face : 0; r < el.count; ++r) {
       for (size_t k = 0; k < el.properties.size(); ++k) {
         const PlyProperty& prop = el.properties[k];
         if (!prop.is_list) {
@@ -387,6 +449,10 @@ size_t validate_ply_body(const std::filesystem::path& path, const PlyHeader& h, 
                static_cast<int>(k) == h.xyz[2]))
             throw FileError(file, "vertex " + std::to_string(r) + " has a non-finite coordinate (" +
                                       prop.name + " = " + std::to_string(v) + ")");
+          if (mesh && is_vertex)
+            for (int a = 0; a < 3; ++a)
+              if (static_cast<int>(k) == h.xyz[static_cast<size_t>(a)])
+                mesh->vertices[static_cast<size_t>(r)][a] = v;
           continue;
         }
         const double count = value_of(e, r, prop.count_type);
@@ -401,15 +467,14 @@ size_t validate_ply_body(const std::filesystem::path& path, const PlyHeader& h, 
                                       " vertices (a face needs 3 to " +
                                       std::to_string(kMaxPolygonCorners) + ")");
           triangles += static_cast<size_t>(n - 2);
+          if (n != 3) mesh = nullptr;
+          Eigen::Vector3i corners;
           for (std::uint64_t j = 0; j < n; ++j) {
             const double idx = value_of(e, r, prop.type);
-            if (!(idx >= 0.0 && idx < n_vertices))
-              throw FileError(file, "face " + std::to_string(r) + " has vertex index " +
-                                        std::to_string(static_cast<long long>(idx)) +
-                                        " out of range (the file has " +
-                                        std::to_string(static_cast<long long>(n_vertices)) +
-                                        " vertices)");
+            if (j < 3) corners[static_cast<int>(j)] = static_cast<int>(idx);
+            if (!(idx >= 0.0 && idx < n_vertices)) throw out_of_range(r, idx);
           }
+          if (mesh) mesh->triangles.push_back(corners);
         } else if (binary) {
           const std::uint64_t bytes = sat_mul(n, ply_type_size(prop.type));
           if (bytes > static_cast<std::uint64_t>(end - p)) throw truncated(e, r);
@@ -428,14 +493,23 @@ size_t validate_ply_body(const std::filesystem::path& path, const PlyHeader& h, 
 RawMesh read_ply(const std::filesystem::path& path) {
   size_t expected_triangles = 0;
   size_t expected_vertices = 0;
+  RawMesh raw;
   {
     const MappedFile f(path);
     const PlyHeader h = parse_ply_header(path, f.data(), f.size());
-    expected_triangles = validate_ply_body(path, h, f.data(), f.size());
+    // A binary file of triangles is read by the walk itself, at the speed of
+    // its bytes; Open3D reads ASCII and polygons (its ear clipping).
+    RawMesh* own = h.format != PlyFormat::Ascii ? &raw : nullptr;
+    expected_triangles = validate_ply_body(path, h, f.data(), f.size(), own);
     expected_vertices =
         static_cast<size_t>(h.elements[static_cast<size_t>(h.vertex_element)].count);
+    if (own) {
+      raw.vertices_in_file = raw.vertices.size();
+      return raw;
+    }
   }
-  RawMesh raw = read_with_open3d(path, Open3DFormat::Ply);
+  raw = RawMesh{};
+  raw = read_with_open3d(path, Open3DFormat::Ply);
   if (raw.triangles.size() != expected_triangles || raw.vertices.size() != expected_vertices)
     throw FileError(path.string(),
                     "Open3D read " + std::to_string(raw.vertices.size()) + " vertices and " +

@@ -3,12 +3,14 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/io/csv_rows.hpp"
+#include "nde5d/io/npy.hpp"
 
 namespace nde5d::io {
 
@@ -24,6 +26,24 @@ void append_number(std::string& out, double v) {
 }
 
 void append_number(std::string& out, long v) { out += std::to_string(v); }
+
+// toolpath.npy's record: the CSV's columns without `index`, packed.
+constexpr const char* kNpyDescr =
+    "[('x', '<f8'), ('y', '<f8'), ('z', '<f8'), ('qw', '<f8'), ('qx', '<f8'), ('qy', '<f8'), "
+    "('qz', '<f8'), ('nx', '<f8'), ('ny', '<f8'), ('nz', '<f8'), ('u', '<f8'), ('v', '<f8'), "
+    "('kind', '|u1'), ('segment', '<i4'), ('row', '<i4'), ('col', '<i4'), ('face', '<i4')]";
+constexpr size_t kNpyDoubles = 12;
+constexpr size_t kNpyRecord = kNpyDoubles * 8 + 1 + size_t{4} * 4;
+constexpr std::array<WaypointKind, 5> kKindCodes = {WaypointKind::surface, WaypointKind::approach,
+                                                    WaypointKind::retract, WaypointKind::transit,
+                                                    WaypointKind::home};
+
+std::string without_spaces(std::string_view s) {
+  std::string out;
+  for (const char c : s)
+    if (c != ' ') out += c;
+  return out;
+}
 
 }  // namespace
 
@@ -139,6 +159,88 @@ std::string toolpath_to_json(const Toolpath& path) {
   }
   out += "\n]}\n";
   return out;
+}
+
+std::string toolpath_to_npy(const Toolpath& path) {
+  const size_t n = path.waypoints.size();
+  std::string shape = "(";  // appended, not `"(" + ...`: GCC 12 warns there (-Wrestrict)
+  shape += std::to_string(n);
+  shape += ",)";
+  std::string out = npy_header_bytes(kNpyDescr, shape);
+  const size_t start = out.size();
+  out.resize(start + n * kNpyRecord);
+  for (size_t i = 0; i < n; ++i) {
+    const Waypoint& w = path.waypoints[i];
+    const Eigen::Quaterniond q(w.T_world_tool.linear());
+    const Eigen::Vector3d p = w.position();
+    const std::array<double, kNpyDoubles> d = {p.x(),        p.y(),        p.z(), q.w(),
+                                               q.x(),        q.y(),        q.z(), w.normal.x(),
+                                               w.normal.y(), w.normal.z(), w.u,   w.v};
+    const auto kind = static_cast<unsigned char>(w.kind);
+    const std::array<std::int32_t, 4> ints = {w.segment, w.row, w.col, w.face};
+    char* r = out.data() + start + i * kNpyRecord;
+    std::memcpy(r, d.data(), sizeof(d));
+    r[sizeof(d)] = static_cast<char>(kind);
+    std::memcpy(r + sizeof(d) + 1, ints.data(), sizeof(ints));
+  }
+  return out;
+}
+
+Toolpath toolpath_from_npy(std::string_view bytes, const std::string& source) {
+  const NpyHeader h = parse_npy_header(bytes, source);
+  if (h.descr != without_spaces(kNpyDescr))
+    throw FileError(source, "is not a toolpath: its dtype is " + h.descr +
+                                " (expected the fields of docs/formats.md, toolpath.npy)");
+  if (h.shape.size() != 1) throw FileError(source, "a toolpath has shape (waypoints,)");
+  const size_t n = h.shape[0];
+  if (n > (bytes.size() - h.data_offset) / kNpyRecord + 1 ||
+      bytes.size() - h.data_offset != n * kNpyRecord)
+    throw FileError(source, "the header says " + std::to_string(n) + " waypoints (" +
+                                std::to_string(h.data_offset + n * kNpyRecord) +
+                                " bytes with the header), the file has " +
+                                std::to_string(bytes.size()) + " bytes");
+  Toolpath path;
+  path.waypoints.resize(n);
+  static constexpr std::array<const char*, 3> kXyz = {"x", "y", "z"};
+  for (size_t i = 0; i < n; ++i) {
+    const char* r = bytes.data() + h.data_offset + i * kNpyRecord;
+    std::array<double, kNpyDoubles> d{};
+    std::array<std::int32_t, 4> ints{};
+    std::memcpy(d.data(), r, sizeof(d));
+    std::memcpy(ints.data(), r + sizeof(d) + 1, sizeof(ints));
+    const auto kind = static_cast<unsigned char>(r[sizeof(d)]);
+    const auto where = [&] { return source + ": waypoint " + std::to_string(i); };
+    for (size_t k = 0; k < kNpyDoubles; ++k)
+      if (!std::isfinite(d[k])) throw FileError(where(), "a field is not a finite number");
+    for (size_t k = 0; k < 3; ++k)
+      if (std::abs(d[k]) > kMaxCoordinate_m)
+        throw FileError(where(), std::string("field '") + kXyz[k] + "' is " + std::to_string(d[k]) +
+                                     " m, beyond the 1000 m any cell lies within");
+    if (kind >= kKindCodes.size())
+      throw FileError(where(), "kind " + std::to_string(kind) + " is not 0 to 4");
+    const Eigen::Quaterniond q(d[3], d[4], d[5], d[6]);
+    if (!(std::abs(q.norm() - 1.0) <= 1e-6))
+      throw FileError(where(), "quaternion is not unit length");
+    Waypoint& w = path.waypoints[i];
+    w.T_world_tool.linear() = q.normalized().toRotationMatrix();
+    w.T_world_tool.translation() = Eigen::Vector3d(d[0], d[1], d[2]);
+    w.normal = Eigen::Vector3d(d[7], d[8], d[9]);
+    w.u = d[10];
+    w.v = d[11];
+    w.kind = kKindCodes[kind];
+    w.segment = ints[0];
+    w.row = ints[1];
+    w.col = ints[2];
+    w.face = ints[3];
+  }
+  return path;
+}
+
+Toolpath read_toolpath(const std::filesystem::path& path) {
+  const std::string ext = path.extension().string();
+  if (ext == ".npy") return toolpath_from_npy(read_text_file(path), path.string());
+  if (ext == ".csv") return toolpath_from_csv(read_text_file(path), path.string());
+  throw FileError(path.string(), "a toolpath is a .npy or a .csv file (docs/formats.md)");
 }
 
 std::string read_text_file(const std::filesystem::path& path) {

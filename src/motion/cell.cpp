@@ -1,12 +1,27 @@
 #include "nde5d/motion/cell.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <cmath>
+#include <optional>
+#include <span>
 #include <utility>
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/raycast/scene.hpp"
 
 namespace nde5d::motion {
+
+// The faces around each vertex, as one array in vertex order (a CSR index:
+// a vector per vertex costs an allocation each on a 10M-triangle part).
+struct VertexFaces {
+  std::vector<size_t> start;  // faces of vertex v: faces[start[v] .. start[v + 1])
+  std::vector<int> faces;
+  [[nodiscard]] std::span<const int> of(int v) const {
+    return {faces.data() + start[static_cast<size_t>(v)],
+            start[static_cast<size_t>(v) + 1] - start[static_cast<size_t>(v)]};
+  }
+};
 
 struct Cell::Impl {
   std::vector<std::string> names;
@@ -15,33 +30,45 @@ struct Cell::Impl {
   // Per body: the faces around each vertex, and per face whether a face
   // sharing a vertex with it faces the other way (normals more than 90
   // degrees apart: a sharp crease or a face folded back over its neighbour).
-  std::vector<std::vector<std::vector<int>>> vertex_faces;
+  std::vector<VertexFaces> vertex_faces;
   std::vector<std::vector<char>> folded;
 };
 
 namespace {
 
-void index_folds(const Mesh& mesh, std::vector<std::vector<int>>& vertex_faces,
-                 std::vector<char>& folded) {
-  vertex_faces.assign(mesh.vertices.size(), {});
-  const int faces = static_cast<int>(mesh.triangles.size());
-  for (int f = 0; f < faces; ++f)
-    for (int k = 0; k < 3; ++k) vertex_faces[mesh.triangles[f][k]].push_back(f);
-  std::vector<Eigen::Vector3d> normal(mesh.triangles.size());
-  for (int f = 0; f < faces; ++f) normal[f] = face_normal_area(mesh, f).normalized();
-  folded.assign(mesh.triangles.size(), 0);
-  for (int f = 0; f < faces; ++f)
+void index_folds(const Mesh& mesh, VertexFaces& vf, std::vector<char>& folded) {
+  const size_t faces = mesh.triangles.size();
+  vf.start.assign(mesh.vertices.size() + 1, 0);
+  for (const Eigen::Vector3i& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++vf.start[static_cast<size_t>(t[k]) + 1];
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) vf.start[v + 1] += vf.start[v];
+  vf.faces.resize(3 * faces);
+  std::vector<size_t> next(vf.start.begin(), vf.start.end() - 1);
+  for (size_t f = 0; f < faces; ++f)
+    for (int k = 0; k < 3; ++k)
+      vf.faces[next[static_cast<size_t>(mesh.triangles[f][k])]++] = static_cast<int>(f);
+  std::vector<Eigen::Vector3d> normal(faces);
+  tbb::parallel_for(size_t{0}, faces, [&](size_t f) {
+    normal[f] = face_normal_area(mesh, static_cast<int>(f)).normalized();
+  });
+  folded.assign(faces, 0);
+  tbb::parallel_for(size_t{0}, faces, [&](size_t f) {
     for (int k = 0; k < 3 && folded[f] == 0; ++k)
-      for (const int g : vertex_faces[mesh.triangles[f][k]])
-        if (normal[f].dot(normal[g]) < 0.0) {
+      for (const int g : vf.of(mesh.triangles[f][k]))
+        if (normal[f].dot(normal[static_cast<size_t>(g)]) < 0.0) {
           folded[f] = 1;
           break;
         }
+  });
 }
 
 }  // namespace
 
-Cell::Cell(Mesh part, std::vector<NamedMesh> obstacles) : impl_(std::make_unique<Impl>()) {
+Cell::Cell(Mesh part, std::vector<NamedMesh> obstacles)
+    : Cell(std::move(part), std::nullopt, std::move(obstacles)) {}
+
+Cell::Cell(Mesh part, std::optional<raycast::Scene> part_scene, std::vector<NamedMesh> obstacles)
+    : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.names.push_back("part");
   s.meshes.push_back(std::move(part));
@@ -51,7 +78,12 @@ Cell::Cell(Mesh part, std::vector<NamedMesh> obstacles) : impl_(std::make_unique
   }
   for (size_t i = 0; i < s.meshes.size(); ++i) {
     if (s.meshes[i].empty()) throw InputError(s.names[i] + ": mesh has no triangles");
-    s.scenes.emplace_back(s.meshes[i]);
+    if (i == 0 && part_scene) {
+      NDE5D_ASSERT(part_scene->triangle_count() == s.meshes[0].triangles.size());
+      s.scenes.push_back(std::move(*part_scene));
+    } else {
+      s.scenes.emplace_back(s.meshes[i]);
+    }
     s.vertex_faces.emplace_back();
     s.folded.emplace_back();
     index_folds(s.meshes[i], s.vertex_faces.back(), s.folded.back());
@@ -92,7 +124,7 @@ SignedDistance Cell::signed_distance(int body, const Eigen::Vector3d& p, double 
   if (out.side != 0 && impl_->folded[body][c.face] != 0) {
     const double tolerance_m = 1e-6 + 1e-4 * c.distance;
     for (int k = 0; k < 3 && out.side != 0; ++k)
-      for (const int g : impl_->vertex_faces[body][mesh.triangles[c.face][k]]) {
+      for (const int g : impl_->vertex_faces[body].of(mesh.triangles[c.face][k])) {
         if (g == c.face) continue;
         const Eigen::Vector3i& t = mesh.triangles[g];
         const Eigen::Vector3d q = raycast::closest_point_on_triangle(

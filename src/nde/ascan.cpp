@@ -4,82 +4,18 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <bit>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/core/text.hpp"
+#include "nde5d/io/npy.hpp"
 
 namespace nde5d::nde {
 
 namespace {
 
-static_assert(std::endian::native == std::endian::little,
-              ".npy reading assumes a little-endian host");
-
-struct NpyHeader {
-  std::string descr;
-  bool fortran = false;
-  std::vector<size_t> shape;
-  size_t data_offset = 0;
-};
-
-// The header dict of a .npy, e.g. {'descr': '<i2', 'fortran_order': False, 'shape': (10, 2048), }
-NpyHeader npy_header(std::string_view b, const std::string& source) {
-  if (b.size() < 10 || b.substr(0, 6) != "\x93NUMPY")
-    throw FileError(source, "not a .npy file (no \\x93NUMPY magic)");
-  const auto major = static_cast<unsigned char>(b[6]);
-  size_t len = 0, start = 0;
-  if (major == 1) {
-    len = static_cast<unsigned char>(b[8]) |
-          (static_cast<size_t>(static_cast<unsigned char>(b[9])) << 8);
-    start = 10;
-  } else if (major == 2 || major == 3) {
-    if (b.size() < 12) throw FileError(source, "truncated .npy header");
-    for (int k = 0; k < 4; ++k)
-      len |= static_cast<size_t>(static_cast<unsigned char>(b[8 + k])) << (8 * k);
-    start = 12;
-  } else {
-    throw FileError(source, cat(".npy version ", std::to_string(major), " is not 1, 2 or 3"));
-  }
-  if (start + len > b.size()) throw FileError(source, "truncated .npy header");
-  const std::string_view h = b.substr(start, len);
-  NpyHeader out;
-  out.data_offset = start + len;
-  auto value_after = [&](std::string_view key) -> size_t {
-    const size_t k = h.find(key);
-    if (k == std::string_view::npos) throw FileError(source, cat("the .npy header has no ", key));
-    size_t p = h.find(':', k);
-    if (p == std::string_view::npos) throw FileError(source, "malformed .npy header");
-    ++p;
-    while (p < h.size() && h[p] == ' ') ++p;
-    return p;
-  };
-  size_t p = value_after("'descr'");
-  if (p >= h.size() || (h[p] != '\'' && h[p] != '"')) throw FileError(source, "malformed descr");
-  const size_t q = h.find(h[p], p + 1);
-  if (q == std::string_view::npos) throw FileError(source, "malformed descr");
-  out.descr = std::string(h.substr(p + 1, q - p - 1));
-  p = value_after("'fortran_order'");
-  out.fortran = h.substr(p, 4) == "True";
-  p = value_after("'shape'");
-  if (p >= h.size() || h[p] != '(') throw FileError(source, "malformed shape");
-  const size_t close = h.find(')', p);
-  if (close == std::string_view::npos) throw FileError(source, "malformed shape");
-  std::string_view dims = h.substr(p + 1, close - p - 1);
-  while (!dims.empty()) {
-    while (!dims.empty() && (dims.front() == ' ' || dims.front() == ',')) dims.remove_prefix(1);
-    if (dims.empty()) break;
-    size_t v = 0;
-    const auto [end, ec] = std::from_chars(dims.data(), dims.data() + dims.size(), v);
-    if (ec != std::errc()) throw FileError(source, "malformed shape");
-    out.shape.push_back(v);
-    dims.remove_prefix(static_cast<size_t>(end - dims.data()));
-  }
-  return out;
-}
+using io::NpyHeader;
 
 size_t item_size(const std::string& descr) {
   if (descr == "<i1" || descr == "|i1") return 1;
@@ -108,11 +44,11 @@ T at(std::string_view b, size_t offset) {
 }  // namespace
 
 size_t npy_item_bytes(std::string_view head, const std::string& source) {
-  return item_size(npy_header(head, source).descr);
+  return item_size(io::parse_npy_header(head, source).descr);
 }
 
 AScans parse_npy(std::string_view b, const std::string& source) {
-  const NpyHeader h = npy_header(b, source);
+  const NpyHeader h = io::parse_npy_header(b, source);
   if (h.fortran) throw FileError(source, "is in Fortran order; write it in C order");
   if (h.shape.size() != 2) throw FileError(source, "an A-scan array has shape (readings, samples)");
   if (h.descr != "<i1" && h.descr != "|i1" && h.descr != "<i2" && h.descr != "<f4")
@@ -146,7 +82,7 @@ std::vector<double> parse_ascan_times(std::string_view b, const std::string& sou
   if (b.substr(0, 6) != "\x93NUMPY") {
     return parse_times_csv(b, source);
   }
-  const NpyHeader h = npy_header(b, source);
+  const NpyHeader h = io::parse_npy_header(b, source);
   if (h.fortran && h.shape.size() > 1) throw FileError(source, "is in Fortran order");
   if (!(h.shape.size() == 1 || (h.shape.size() == 2 && h.shape[1] == 1)))
     throw FileError(source, "A-scan times have shape (readings,)");
@@ -161,18 +97,9 @@ std::vector<double> parse_ascan_times(std::string_view b, const std::string& sou
 }
 
 std::string npy_bytes(const std::vector<float>& values, size_t rows, size_t cols, bool as_int16) {
-  std::string header =
-      cat("{'descr': '", as_int16 ? "<i2" : "<f4", "', 'fortran_order': False, 'shape': (",
-          std::to_string(rows), ", ", std::to_string(cols), "), }");
-  const size_t total = 10 + header.size() + 1;
-  header.append((64 - total % 64) % 64, ' ');
-  header += '\n';
-  std::string out = "\x93NUMPY";
-  out += '\x01';
-  out += '\x00';
-  out += static_cast<char>(header.size() & 0xFF);
-  out += static_cast<char>(header.size() >> 8);
-  out += header;
+  std::string out =
+      io::npy_header_bytes(as_int16 ? "'<i2'" : "'<f4'",
+                           cat("(", std::to_string(rows), ", ", std::to_string(cols), ")"));
   out.reserve(out.size() + values.size() * (as_int16 ? 2 : 4));
   for (float v : values) {
     if (as_int16) {

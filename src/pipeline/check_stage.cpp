@@ -154,9 +154,7 @@ motion::Certificate run_check(const CheckJob& job, const std::optional<fs::path>
     program = read_program_path(*job.program, *job.robot, *job.post);
     report["inputs"]["program"] = describe_input(*job.program);
   }
-  const Toolpath path =
-      program ? program->path
-              : io::toolpath_from_csv(io::read_text_file(job.toolpath), job.toolpath.string());
+  const Toolpath path = program ? program->path : io::read_toolpath(job.toolpath);
   if (!program) report["inputs"]["toolpath"] = describe_input(job.toolpath);
   Mesh part = io::read_mesh(job.mesh.path, {units::length_scale(job.mesh.units)});
   report["inputs"]["mesh"] = describe_input(job.mesh.path);

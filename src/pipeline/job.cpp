@@ -120,6 +120,8 @@ PlanJob decode_plan(const Value& root, const schema::Context& ctx, bool has_reco
                         "mesh (give region_mesh instead)");
   }
   job.obstacles = decode_obstacles(root, ctx);
+  if (const Value* o = root.find("output"))
+    job.files = output_section_schema().decode(*o, "output", ctx);
   if (const Value* m = root.find("motion")) {
     MotionJob motion;
     motion.link.safety.standoff_m = job.plan.standoff_m;  // the plan's, not a motion key
@@ -131,8 +133,8 @@ PlanJob decode_plan(const Value& root, const schema::Context& ctx, bool has_reco
 
 // `toolpath:` is the input of nde5d check, solve and post.
 const std::vector<std::string> kSections = {
-    "mesh", "plan",     "order", "reconstruct", "motion", "obstacles",   "robot",
-    "post", "toolpath", "fuse",  "simulate",    "joints", "program_file"};
+    "mesh", "plan",     "order", "reconstruct", "motion", "obstacles",    "robot",
+    "post", "toolpath", "fuse",  "simulate",    "joints", "program_file", "output"};
 
 // Only `nde5d run` has the robot that times the moves.
 void refuse_time_weight(const std::optional<order::OrderOptions>& o) {
@@ -162,7 +164,7 @@ JobTree load_tree(const std::optional<fs::path>& job_file, const std::vector<Ove
 
 fs::path decode_toolpath(const Value& root, const schema::Context& ctx) {
   const Value* t = root.find("toolpath");
-  if (!t) throw OptionError("toolpath", "is required (a toolpath.csv)");
+  if (!t) throw OptionError("toolpath", "is required (a toolpath.npy or .csv)");
   const fs::path p = schema::scalar_text(*t, "toolpath");
   if (p.empty()) throw OptionError("toolpath", "is empty");
   return p.is_relative() ? ctx.base_dir / p : p;
@@ -253,7 +255,8 @@ Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override
     if (root.has("plan")) {
       job.plan = decode_plan(root, ctx, job.reconstruct.has_value());
     } else if (given_path) {
-      schema::check_keys(root, "", {"toolpath", "mesh", "robot", "post", "simulate", "fuse"});
+      schema::check_keys(root, "",
+                         {"toolpath", "mesh", "robot", "post", "simulate", "fuse", "output"});
       job.toolpath = decode_toolpath(root, ctx);
       if (const Value* m = root.find("mesh"))
         job.mesh = mesh_source_schema().decode(*m, "mesh", ctx);
@@ -262,6 +265,8 @@ Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override
     } else {
       schema::check_keys(root, "", {"reconstruct"});  // the other sections need a plan
     }
+    if (const Value* o = root.find("output"))
+      job.files = output_section_schema().decode(*o, "output", ctx);
     if (const Value* r = root.find("robot"))
       job.robot = robot_section_schema().decode(*r, "robot", ctx);
     if (const Value* p = root.find("post")) {
@@ -312,8 +317,10 @@ OrderJob load_order_job(const std::optional<fs::path>& job_file,
   return decode_naming_file(job_file, [&] {
     const Value* o = root.find("order");
     if (!o || !o->has("toolpath"))
-      throw OptionError("order.toolpath", "is required (the toolpath.csv to order)");
+      throw OptionError("order.toolpath", "is required (the toolpath.npy or .csv to order)");
     OrderJob job = order_section_schema().decode(*o, "order", ctx);
+    if (const Value* out = root.find("output"))
+      job.files = output_section_schema().decode(*out, "output", ctx);
     refuse_time_weight(job.options);
     return job;
   });

@@ -68,7 +68,7 @@ const Schema<OrderJob>& order_section_schema() {
     t.field({"toolpath",
              "path",
              "",
-             "nde5d order: the toolpath.csv to reorder",
+             "nde5d order: the toolpath to reorder (.npy or .csv)",
              [](const Value& v, OrderJob& j, const std::string& field, const schema::Context& c) {
                fs::path p = schema::scalar_text(v, field);
                if (p.empty()) throw OptionError(field, "is empty");
@@ -81,6 +81,17 @@ const Schema<OrderJob>& order_section_schema() {
              {},
              false});
     t.merge(&OrderJob::options, order::order_options_schema());
+    return t;
+  }();
+  return s;
+}
+
+const Schema<ToolpathFiles>& output_section_schema() {
+  static const Schema<ToolpathFiles> s = [] {
+    Schema<ToolpathFiles> t;
+    t.choice("toolpath_csv", &ToolpathFiles::csv,
+             "toolpath.csv beside toolpath.npy: auto writes it up to 100000 waypoints");
+    t.boolean("toolpath_json", &ToolpathFiles::json, "Also write toolpath.json");
     return t;
   }();
   return s;
@@ -371,9 +382,10 @@ Value encode_plan_job(const PlanJob& job) {
   Value out = Value::map();
   if (job.mesh) out.set("mesh", mesh_source_schema().encode(*job.mesh));
   out.set("plan", plan_section_schema().encode(job));
-  if (job.organize) out.set("order", order_section_schema().encode({{}, *job.organize}));
+  if (job.organize) out.set("order", order_section_schema().encode({{}, *job.organize, {}}));
   if (!job.obstacles.empty()) out.set("obstacles", encode_obstacles(job.obstacles));
   if (job.motion) out.set("motion", motion_section_schema().encode(*job.motion));
+  out.set("output", output_section_schema().encode(job.files));
   return out;
 }
 
@@ -452,13 +464,15 @@ std::vector<std::pair<std::string, std::vector<schema::Doc>>> job_options() {
           {"order", order_section_schema().docs("order")},
           {"obstacles", mesh_source_schema().docs("obstacles[]")},
           {"motion", motion_section_schema().docs("motion")},
+          {"output", output_section_schema().docs("output")},
           {"robot", robot_section_schema().docs("robot")},
           {"post", post_section_schema().docs("post")},
           {"fuse", fuse_section_schema().docs("fuse")},
           {"simulate", simulate_section_schema().docs("simulate")},
           {"toolpath",
            {{"toolpath", "path", "", "",
-             "nde5d check, solve, post, simulate and fuse: the toolpath.csv to read (nde5d run: "
+             "nde5d check, solve, post, simulate and fuse: the toolpath to read, .npy or .csv "
+             "(nde5d run: "
              "instead of plan:, to start at that path)",
              Range::any()}}},
           {"program_file",

@@ -23,6 +23,8 @@ Value encode_obstacles(const std::vector<MeshSource>& obstacles);
 const schema::Schema<PlanJob>& plan_section_schema();
 /// `order:`: OrderOptions and, for `nde5d order`, the toolpath.
 const schema::Schema<OrderJob>& order_section_schema();
+/// `output:`: the toolpath files beside toolpath.npy.
+const schema::Schema<ToolpathFiles>& output_section_schema();
 /// `motion:`: link and LinkOptions.
 const schema::Schema<MotionJob>& motion_section_schema();
 /// `robot:`: the model, the cell's frames, path solving and timing.

@@ -147,7 +147,7 @@ FuseSummary run_fuse(const FuseJob& job, const fs::path& out_dir, Progress* prog
   timings.start("load");
   std::optional<Toolpath> toolpath;
   if (job.toolpath) {
-    toolpath = io::toolpath_from_csv(io::read_text_file(*job.toolpath), job.toolpath->string());
+    toolpath = io::read_toolpath(*job.toolpath);
     report["inputs"]["toolpath"] = describe_input(*job.toolpath);
   }
   Mesh mesh = read_part(job.mesh, report);
@@ -487,8 +487,7 @@ SimulateSummary run_simulate(const SimulateJob& job, const fs::path& out_dir, Pr
   nlohmann::json report = {
       {"command", "simulate"}, {"software", software()}, {"options", to_json(options)}};
   timings.start("load");
-  const Toolpath path =
-      io::toolpath_from_csv(io::read_text_file(job.toolpath), job.toolpath.string());
+  const Toolpath path = io::read_toolpath(job.toolpath);
   report["inputs"]["toolpath"] = describe_input(job.toolpath);
   const Mesh mesh = read_part(job.mesh, report);
   timings.start("scene");

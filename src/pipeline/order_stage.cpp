@@ -4,6 +4,7 @@
 #include "nde5d/io/staged_output.hpp"
 #include "nde5d/io/toolpath_io.hpp"
 #include "report.hpp"
+#include "stages.hpp"
 
 namespace nde5d::pipeline {
 
@@ -11,9 +12,11 @@ OrderSummary run_order(const OrderJob& job, const std::filesystem::path& out_dir
   Timings timings;
   nlohmann::json report = {{"command", "order"},
                            {"software", software()},
-                           {"options", {{"order", to_json(order_section_schema().encode(job))}}}};
+                           {"options",
+                            {{"order", to_json(order_section_schema().encode(job))},
+                             {"output", to_json(output_section_schema().encode(job.files))}}}};
   timings.start("load");
-  Toolpath in = io::toolpath_from_csv(io::read_text_file(job.toolpath), job.toolpath.string());
+  Toolpath in = io::read_toolpath(job.toolpath);
   report["inputs"]["toolpath"] = describe_input(job.toolpath);
   const PathLength before = path_length(in);
 
@@ -23,8 +26,7 @@ OrderSummary run_order(const OrderJob& job, const std::filesystem::path& out_dir
 
   timings.start("write");
   io::StagedOutput out(out_dir);
-  out.stage("toolpath.csv", io::toolpath_to_csv(summary.path));
-  out.stage("toolpath.json", io::toolpath_to_json(summary.path));
+  stage_toolpath_files(out, summary.path, job.files);
   const PathLength after = path_length(summary.path);
   report["waypoints"] = summary.path.waypoints.size();
   report["order"] = order_report_json(summary.report);

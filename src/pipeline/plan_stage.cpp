@@ -172,14 +172,15 @@ motion::SafetyOptions safety_of(const PlanJob& job) {
   return safety;
 }
 
-motion::Cell part_cell(const PlanJob& job, Mesh part, Timings& timings) {
+motion::Cell part_cell(const PlanJob& job, Mesh part, Timings& timings,
+                       std::optional<raycast::Scene> part_scene) {
   std::vector<motion::NamedMesh> obstacles;
   if (!job.obstacles.empty()) timings.start("load");
   for (const MeshSource& o : job.obstacles)
     obstacles.push_back(
         {o.path.filename().string(), io::read_mesh(o.path, {units::length_scale(o.units)})});
-  timings.start("cell");  // the part's and obstacles' scenes for linking and checking
-  return motion::Cell(std::move(part), std::move(obstacles));
+  timings.start("cell");  // the obstacles' scenes (and the part's, if not given), fold index
+  return motion::Cell(std::move(part), std::move(part_scene), std::move(obstacles));
 }
 
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
@@ -229,10 +230,10 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
   if (mesh) {
     // Link the rows into a path the robot can run, and certify it: the
     // checker re-derives every distance from the meshes.
-    scene.reset();
     for (const MeshSource& o : job.obstacles)
       report["inputs"]["obstacles"].push_back(describe_input(o.path));
-    const motion::Cell cell = part_cell(job, std::move(*mesh), timings);
+    // The planner's scene of the part is the cell's: one BVH for both.
+    const motion::Cell cell = part_cell(job, std::move(*mesh), timings, std::move(scene));
     const motion::SafetyOptions safety = safety_of(job);
     if (job.motion && job.motion->is_linked) {
       timings.start("link");
@@ -286,11 +287,28 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
   return finish(outcome, planned, report);
 }
 
-void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned) {
-  out.stage("toolpath.csv", io::toolpath_to_csv(planned.summary.path));
-  out.stage("toolpath.json", io::toolpath_to_json(planned.summary.path));
-  if (!planned.certificate_json.empty()) out.stage("certificate.json", planned.certificate_json);
-  if (!planned.coverage_ply.empty()) out.stage("coverage.ply", planned.coverage_ply);
+std::vector<std::string> stage_toolpath_files(io::StagedOutput& out, const Toolpath& path,
+                                              const ToolpathFiles& files) {
+  std::vector<std::string> names = files.names(path.waypoints.size());
+  for (const std::string& name : names)
+    out.stage(name, name == "toolpath.npy"   ? io::toolpath_to_npy(path)
+                    : name == "toolpath.csv" ? io::toolpath_to_csv(path)
+                                             : io::toolpath_to_json(path));
+  return names;
+}
+
+std::vector<std::string> stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned,
+                                        const ToolpathFiles& files, bool with_certificate) {
+  std::vector<std::string> names = stage_toolpath_files(out, planned.summary.path, files);
+  if (with_certificate && !planned.certificate_json.empty()) {
+    out.stage("certificate.json", planned.certificate_json);
+    names.emplace_back("certificate.json");
+  }
+  if (!planned.coverage_ply.empty()) {
+    out.stage("coverage.ply", planned.coverage_ply);
+    names.emplace_back("coverage.ply");
+  }
+  return names;
 }
 
 PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, Progress* progress) {
@@ -299,7 +317,7 @@ PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, P
       {"command", "plan"}, {"software", software()}, {"options", to_json(encode_plan_job(job))}};
   PlanOutcome outcome = plan_part(job, std::nullopt, {}, timings, report);
   write_outputs(out_dir, report, timings,
-                [&](io::StagedOutput& out) { stage_toolpath(out, outcome); });
+                [&](io::StagedOutput& out) { stage_toolpath(out, outcome, job.files); });
   for (const auto& w : report.value("warnings", nlohmann::json::array()))
     outcome.summary.warnings.push_back(w.get<std::string>());
   return std::move(outcome.summary);

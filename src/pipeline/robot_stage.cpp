@@ -55,7 +55,7 @@ struct Solved {
 Solved solve(const RobotPathJob& job, Timings& timings, nlohmann::json& report) {
   timings.start("load");
   Solved s;
-  s.path = io::toolpath_from_csv(io::read_text_file(job.toolpath), job.toolpath.string());
+  s.path = io::read_toolpath(job.toolpath);
   report["inputs"]["toolpath"] = describe_input(job.toolpath);
   timings.start("solve");
   const RobotJob& r = job.robot;

@@ -227,7 +227,7 @@ void scan_stages(const Job& job, const std::string& robot_options, const StageCa
     mesh = *given;
   else  // the reconstruction's, as mesh.ply holds it
     mesh.path = out.staged("mesh.ply");
-  const fs::path toolpath = out.staged("toolpath.csv");
+  const fs::path toolpath = out.staged("toolpath.npy");
   std::map<std::string, fs::path> staged;
   // The part as read (its bytes and units, not where it is), the path,
   // and the robot (its options and, from a file, the file's bytes).
@@ -400,14 +400,15 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
   if (job.toolpath) {    // a path planned before: the chain starts here
     timings.start("load");
     PlanOutcome given;
-    given.summary.path =
-        io::toolpath_from_csv(io::read_text_file(*job.toolpath), job.toolpath->string());
+    given.summary.path = io::read_toolpath(*job.toolpath);
     report["inputs"]["toolpath"] = describe_input(*job.toolpath);
     if (job.mesh) report["inputs"]["mesh"] = describe_input(job.mesh->path);
     report["waypoints"] = given.summary.path.waypoints.size();
     planned = std::move(given);
     path_key = tree_hash(*job.toolpath);
-    files.emplace_back([&planned](io::StagedOutput& out, auto&) { stage_toolpath(out, *planned); });
+    files.emplace_back([&planned, &job](io::StagedOutput& out, auto&) {
+      stage_toolpath(out, *planned, job.files);
+    });
   }
   if (job.plan) {
     const PlanJob& p = *job.plan;
@@ -429,9 +430,8 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
       // The path as toolpath.csv holds it; the counts as the last run reported them.
       timings.start("load");
       PlanOutcome reused;
-      reused.summary = reused_plan_summary(
-          (*last)["report"], io::toolpath_from_csv(io::read_text_file(out_dir / "toolpath.csv"),
-                                                   (out_dir / "toolpath.csv").string()));
+      reused.summary =
+          reused_plan_summary((*last)["report"], io::read_toolpath(out_dir / "toolpath.npy"));
       planned = std::move(reused);
       section = (*last)["report"];
       take_warnings(*last, report);
@@ -453,16 +453,12 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
       const nlohmann::json warnings = section.value("warnings", nlohmann::json::array());
       section.erase("warnings");
       take_warnings({{"warnings", warnings}}, report);
-      std::vector<std::string> names = {"toolpath.csv", "toolpath.json"};
+      std::vector<std::string> names = p.files.names(planned->summary.path.waypoints.size());
       if (!planned->certificate_json.empty()) names.push_back("certificate.json");
       if (!planned->coverage_ply.empty()) names.push_back("coverage.ply");
       report["stages"]["plan"] = stage_record(path_key, false, section, names, warnings);
-      files.emplace_back([&planned, certify](io::StagedOutput& out, auto&) {
-        out.stage("toolpath.csv", io::toolpath_to_csv(planned->summary.path));
-        out.stage("toolpath.json", io::toolpath_to_json(planned->summary.path));
-        if (certify && !planned->certificate_json.empty())
-          out.stage("certificate.json", planned->certificate_json);
-        if (!planned->coverage_ply.empty()) out.stage("coverage.ply", planned->coverage_ply);
+      files.emplace_back([&planned, &p, certify](io::StagedOutput& out, auto&) {
+        stage_toolpath(out, *planned, p.files, certify);
       });
     }
     merge_plan_section(section, report);

@@ -54,7 +54,8 @@ bool needs_face_origins(const plan::PlanOptions& options);
 void resolve_face_regions(plan::PlanOptions& options, const Mesh& part, const io::MeshReport* read);
 
 /// The part and the job's obstacles (read), each with its scene.
-motion::Cell part_cell(const PlanJob& job, Mesh part, Timings& timings);
+motion::Cell part_cell(const PlanJob& job, Mesh part, Timings& timings,
+                       std::optional<raycast::Scene> part_scene = std::nullopt);
 
 /// A certificate of the job's path: certificate.json's text into
 /// `outcome`, its verdict into the summary, its summary (without the
@@ -66,8 +67,16 @@ void record_certificate(const motion::Certificate& certificate, const PlanJob& j
 /// a motion: section, the default probe at plan.standoff.
 motion::SafetyOptions safety_of(const PlanJob& job);
 
-/// toolpath.csv, toolpath.json and certificate.json.
-void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned);
+/// toolpath.npy, with toolpath.csv and toolpath.json as `files` asks,
+/// certificate.json (when `with_certificate` and there is one) and
+/// coverage.ply (when there is one). Returns the names it staged.
+std::vector<std::string> stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned,
+                                        const ToolpathFiles& files, bool with_certificate = true);
+
+/// Stages the toolpath files `files` asks for (toolpath.npy always);
+/// returns their names.
+std::vector<std::string> stage_toolpath_files(io::StagedOutput& out, const Toolpath& path,
+                                              const ToolpathFiles& files);
 
 struct ReconstructOutcome {
   ReconstructSummary summary;

@@ -71,7 +71,7 @@ std::vector<std::uint8_t> reachable(const fs::path& file, size_t waypoints) {
   }
   if (out.size() != waypoints)
     throw FileError(file.string(), "has " + std::to_string(out.size()) + " rows for " +
-                                       std::to_string(waypoints) + " waypoints in toolpath.csv");
+                                       std::to_string(waypoints) + " waypoints in the toolpath");
   return out;
 }
 
@@ -113,9 +113,11 @@ viz::Scene load_scene(const fs::path& dir, ViewSummary& summary) {
       }
     if (!cams.positions.empty()) s.cameras = std::move(cams);
   }
-  if (report.contains("waypoints") && fs::exists(dir / "toolpath.csv")) {
-    const Toolpath path = io::toolpath_from_csv(io::read_text_file(dir / "toolpath.csv"),
-                                                (dir / "toolpath.csv").string());
+  // toolpath.npy; an output folder of an earlier nde5d has toolpath.csv only.
+  const fs::path toolpath_file =
+      fs::exists(dir / "toolpath.npy") ? dir / "toolpath.npy" : dir / "toolpath.csv";
+  if (report.contains("waypoints") && fs::exists(toolpath_file)) {
+    const Toolpath path = io::read_toolpath(toolpath_file);
     viz::PathLayer p;
     for (const Waypoint& w : path.waypoints) {
       p.positions.push_back(w.T_world_tool.translation().cast<float>());

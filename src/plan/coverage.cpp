@@ -3,6 +3,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
 
+#include <functional>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -68,7 +70,8 @@ double footprints_away(const Readings& r, const Footprint& f, const Eigen::Vecto
   for (const std::uint32_t i : index) {
     if (r.normals[i].dot(n) <= 0.0) continue;
     const Eigen::Vector3d d = p - r.points.point(i);
-    best = std::min(best, std::hypot(d.dot(r.xs[i]) / f.a, d.dot(r.ys[i]) / f.b));
+    const double x = d.dot(r.xs[i]) / f.a, y = d.dot(r.ys[i]) / f.b;
+    best = std::min(best, std::sqrt(x * x + y * y));  // not hypot: 10^8 calls on a large part
   }
   return best;
 }
@@ -77,17 +80,23 @@ double footprints_away(const Readings& r, const Footprint& f, const Eigen::Vecto
 struct RegionTest {
   const std::vector<Approach>& approaches;
   bool keep_back_faces;
+  std::vector<Pose> T_approach_world;  // inverted once, not per sample
+
+  RegionTest(const std::vector<Approach>& a, bool keep) : approaches(a), keep_back_faces(keep) {
+    for (const Approach& ap : a) T_approach_world.push_back(ap.T_world_approach.inverse());
+  }
 
   // Approaches whose region may hold `face`: in their face set, facing them, within reach,
   // seen from them (tested at the centroid). Bit a for approach a.
-  [[nodiscard]] std::vector<char> face_in(const Mesh& mesh, const raycast::Scene& scene, int face,
-                                          double epsilon) const {
-    std::vector<char> in(approaches.size(), 0);
+  // `in` is the caller's, reused from face to face (a 10M-face part).
+  void face_in(const Mesh& mesh, const raycast::Scene& scene, int face, double epsilon,
+               std::vector<char>& in) const {
+    in.assign(approaches.size(), 0);
     const Eigen::Vector3i t = mesh.triangles[static_cast<size_t>(face)];
     const Eigen::Vector3d c =
         (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0;
     const Eigen::Vector3d na = face_normal_area(mesh, face);
-    if (na.norm() == 0.0) return in;
+    if (na.norm() == 0.0) return;
     const Eigen::Vector3d n = na.normalized();
     for (size_t a = 0; a < approaches.size(); ++a) {
       const Approach& ap = approaches[a];
@@ -101,15 +110,13 @@ struct RegionTest {
       if (scene.occluded(c + off, c + d * z, epsilon)) continue;
       in[a] = 1;
     }
-    return in;
   }
 
   // Whether `p` projects into the region of approach `a` (its rectangle,
   // edge margin included: the footprints reach over it, and its polygon).
   [[nodiscard]] bool inside(size_t a, const Eigen::Vector3d& p) const {
-    const Approach& ap = approaches[a];
-    const Eigen::Vector3d q = ap.T_world_approach.inverse() * p;
-    return in_region(ap, q.x(), q.y());
+    const Eigen::Vector3d q = T_approach_world[a] * p;
+    return in_region(approaches[a], q.x(), q.y());
   }
 };
 
@@ -250,12 +257,41 @@ CoverageReport measure_coverage(const Mesh& mesh, const raycast::Scene& scene,
   out.face_coverage.assign(mesh.triangles.size(), -1.0F);
   const double r = std::min(fp.a, fp.b);  // sets the sampling
 
-  // Sample spacing: a third of the footprint, coarser only on a region too
-  // large for kMaxSamples at that.
-  double area = 0.0;
-  for (size_t f = 0; f < mesh.triangles.size(); ++f)
-    area += 0.5 * face_normal_area(mesh, static_cast<int>(f)).norm();
-  const double spacing = std::max(r / 3.0, std::sqrt(2.0 * area / kMaxSamples));
+  // Sample spacing: a third of the footprint, coarser only on a part too
+  // large for kMaxSamples at that. A face is cut into k x k sub-triangles
+  // (k^2 samples) with k from its longest edge, which on a fine mesh is more
+  // than its area's share: the spacing grows until the faces' k^2 fit the
+  // budget (or every face is down to one sample).
+  const auto subdivisions = [&](size_t f, double spacing) {
+    const Eigen::Vector3i tri = mesh.triangles[f];
+    const Eigen::Vector3d a = mesh.vertices[tri[0]], b = mesh.vertices[tri[1]],
+                          c = mesh.vertices[tri[2]];
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    // A sliver (a long face of little area) gets no more than its area needs.
+    const double extent =
+        std::min(longest, 4.0 * std::sqrt(face_normal_area(mesh, static_cast<int>(f)).norm()));
+    return std::clamp(static_cast<int>(std::ceil(extent / spacing)), 1, kMaxSubdivisions);
+  };
+  const auto sum_over_faces = [&](const auto& of_face) {
+    return tbb::parallel_deterministic_reduce(
+        tbb::blocked_range<size_t>(0, mesh.triangles.size(), 4096), 0.0,
+        [&](const tbb::blocked_range<size_t>& range, double sum) {
+          for (size_t f = range.begin(); f != range.end(); ++f) sum += of_face(f);
+          return sum;
+        },
+        std::plus<>());
+  };
+  const double area = sum_over_faces(
+      [&](size_t f) { return 0.5 * face_normal_area(mesh, static_cast<int>(f)).norm(); });
+  double spacing = std::max(r / 3.0, std::sqrt(2.0 * area / kMaxSamples));
+  for (int pass = 0; pass < 4; ++pass) {
+    const double samples = sum_over_faces([&](size_t f) {
+      const double k = subdivisions(f, spacing);
+      return k * k;
+    });
+    if (samples <= kMaxSamples || samples <= static_cast<double>(mesh.triangles.size())) break;
+    spacing *= std::sqrt(samples / kMaxSamples);
+  }
   const auto [lo, hi] = bounding_box(mesh);
   // Off the surface by far more than float round-off (Embree casts in float).
   const double epsilon = 1e-5 * std::max((hi - lo).norm(), 1e-3);
@@ -265,8 +301,9 @@ CoverageReport measure_coverage(const Mesh& mesh, const raycast::Scene& scene,
   const auto faces = [&](const tbb::blocked_range<size_t>& range, Tally t) {
     std::vector<std::uint32_t> index;
     std::vector<double> d2;
+    std::vector<char> in;
     for (size_t f = range.begin(); f != range.end(); ++f) {
-      const std::vector<char> in = region.face_in(mesh, scene, static_cast<int>(f), epsilon);
+      region.face_in(mesh, scene, static_cast<int>(f), epsilon, in);
       if (std::none_of(in.begin(), in.end(), [](char c) { return c != 0; })) continue;
       const Eigen::Vector3i tri = mesh.triangles[f];
       const Eigen::Vector3d a = mesh.vertices[tri[0]], b = mesh.vertices[tri[1]],
@@ -278,11 +315,7 @@ CoverageReport measure_coverage(const Mesh& mesh, const raycast::Scene& scene,
       const double side =
           na.dot(approaches[first].T_world_approach.linear().col(2)) < 0.0 ? -1.0 : 1.0;
       const Eigen::Vector3d n = side * na.normalized();
-      // Strips per side from the longest edge, but a sliver (a long face of
-      // little area) gets no more than its area needs.
-      const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-      const double extent = std::min(longest, 4.0 * std::sqrt(na.norm()));
-      const int k = std::clamp(static_cast<int>(std::ceil(extent / spacing)), 1, kMaxSubdivisions);
+      const int k = subdivisions(f, spacing);
       const double weight = 0.5 * na.norm() / (k * k);
       double face_region = 0.0, face_covered = 0.0;
       const auto sample = [&](double u, double v) {

@@ -99,7 +99,59 @@ TEST(Cli, PlansTheThesisPanelAndWritesEveryOutput) {
   EXPECT_DOUBLE_EQ(report["options"]["plan"]["standoff"].get<double>(), 0.005);
   const std::string csv = read(f.out / "toolpath.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 331);
+  // toolpath.npy holds the same path; toolpath.json only on request.
+  const nde5d::Toolpath npy = nde5d::io::read_toolpath(f.out / "toolpath.npy");
+  EXPECT_EQ(nde5d::io::toolpath_to_csv(npy), csv);
+  EXPECT_FALSE(fs::exists(f.out / "toolpath.json"));
+  ASSERT_EQ(
+      run(f.flags + " --standoff '5 mm' --toolpath-json --toolpath-csv never", f.dir).exit_code, 0);
   EXPECT_EQ(nlohmann::json::parse(read(f.out / "toolpath.json"))["waypoints"].size(), 330u);
+  EXPECT_FALSE(fs::exists(f.out / "toolpath.csv"));
+  EXPECT_EQ(nde5d::io::toolpath_to_csv(nde5d::io::read_toolpath(f.out / "toolpath.npy")), csv);
+}
+
+TEST(CliBadInput, AToolpathNpyCutShortOrOfAnotherKind) {
+  const Fixture f = make_fixture("bad_npy");
+  ASSERT_EQ(run(f.flags, f.dir).exit_code, 0);
+  const std::string good = read(f.out / "toolpath.npy");
+  write(f.dir / "short.npy", good.substr(0, good.size() - 50));
+  expect_bad_input(run("order --toolpath " + (f.dir / "short.npy").string() + " --out " +
+                           (f.dir / "o1").string(),
+                       f.dir),
+                   "short.npy: the header says 330 waypoints", f.dir / "o1");
+  write(f.dir / "path.txt", read(f.out / "toolpath.csv"));
+  expect_bad_input(
+      run("order --toolpath " + (f.dir / "path.txt").string() + " --out " + (f.dir / "o2").string(),
+          f.dir),
+      "path.txt: a toolpath is a .npy or a .csv file", f.dir / "o2");
+}
+
+// NumPy reads toolpath.npy as it is, fields by name (docs/formats.md), to
+// the same numbers as toolpath.csv. Debian's python3-numpy (scripts/setup).
+TEST(CliOutputs, NumpyReadsTheToolpathAsTheCsvHoldsIt) {
+  if (std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0)
+    GTEST_SKIP() << "no /usr/bin/python3 with numpy (Debian python3-numpy)";
+  const Fixture f = make_fixture("numpy");
+  ASSERT_EQ(run(f.flags + " --standoff '5 mm'", f.dir).exit_code, 0);
+  write(f.dir / "check.py", R"(import csv, sys, numpy
+a = numpy.load(sys.argv[1])
+rows = list(csv.DictReader(open(sys.argv[2])))
+kinds = ["surface", "approach", "retract", "transit", "home"]
+assert len(a) == len(rows), (len(a), len(rows))
+for r, w in zip(rows, a):
+    for k in ("x", "y", "z", "qw", "qx", "qy", "qz", "nx", "ny", "nz", "u", "v"):
+        assert float(r[k]) == w[k], (k, r[k], w[k])
+    for k in ("segment", "row", "col", "face"):
+        assert int(r[k]) == w[k], (k, r[k], w[k])
+    assert kinds[w["kind"]] == r["kind"]
+print(len(a))
+)");
+  const std::string command = "/usr/bin/python3 " + (f.dir / "check.py").string() + " " +
+                              (f.out / "toolpath.npy").string() + " " +
+                              (f.out / "toolpath.csv").string() + " > " +
+                              (f.dir / "numpy.out").string() + " 2>&1";
+  EXPECT_EQ(std::system(command.c_str()), 0) << read(f.dir / "numpy.out");
+  EXPECT_EQ(read(f.dir / "numpy.out"), "330\n");
 }
 
 TEST(Cli, ProgressIsDrawnOnATerminalOnly) {
@@ -401,7 +453,7 @@ TEST(CliOutputs, ALaterCommandLeavesNoStaleFileAndKeepsTheUsers) {
   EXPECT_FALSE(fs::exists(f.out / "coverage.ply"));
   EXPECT_EQ(read(f.out / "notes.txt"), "probe 5 MHz");
   const auto report = nlohmann::json::parse(read(f.out / "report.json"));
-  EXPECT_EQ(report["manifest"], nlohmann::json({"report.json", "toolpath.csv", "toolpath.json"}));
+  EXPECT_EQ(report["manifest"], nlohmann::json({"report.json", "toolpath.csv", "toolpath.npy"}));
 }
 
 TEST(CliBadInput, AnOutputFolderThatIsNotNde5ds) {
@@ -465,7 +517,7 @@ TEST(CliOutputs, AKilledRunLeavesThePreviousOutputsOrTheNewOnes) {
     ASSERT_EQ(fs::exists(f.out / "coverage.ply"), waypoints == 330);
     const std::string csv = read(f.out / "toolpath.csv");
     ASSERT_EQ(static_cast<size_t>(std::count(csv.begin(), csv.end(), '\n')), waypoints + 1);
-    ASSERT_EQ(nlohmann::json::parse(read(f.out / "toolpath.json"))["waypoints"].size(), waypoints);
+    ASSERT_EQ(nde5d::io::read_toolpath(f.out / "toolpath.npy").waypoints.size(), waypoints);
     ASSERT_EQ(read(f.out / "notes.txt"), "probe 5 MHz");
     seen.insert(waypoints);
   }
@@ -556,6 +608,37 @@ TEST(CliBadInput, RaycastWithoutMesh) {
   const std::string flags =
       f.flags.substr(0, f.flags.find(" --mesh")) + f.flags.substr(f.flags.find(" --out"));
   expect_bad_input(run(flags, f.dir), "needs a mesh", f.out);
+}
+
+// examples/fleet: the task a Slurm array or a Kubernetes Indexed Job runs
+// takes the N-th job of its list and writes that job's folder only.
+TEST(Examples, AFleetTaskRunsItsOwnJobIntoItsOwnFolder) {
+  const fs::path dir = scratch("fleet");
+  const fs::path panel = fs::path(NDE5D_SOURCE_DIR) / "examples" / "panel";
+  for (const char* part : {"a", "b"}) {
+    fs::create_directories(dir / part);
+    fs::copy_file(panel / "job.yaml", dir / part / "job.yaml");
+    fs::copy_file(panel / "panel.ply", dir / part / "panel.ply");
+  }
+  write(dir / "jobs.txt", "# two parts\na/job.yaml\n\n" + (dir / "b" / "job.yaml").string() + "\n");
+  const fs::path fleet = fs::path(NDE5D_SOURCE_DIR) / "examples" / "fleet";
+  const auto task = [&](const std::string& env, const fs::path& script) {
+    const std::string command = env + " NDE5D=" + std::string(NDE5D_CLI) + " " + script.string() +
+                                " " + (dir / "jobs.txt").string() + " > " +
+                                (dir / "task.log").string() + " 2>&1";
+    const int status = std::system(command.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  ASSERT_EQ(task("NDE5D_TASK=1", fleet / "run-one-job"), 0) << read(dir / "task.log");
+  EXPECT_TRUE(fs::exists(dir / "b" / "out" / "report.json"));
+  EXPECT_FALSE(fs::exists(dir / "a" / "out"));
+  // The Slurm script is the same task (its #SBATCH lines are comments here).
+  ASSERT_EQ(task("SLURM_ARRAY_TASK_ID=0", fleet / "nde5d.sbatch"), 0) << read(dir / "task.log");
+  EXPECT_EQ(read(dir / "a" / "out" / "toolpath.npy"), read(dir / "b" / "out" / "toolpath.npy"));
+  EXPECT_EQ(task("NDE5D_TASK=2", fleet / "run-one-job"), 2);
+  EXPECT_NE(read(dir / "task.log").find("task 2, but"), std::string::npos)
+      << read(dir / "task.log");
+  EXPECT_EQ(task("", fleet / "run-one-job"), 2);
 }
 
 TEST(Examples, EveryShippedJobRuns) {
@@ -728,7 +811,7 @@ plan:
   const Result r =
       run("run " + (dir / "job.yaml").string() + " --report none --out " + out.string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* file : {"mesh.ply", "cloud.ply", "toolpath.csv", "toolpath.json", "report.json"})
+  for (const char* file : {"mesh.ply", "cloud.ply", "toolpath.csv", "toolpath.npy", "report.json"})
     EXPECT_TRUE(fs::exists(out / file)) << file;
   const auto report = nlohmann::json::parse(read(out / "report.json"));
   EXPECT_EQ(report["reconstruct"]["views_used"], 3);
@@ -884,7 +967,7 @@ TEST(CliRerun, PlanFromItsReportsOptions) {
                             " --origin 0,0,1 --look-at 0,0,0 --up 0,1,0 --size 2,2 "
                             "--resolution 11,30 --standoff '5 mm' --crease-angle '40 deg'";
   expect_reruns_identically("plan", flags, f.dir, f.out,
-                            {"toolpath.csv", "toolpath.json", "certificate.json"});
+                            {"toolpath.csv", "toolpath.npy", "certificate.json"});
 }
 
 TEST(CliRerun, OrderFromItsReportsOptions) {
@@ -894,7 +977,7 @@ TEST(CliRerun, OrderFromItsReportsOptions) {
   expect_reruns_identically(
       "order",
       "--toolpath " + (f.out / "toolpath.csv").string() + " --max-kicks 40 --time 60 --seed 7",
-      f.dir, f.dir / "ordered", {"toolpath.csv", "toolpath.json"});
+      f.dir, f.dir / "ordered", {"toolpath.csv", "toolpath.npy"});
 }
 
 TEST(CliRerun, ReconstructFromItsReportsOptions) {
@@ -917,7 +1000,7 @@ const fs::path kCellJob = fs::path(NDE5D_SOURCE_DIR) / "examples" / "cell" / "jo
 TEST(CliRerun, RunOfTheCellExampleFromItsReportsOptions) {
   const fs::path dir = scratch("rerun_run");
   expect_reruns_identically("run", kCellJob.string(), dir, dir / "out",
-                            {"toolpath.csv", "toolpath.json", "certificate.json", "joints.csv"});
+                            {"toolpath.csv", "toolpath.npy", "certificate.json", "joints.csv"});
 }
 
 // check, solve and post read the cell job's sections and a toolpath it planned.

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <cstring>
 #include <random>
 
 #include "nde5d/core/error.hpp"
@@ -32,20 +34,25 @@ Toolpath random_path(int n) {
   return p;
 }
 
-TEST(ToolpathCsv, RoundTripsExactly) {
-  const Toolpath in = random_path(50);
-  const Toolpath out = toolpath_from_csv(toolpath_to_csv(in), "mem.csv");
+// Every field read back bit for bit; the rotation through its quaternion.
+void expect_same_path(const Toolpath& in, const Toolpath& out) {
   ASSERT_EQ(out.waypoints.size(), in.waypoints.size());
   for (size_t i = 0; i < in.waypoints.size(); ++i) {
     const Waypoint& a = in.waypoints[i];
     const Waypoint& b = out.waypoints[i];
     EXPECT_EQ(a.kind, b.kind);
     EXPECT_EQ(std::tie(a.segment, a.row, a.col, a.face), std::tie(b.segment, b.row, b.col, b.face));
-    EXPECT_EQ(a.position(), b.position());  // shortest round-trip text: bit exact
+    EXPECT_EQ(a.position(), b.position());
     EXPECT_EQ(a.normal, b.normal);
-    EXPECT_EQ(a.u, b.u);
+    EXPECT_EQ(std::tie(a.u, a.v), std::tie(b.u, b.v));
     EXPECT_LT((a.T_world_tool.linear() - b.T_world_tool.linear()).norm(), 1e-14);
   }
+}
+
+TEST(ToolpathCsv, RoundTripsExactly) {
+  const Toolpath in = random_path(50);
+  // The shortest text that reads back: bit exact.
+  expect_same_path(in, toolpath_from_csv(toolpath_to_csv(in), "mem.csv"));
 }
 
 TEST(ToolpathCsv, ErrorsNameTheSourceAndLine) {
@@ -70,6 +77,54 @@ TEST(ToolpathCsv, ErrorsNameTheSourceAndLine) {
   EXPECT_NE(message(bad).find("'x' is not finite"), std::string::npos) << message(bad);
   bad = good.substr(0, good.find('\n') + 1) + "0,surface,0,0,0,0,0,0,2,0,0,0,0,0,1,0,0,3\n";
   EXPECT_NE(message(bad).find("quaternion"), std::string::npos) << message(bad);
+}
+
+TEST(ToolpathNpy, RoundTripsBitExactly) {
+  const Toolpath in = random_path(50);
+  const std::string bytes = toolpath_to_npy(in);
+  EXPECT_EQ(bytes.substr(0, 6), "\x93NUMPY");
+  const Toolpath out = toolpath_from_npy(bytes, "mem.npy");
+  expect_same_path(in, out);
+  // The same orientation as the CSV's text gives: one quaternion, two spellings.
+  const Toolpath csv = toolpath_from_csv(toolpath_to_csv(in), "mem.csv");
+  for (size_t i = 0; i < in.waypoints.size(); ++i)
+    EXPECT_EQ(csv.waypoints[i].T_world_tool.linear(), out.waypoints[i].T_world_tool.linear());
+  EXPECT_TRUE(toolpath_from_npy(toolpath_to_npy({}), "empty.npy").waypoints.empty());
+}
+
+TEST(ToolpathNpy, ErrorsNameTheSourceAndWaypoint) {
+  const std::string good = toolpath_to_npy(random_path(3));
+  const size_t header = good.size() - 3 * 113;
+  const auto message = [](const std::string& bytes) -> std::string {
+    try {
+      toolpath_from_npy(bytes, "path.npy");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_NE(message("x,y,z\n").find("path.npy: not a .npy"), std::string::npos);
+  EXPECT_NE(message(good.substr(0, good.size() - 1)).find("path.npy: the header says 3"),
+            std::string::npos)
+      << message(good.substr(0, good.size() - 1));
+  std::string bad = good;
+  bad.replace(bad.find("'face', '<i4'"), 13, "'face', '<i8'");
+  EXPECT_NE(message(bad).find("path.npy: is not a toolpath"), std::string::npos) << message(bad);
+  const auto with_double = [&](size_t waypoint, size_t field, double v) {
+    std::string b = good;
+    std::memcpy(b.data() + header + waypoint * 113 + field * 8, &v, 8);
+    return b;
+  };
+  EXPECT_NE(message(with_double(1, 0, std::nan(""))).find("path.npy: waypoint 1: a field is not"),
+            std::string::npos);
+  EXPECT_NE(message(with_double(2, 1, 2000.0)).find("waypoint 2: field 'y' is 2000"),
+            std::string::npos);
+  EXPECT_NE(message(with_double(0, 3, 2.0)).find("waypoint 0: quaternion"), std::string::npos);
+  bad = good;
+  bad[header + 113 + 96] = 9;  // waypoint 1's kind
+  EXPECT_NE(message(bad).find("waypoint 1: kind 9 is not 0 to 4"), std::string::npos)
+      << message(bad);
+  EXPECT_THROW(read_toolpath("path.txt"), FileError);
 }
 
 TEST(ToolpathJson, HoldsEveryWaypointWithUnits) {

@@ -4,6 +4,7 @@
 // scene so a distance can say what it was measured against.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,9 @@ class Cell {
   /// Builds one scene per mesh. Throws InputError naming the mesh (`part` or
   /// the obstacle's name) if it has no triangles.
   Cell(Mesh part, std::vector<NamedMesh> obstacles);
+  /// The same with the part's scene already built (by the planner, on the
+  /// same mesh): a 10M-triangle part's BVH is built once for both.
+  Cell(Mesh part, std::optional<raycast::Scene> part_scene, std::vector<NamedMesh> obstacles);
   ~Cell();
   Cell(Cell&&) noexcept;
   Cell& operator=(Cell&&) noexcept;

@@ -29,6 +29,31 @@ struct MotionJob {
   motion::LinkOptions link;  ///< its `safety` is also what the certificate checks
 };
 
+/// Whether toolpath.csv goes beside toolpath.npy (job: output.toolpath_csv).
+enum class CsvFile { automatic, always, never };
+
+/// Up to this many waypoints `automatic` writes toolpath.csv: a path a
+/// person opens in a spreadsheet (about 25 MB of text). Above it the path is
+/// in toolpath.npy only (docs/formats.md, docs/scaling.md).
+inline constexpr size_t kCsvMaxWaypoints = 100'000;
+
+/// The `output:` section: which toolpath files a stage that writes a path
+/// (plan, order, run) writes. toolpath.npy is always written.
+struct ToolpathFiles {
+  CsvFile csv = CsvFile::automatic;
+  bool json = false;  ///< output.toolpath_json: the JSON form, on request only
+  [[nodiscard]] bool writes_csv(size_t waypoints) const {
+    return csv == CsvFile::always || (csv == CsvFile::automatic && waypoints <= kCsvMaxWaypoints);
+  }
+  /// The files for a path of `waypoints`: toolpath.npy, then the others asked for.
+  [[nodiscard]] std::vector<std::string> names(size_t waypoints) const {
+    std::vector<std::string> out = {"toolpath.npy"};
+    if (writes_csv(waypoints)) out.emplace_back("toolpath.csv");
+    if (json) out.emplace_back("toolpath.json");
+    return out;
+  }
+};
+
 /// Everything `nde5d plan` needs.
 struct PlanJob {
   std::optional<MeshSource> mesh;  ///< absent for gantry-only jobs
@@ -40,12 +65,14 @@ struct PlanJob {
   /// Without it the path is not linked, and is certified with the default
   /// probe (motion::SafetyOptions) at plan.standoff.
   std::optional<MotionJob> motion;
+  ToolpathFiles files;  ///< `output:`
 };
 
 /// Everything `nde5d order` needs.
 struct OrderJob {
   std::filesystem::path toolpath;  ///< toolpath.csv to reorder (order.toolpath)
   order::OrderOptions options;
+  ToolpathFiles files;  ///< `output:`
 };
 
 /// One override: a dotted path into the job tree (`plan.approaches[0].size`)
@@ -84,3 +111,11 @@ const schema::Doc* find_option(const std::string& path);
 std::string options_markdown(const std::string& section);
 
 }  // namespace nde5d::pipeline
+
+template <>
+struct nde5d::EnumNames<nde5d::pipeline::CsvFile> {
+  static constexpr std::array<std::pair<nde5d::pipeline::CsvFile, std::string_view>, 3> names{
+      {{nde5d::pipeline::CsvFile::automatic, "auto"},
+       {nde5d::pipeline::CsvFile::always, "always"},
+       {nde5d::pipeline::CsvFile::never, "never"}}};
+};

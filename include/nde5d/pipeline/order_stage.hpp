@@ -13,9 +13,10 @@ struct OrderSummary {
   order::OrderReport report;
 };
 
-/// Reads job.toolpath (toolpath.csv), organizes it, and writes
-/// `toolpath.csv`, `toolpath.json` and `report.json` (every candidate's
-/// cost and the chosen one) into `out_dir`, all or none.
+/// Reads job.toolpath (.npy or .csv), organizes it, and writes the toolpath
+/// files job.files names (toolpath.npy, and toolpath.csv for a path a person
+/// opens) and `report.json` (every candidate's cost and the chosen one) into
+/// `out_dir`, all or none.
 OrderSummary run_order(const OrderJob& job, const std::filesystem::path& out_dir);
 
 }  // namespace nde5d::pipeline

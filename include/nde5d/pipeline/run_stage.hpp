@@ -34,6 +34,7 @@ struct Job {
   /// `mesh:`, the part it was planned on, to simulate and fuse on).
   std::optional<std::filesystem::path> toolpath;
   std::optional<MeshSource> mesh;
+  ToolpathFiles files;  ///< `output:` (also plan->files)
 };
 
 /// Reads every section of the job file (and overrides). Throws like
