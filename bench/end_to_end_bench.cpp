@@ -202,13 +202,6 @@ int bare(const fs::path& ply, int grid, long queries, long faces, double write_b
   return 0;
 }
 
-double folder_bytes(const fs::path& dir) {
-  double total = 0.0;
-  for (const auto& e : fs::directory_iterator(dir))
-    total += static_cast<double>(fs::file_size(e.path()));
-  return total;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -231,14 +224,17 @@ int main(int argc, char** argv) {
                 mesh.triangles.size(), mesh.vertices.size(),
                 static_cast<double>(fs::file_size(ply)) / 1e6);
   }
-  const std::string size = std::to_string(kSize) + "," + std::to_string(kSize);
-  const std::string resolution = std::to_string(grid) + "," + std::to_string(grid);
-  const Child plan = run_child(
-      {NDE5D_CLI, "plan", "--mesh", ply.string(), "--out", (dir / "out").string(), "--origin",
-       "0,0,1", "--look-at", "0,0,0", "--up", "0,1,0", "--size", size, "--resolution", resolution},
-      dir / "plan.log");
+  // The job a user writes for it, run by `nde5d run` with its defaults: the
+  // plan (certified, coverage measured), then scene.html and report.md.
+  std::ofstream(dir / "job.yaml") << "mesh: {path: sheet.ply}\nplan:\n  approaches:\n"
+                                  << "    - {origin: [0, 0, 1], look_at: [0, 0, 0], up: [0, 1, 0], "
+                                  << "size: [" << kSize << ", " << kSize << "], resolution: ["
+                                  << grid << ", " << grid << "]}\n";
+  const Child plan =
+      run_child({NDE5D_CLI, "run", (dir / "job.yaml").string(), "--out", (dir / "out").string()},
+                dir / "run.log");
   if (plan.status != 0 && plan.status != 3) {
-    std::printf("nde5d plan failed (exit %d); see %s\n", plan.status, (dir / "plan.log").c_str());
+    std::printf("nde5d run failed (exit %d); see %s\n", plan.status, (dir / "run.log").c_str());
     return 1;
   }
   std::ifstream report_file(dir / "out" / "report.json");
@@ -246,7 +242,9 @@ int main(int argc, char** argv) {
   const nlohmann::json& timings = report["timings"];
   const long queries = report["certificate"]["distance_queries"].get<long>();
   const long faces = report["mesh"]["triangles"].get<long>();
-  const double bytes = folder_bytes(dir / "out");
+  double bytes = 0.0;  // what the plan wrote (not scene.html and the report page)
+  for (const auto& name : report["stages"]["plan"]["files"])
+    bytes += static_cast<double>(fs::file_size(dir / "out" / name.get<std::string>()));
 
   const fs::path self = fs::read_symlink("/proc/self/exe");
   run_child({self.string(), "--bare", ply.string(), std::to_string(grid), std::to_string(queries),
@@ -277,16 +275,19 @@ int main(int argc, char** argv) {
   double bare_total = 0.0;
   for (const char* k : {"open3d_read", "bvh", "raycast", "check", "coverage", "write"})
     bare_total += b[k].get<double>();
-  row("total", plan.seconds, bare_total, "every stage above, bare");
+  row("plan", t("total"), bare_total, "every stage above, bare");
+  row("view", plan.seconds - t("total"), 0.0,
+      "(none: scene.html and report.md's two pictures; the viewer's issue)");
   const double bare_plan =
       b["open3d_read"].get<double>() + b["bvh"].get<double>() + b["raycast"].get<double>();
   std::printf(
-      "\nend to end: nde5d plan %.2f s (exit %d) vs the bare read + scene + cast %.2f s: "
-      "%.2fx (target <= 2x)\n",
-      plan.seconds, plan.status, bare_plan, plan.seconds / bare_plan);
+      "\nend to end: nde5d run %.2f s (exit %d), its plan %.2f s, vs the bare read + "
+      "scene + cast %.2f s: run %.2fx, plan %.2fx (target <= 2x)\n",
+      plan.seconds, plan.status, t("total"), bare_plan, plan.seconds / bare_plan,
+      t("total") / bare_plan);
   const double bare_peak = b["peak_gib"].get<double>();
   std::printf(
-      "peak memory: nde5d plan %.2f GiB vs the bare read + scene + cast %.2f GiB: %.2fx "
+      "peak memory: nde5d run %.2f GiB vs the bare read + scene + cast %.2f GiB: %.2fx "
       "(target <= 1.2x)\n",
       plan.peak_gib, bare_peak, plan.peak_gib / bare_peak);
   std::printf("waypoints %ld, certificate violations %ld, coverage %.4f; outputs:",

@@ -28,10 +28,15 @@ spec:
           command: ["/opt/nde5d/examples/fleet/run-one-job", "/data/jobs.txt"]
           env:
             - {name: NDE5D, value: /opt/nde5d/build/nde5d}
-            - {name: NDE5D_MAX_MEMORY, value: "90%"}
-          resources:      # docs/scaling.md: a 10M-triangle part, 10^6 grid points
-            requests: {cpu: "2", memory: 8Gi}
-            limits: {memory: 8Gi}
+            - {name: NDE5D_MAX_MEMORY, value: 3.5GB}   # refused up front, not killed half way
+            - {name: OMP_NUM_THREADS, value: "2"}      # Open3D's threads
+          # docs/scaling.md: a 10M-triangle part with a 10^6-point grid peaks
+          # at 1.8 GB. Requests equal to limits (Guaranteed) with whole CPUs
+          # let the kubelet's static CPU manager pin the pod to its cores,
+          # which TBB reads to size its threads.
+          resources:
+            requests: {cpu: "2", memory: 4Gi}
+            limits: {cpu: "2", memory: 4Gi}
           volumeMounts:
             - {name: data, mountPath: /data}
       volumes:

@@ -6,15 +6,16 @@
 #   sbatch --array=0-$(( $(grep -cv -e '^\s*$' -e '^\s*#' jobs.txt) - 1 )) \
 #       examples/fleet/nde5d.sbatch jobs.txt
 #
-# Size each task from docs/scaling.md: about 0.3 GB per million triangles
-# plus 1.5 GB per million grid points (with the certificate and coverage),
-# and time to match; 2 cores plan a 10M-triangle part with a 10^6-point grid
-# in about 20 s.
+# Size each task from docs/scaling.md: nde5d plan peaks at about 0.15 GB a
+# million triangles plus 0.2-0.35 GB a million grid points (the 10M-triangle
+# part with a 10^6-point grid: 1.8 GB, 13.5 s on 2 cores); --max-memory
+# refuses a job over the task's share before any work.
 #SBATCH --job-name=nde5d
 #SBATCH --cpus-per-task=2
-#SBATCH --mem=8G
+#SBATCH --mem=4G
 #SBATCH --time=00:30:00
 #SBATCH --output=nde5d-%A_%a.log
 set -euo pipefail
-export NDE5D_MAX_MEMORY=${NDE5D_MAX_MEMORY:-90%}  # refuse up front, not half way
+export NDE5D_MAX_MEMORY=${NDE5D_MAX_MEMORY:-${SLURM_MEM_PER_NODE:+${SLURM_MEM_PER_NODE}MB}}  # the task's
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-${SLURM_CPUS_PER_TASK:-2}}  # Open3D's (TBB reads the affinity)
 exec "$(dirname "$(readlink -f "$0")")/run-one-job" "$@"

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <fstream>
 #include <optional>
 #include <string>
 
@@ -66,30 +67,45 @@ std::string to_ply(const Mesh& mesh) {
   return out;
 }
 
-std::string to_ply(const Mesh& mesh, const std::vector<Eigen::Vector3d>& face_colors,
-                   const std::vector<float>& face_values, const std::string& value_name) {
-  const size_t nf = mesh.triangles.size();
-  NDE5D_ASSERT(face_colors.size() == nf && face_values.size() == nf);
+void write_face_values_ply(const std::filesystem::path& path, const Mesh& mesh,
+                           std::span<const float> face_values, const std::string& value_name,
+                           const std::function<Eigen::Vector3d(float)>& colour_of) {
+  NDE5D_ASSERT(face_values.size() == mesh.triangles.size());
+  const size_t nf = static_cast<size_t>(
+      std::count_if(face_values.begin(), face_values.end(), [](float v) { return v >= 0.0F; }));
+  std::ofstream file(path, std::ios::binary | std::ios::trunc);
+  if (!file) throw FileError(path.string(), "cannot open for writing");
   // Three vertices of its own per face, so each face keeps its colour in
   // every viewer (most colour by vertex).
   std::string out = header(3 * nf, false, true, nf);
   out.insert(out.find("element face"), "property float " + value_name + "\n");
-  out.reserve(out.size() + 3 * nf * 19 + nf * 13);
+  // A block of faces at a time: a 10M-face region is 630 MB of file.
+  constexpr size_t kBlock = size_t{1} << 16;
+  const auto flush = [&] {
+    file.write(out.data(), static_cast<std::streamsize>(out.size()));
+    out.clear();
+  };
   PlyBody body(out);
-  for (size_t f = 0; f < nf; ++f)
+  for (size_t f = 0; f < face_values.size(); ++f) {
+    if (face_values[f] < 0.0F) continue;
+    const Eigen::Vector3d colour = colour_of(face_values[f]);
     for (int k = 0; k < 3; ++k) {
       for (int c = 0; c < 3; ++c)
         body.f32(mesh.vertices[static_cast<size_t>(mesh.triangles[f][k])][c]);
       for (int c = 0; c < 3; ++c)
         // NOLINTNEXTLINE(bugprone-incorrect-roundings): clamped >= 0; keeps golden-file rounding
-        body.u8(static_cast<std::uint8_t>(std::clamp(face_colors[f][c], 0.0, 1.0) * 255.0 + 0.5));
+        body.u8(static_cast<std::uint8_t>(std::clamp(colour[c], 0.0, 1.0) * 255.0 + 0.5));
       body.f32(face_values[f]);
     }
+    if (out.size() > kBlock * 57) flush();
+  }
   for (size_t f = 0; f < nf; ++f) {
     body.u8(3);
     for (int k = 0; k < 3; ++k) body.i32(static_cast<std::int32_t>(3 * f + static_cast<size_t>(k)));
+    if (out.size() > kBlock * 57) flush();
   }
-  return out;
+  flush();
+  if (!file.flush()) throw FileError(path.string(), "write failed");
 }
 
 std::string to_ply(const PointCloud& cloud) {

@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <span>
@@ -14,12 +15,21 @@ namespace nde5d::motion {
 
 // The faces around each vertex, as one array in vertex order (a CSR index:
 // a vector per vertex costs an allocation each on a 10M-triangle part).
+// Kept, after the folds are found, only for the vertices of folded faces
+// (`vertices`, sorted), the only ones signed_distance asks about.
 struct VertexFaces {
-  std::vector<size_t> start;  // faces of vertex v: faces[start[v] .. start[v + 1])
+  bool is_every_vertex = true;
+  std::vector<int> vertices;  // with !is_every_vertex: the vertices kept, sorted
+  std::vector<size_t> start;  // faces of the i-th vertex: faces[start[i] .. start[i + 1])
   std::vector<int> faces;
   [[nodiscard]] std::span<const int> of(int v) const {
-    return {faces.data() + start[static_cast<size_t>(v)],
-            start[static_cast<size_t>(v) + 1] - start[static_cast<size_t>(v)]};
+    size_t i = static_cast<size_t>(v);
+    if (!is_every_vertex) {
+      const auto it = std::lower_bound(vertices.begin(), vertices.end(), v);
+      NDE5D_ASSERT(it != vertices.end() && *it == v);
+      i = static_cast<size_t>(it - vertices.begin());
+    }
+    return {faces.data() + start[i], start[i + 1] - start[i]};
   }
 };
 
@@ -60,6 +70,22 @@ void index_folds(const Mesh& mesh, VertexFaces& vf, std::vector<char>& folded) {
           break;
         }
   });
+  // Only the folded faces' vertices are looked up later (160 MB less at
+  // the peak of a 10M-triangle part with no fold).
+  VertexFaces kept;
+  kept.is_every_vertex = false;
+  for (size_t f = 0; f < faces; ++f)
+    if (folded[f] != 0)
+      for (int k = 0; k < 3; ++k) kept.vertices.push_back(mesh.triangles[f][k]);
+  std::sort(kept.vertices.begin(), kept.vertices.end());
+  kept.vertices.erase(std::unique(kept.vertices.begin(), kept.vertices.end()), kept.vertices.end());
+  kept.start.push_back(0);
+  for (const int v : kept.vertices) {
+    const std::span<const int> around = vf.of(v);
+    kept.faces.insert(kept.faces.end(), around.begin(), around.end());
+    kept.start.push_back(kept.faces.size());
+  }
+  vf = std::move(kept);
 }
 
 }  // namespace
@@ -98,6 +124,12 @@ int Cell::body_count() const { return static_cast<int>(impl_->meshes.size()); }
 const std::string& Cell::name(int body) const { return impl_->names.at(body); }
 const Mesh& Cell::mesh(int body) const { return impl_->meshes.at(body); }
 const raycast::Scene& Cell::scene(int body) const { return impl_->scenes.at(body); }
+
+Mesh Cell::release_part() && {
+  Mesh part = std::move(impl_->meshes.at(0));
+  impl_.reset();
+  return part;
+}
 
 SignedDistance Cell::signed_distance(int body, const Eigen::Vector3d& p, double radius_m) const {
   const raycast::ClosestPoint c = impl_->scenes[body].closest_point(p, radius_m);

@@ -73,31 +73,10 @@ nlohmann::json coverage_json(const plan::CoverageReport& c, const plan::Coverage
   return j;
 }
 
-// The region's faces (those measured), grey where covered, red where not,
-// with each face's covered share as `coverage`.
-std::string coverage_ply(const Mesh& mesh, const plan::CoverageReport& c) {
-  Mesh region;
-  std::vector<Eigen::Vector3d> colors;
-  std::vector<float> values;
-  std::vector<int> index(mesh.vertices.size(), -1);
-  for (size_t f = 0; f < mesh.triangles.size(); ++f) {
-    if (c.face_coverage[f] < 0.0F) continue;
-    Eigen::Vector3i t;
-    for (int k = 0; k < 3; ++k) {
-      int& i = index[static_cast<size_t>(mesh.triangles[f][k])];
-      if (i < 0) {
-        i = static_cast<int>(region.vertices.size());
-        region.vertices.push_back(mesh.vertices[static_cast<size_t>(mesh.triangles[f][k])]);
-      }
-      t[k] = i;
-    }
-    region.triangles.push_back(t);
-    const double covered = c.face_coverage[f];
-    colors.push_back(covered >= 1.0 ? Eigen::Vector3d(0.75, 0.75, 0.75)
-                                    : Eigen::Vector3d(0.9, 0.15 + 0.6 * covered, 0.15));
-    values.push_back(c.face_coverage[f]);
-  }
-  return io::to_ply(region, colors, values, "coverage");
+// coverage.ply's colours: grey where covered, red to orange where not.
+Eigen::Vector3d coverage_colour(float covered) {
+  return covered >= 1.0F ? Eigen::Vector3d(0.75, 0.75, 0.75)
+                         : Eigen::Vector3d(0.9, 0.15 + 0.6 * covered, 0.15);
 }
 
 // The plan's counts and lengths, after it is ordered, linked and (or not) certified.
@@ -232,8 +211,10 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
     // checker re-derives every distance from the meshes.
     for (const MeshSource& o : job.obstacles)
       report["inputs"]["obstacles"].push_back(describe_input(o.path));
-    // The planner's scene of the part is the cell's: one BVH for both.
-    const motion::Cell cell = part_cell(job, std::move(*mesh), timings, std::move(scene));
+    // The planner's scene of the part is the cell's: one BVH for both. The
+    // vertex normals were the planner's; nothing after it reads them.
+    std::vector<Eigen::Vector3d>().swap(mesh->vertex_normals);
+    motion::Cell cell = part_cell(job, std::move(*mesh), timings, std::move(scene));
     const motion::SafetyOptions safety = safety_of(job);
     if (job.motion && job.motion->is_linked) {
       timings.start("link");
@@ -271,18 +252,20 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
                     [](const plan::Approach& a) { return a.mode == plan::ApproachMode::raycast; });
     if (all_raycast && plan::can_measure_coverage(job.plan)) {
       timings.start("coverage");
-      const plan::CoverageReport coverage = plan::measure_coverage(
+      plan::CoverageReport coverage = plan::measure_coverage(
           cell.mesh(0), cell.scene(0), options.approaches, summary.path, job.plan.standoff_m,
           job.plan.coverage, job.plan.back_faces == plan::BackFaces::keep);
       report["coverage"] = coverage_json(coverage, job.plan.coverage);
-      outcome.coverage_ply = coverage_ply(cell.mesh(0), coverage);
       summary.coverage = coverage.fraction;
       summary.min_coverage = job.plan.coverage.min_fraction;
+      outcome.face_coverage = std::move(coverage.face_coverage);
     }
     if (certify) {
       timings.start("check");
       record_certificate(motion::check_path(summary.path, cell, safety), job, outcome, report);
     }
+    // The part for coverage.ply; its scene and indices are freed here.
+    if (!outcome.face_coverage.empty()) outcome.coverage_part = std::move(cell).release_part();
   }
   return finish(outcome, planned, report);
 }
@@ -304,8 +287,9 @@ std::vector<std::string> stage_toolpath(io::StagedOutput& out, const PlanOutcome
     out.stage("certificate.json", planned.certificate_json);
     names.emplace_back("certificate.json");
   }
-  if (!planned.coverage_ply.empty()) {
-    out.stage("coverage.ply", planned.coverage_ply);
+  if (planned.coverage_part) {
+    io::write_face_values_ply(out.stage_path("coverage.ply"), *planned.coverage_part,
+                              planned.face_coverage, "coverage", coverage_colour);
     names.emplace_back("coverage.ply");
   }
   return names;

@@ -191,7 +191,7 @@ size_t add_joint_transits(Toolpath& path, const kin::PathSolution& solution,
   return added;
 }
 
-// A reused plan's summary: its path as toolpath.csv holds it, its counts
+// A reused plan's summary: its path as toolpath.npy holds it, its counts
 // as its report section gives them.
 PlanSummary reused_plan_summary(const nlohmann::json& section, Toolpath path) {
   PlanSummary s;
@@ -427,7 +427,7 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
     path_key = key_of(parts);
     nlohmann::json section = nlohmann::json::object();
     if (const nlohmann::json* last = cache.reusable(RunStage::plan, path_key)) {
-      // The path as toolpath.csv holds it; the counts as the last run reported them.
+      // The path as toolpath.npy holds it; the counts as the last run reported them.
       timings.start("load");
       PlanOutcome reused;
       reused.summary =
@@ -455,7 +455,7 @@ RunSummary run_job(const Job& job, const std::filesystem::path& out_dir, Progres
       take_warnings({{"warnings", warnings}}, report);
       std::vector<std::string> names = p.files.names(planned->summary.path.waypoints.size());
       if (!planned->certificate_json.empty()) names.push_back("certificate.json");
-      if (!planned->coverage_ply.empty()) names.push_back("coverage.ply");
+      if (planned->coverage_part) names.push_back("coverage.ply");
       report["stages"]["plan"] = stage_record(path_key, false, section, names, warnings);
       files.emplace_back([&planned, &p, certify](io::StagedOutput& out, auto&) {
         stage_toolpath(out, *planned, p.files, certify);

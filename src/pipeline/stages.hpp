@@ -28,7 +28,10 @@ using TimeWeight = std::function<order::Cost::Function(const Toolpath&)>;
 struct PlanOutcome {
   PlanSummary summary;
   std::string certificate_json;  ///< the path's certificate (empty without a mesh)
-  std::string coverage_ply;      ///< the region coloured by coverage (empty without a mesh)
+  /// For coverage.ply, written when staged (a 10M-face region is 630 MB):
+  /// the part and each face's covered share (< 0 outside the region).
+  std::optional<Mesh> coverage_part;
+  std::vector<float> face_coverage;
 };
 
 /// Plans on `mesh` (or the job's mesh file when not given), orders rows,

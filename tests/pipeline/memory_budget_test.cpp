@@ -119,14 +119,14 @@ TEST(MemoryBudget, AJobOverItsBudgetIsRefusedNamingTheEstimate) {
   job.plan.approaches = {a};
   const MemoryEstimate e = estimate_plan_memory(job);
   EXPECT_DOUBLE_EQ(e.bytes, 1e8 * kBytesPerTriangle + 1e6 * kBytesPerRay);
-  EXPECT_NE(e.what.find("1e+08 triangles of huge.ply ~ 19.0 GB"), std::string::npos) << e.what;
-  EXPECT_NE(e.what.find("1e+06 grid points ~ 5.8 GB"), std::string::npos) << e.what;
+  EXPECT_NE(e.what.find("1e+08 triangles of huge.ply ~ 20.0 GB"), std::string::npos) << e.what;
+  EXPECT_NE(e.what.find("1e+06 grid points ~ 400 MB"), std::string::npos) << e.what;
   try {
     check_memory_budget(e, 16e9);
     FAIL() << "not refused";
   } catch (const InputError& err) {
     const std::string what = err.what();
-    EXPECT_NE(what.find("about 24.8 GB of memory"), std::string::npos) << what;
+    EXPECT_NE(what.find("about 20.4 GB of memory"), std::string::npos) << what;
     EXPECT_NE(what.find("more than --max-memory 16.0 GB allows"), std::string::npos) << what;
   }
   EXPECT_NO_THROW(check_memory_budget(e, 50e9));

@@ -7,6 +7,8 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -67,12 +69,14 @@ void write_mesh_ply(const Mesh& mesh, const std::filesystem::path& path);
 /// for io::StagedOutput.
 std::string to_ply(const Mesh& mesh);
 
-/// A mesh as binary PLY with a colour and a value per face: three vertices
-/// of its own per face (float x y z, uchar red green blue, float
-/// `value_name`), then the faces. Requires one colour (RGB in [0, 1]) and
-/// one value per face.
-std::string to_ply(const Mesh& mesh, const std::vector<Eigen::Vector3d>& face_colors,
-                   const std::vector<float>& face_values, const std::string& value_name);
+/// The faces of `mesh` that have a value (`face_values[f] >= 0`, one per
+/// face), written to `path` as binary PLY a block at a time, each with a
+/// colour and its value: three vertices of its own per face (float x y z,
+/// uchar red green blue from `colour_of(value)`, RGB in [0, 1], float
+/// `value_name`), then the faces. Throws FileError if it cannot write.
+void write_face_values_ply(const std::filesystem::path& path, const Mesh& mesh,
+                           std::span<const float> face_values, const std::string& value_name,
+                           const std::function<Eigen::Vector3d(float)>& colour_of);
 
 /// A point cloud as binary PLY: float x y z, nx ny nz and uchar red green
 /// blue when present.

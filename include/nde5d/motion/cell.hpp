@@ -51,6 +51,9 @@ class Cell {
   [[nodiscard]] const std::string& name(int body) const;
   [[nodiscard]] const Mesh& mesh(int body) const;
   [[nodiscard]] const raycast::Scene& scene(int body) const;
+  /// Moves the part's mesh out and frees the rest (scenes, indices): the
+  /// cell answers no query after.
+  [[nodiscard]] Mesh release_part() &&;
 
   /// Distance from `p` to body `body` within `radius_m`, with its side
   /// (SignedDistance).

@@ -70,7 +70,7 @@ struct PlanJob {
 
 /// Everything `nde5d order` needs.
 struct OrderJob {
-  std::filesystem::path toolpath;  ///< toolpath.csv to reorder (order.toolpath)
+  std::filesystem::path toolpath;  ///< the toolpath (.npy or .csv) to reorder (order.toolpath)
   order::OrderOptions options;
   ToolpathFiles files;  ///< `output:`
 };

@@ -11,12 +11,12 @@
 namespace nde5d::pipeline {
 
 /// Bytes per triangle of a planned part or obstacle at peak (the mesh, its
-/// Embree scene, shading normals and the certificate's cell), and per grid
-/// point (its hit, its waypoint, and what the default outputs hold of it:
-/// the certificate, coverage and toolpath.json built whole in memory); the
-/// measurement behind them is in docs/troubleshooting.md ("too much memory").
-inline constexpr double kBytesPerTriangle = 190.0;
-inline constexpr double kBytesPerRay = 5800.0;
+/// one Embree scene, shading normals and the certificate's fold index), and
+/// per grid point (its hit, its waypoint, the coverage readings and the
+/// certificate's tallies); both round up the measurements of
+/// docs/troubleshooting.md ("Too much memory").
+inline constexpr double kBytesPerTriangle = 200.0;
+inline constexpr double kBytesPerRay = 400.0;
 /// Bytes per row of a text log once parsed, beside 8 per column (its time
 /// or index, its line number, and the reading's place on the part).
 inline constexpr double kBytesPerLogRow = 64.0;

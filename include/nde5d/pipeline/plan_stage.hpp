@@ -32,8 +32,9 @@ struct PlanSummary {
 };
 
 /// Reads the mesh (if the job has one), plans, orders, links and certifies,
-/// and writes `toolpath.csv`, `toolpath.json`, `certificate.json` (with a
-/// mesh), `coverage.ply` (with a mesh) and `report.json` into `out_dir`, all or
+/// and writes the toolpath files of `job.files` (toolpath.npy, toolpath.csv
+/// for a path a person opens), `certificate.json` (with a mesh),
+/// `coverage.ply` (with a mesh) and `report.json` into `out_dir`, all or
 /// none (io::StagedOutput), reporting each stage (load, bvh, raycast, order,
 /// write) to `progress`. Throws FileError / OptionError for bad input.
 PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir,

@@ -15,7 +15,7 @@ namespace nde5d::pipeline {
 
 /// The sections `nde5d solve` and `nde5d post` read.
 struct RobotPathJob {
-  std::filesystem::path toolpath;  ///< `toolpath:`, the toolpath.csv to solve
+  std::filesystem::path toolpath;  ///< `toolpath:`, the toolpath (.npy or .csv) to solve
   RobotJob robot;                  ///< `robot:` (its model loaded)
   post::PostOptions post;          ///< `post:` (nde5d post only)
 };

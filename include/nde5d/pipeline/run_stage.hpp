@@ -66,7 +66,7 @@ struct RunControl {
 };
 
 /// Runs the chain and writes every stage's files (mesh.ply, cloud.ply,
-/// toolpath.csv, toolpath.json, joints.csv, the robot program) and one
+/// the toolpath files of `output:`, joints.csv, the robot program) and one
 /// report.json (the plan's fields at the top, the other stages under
 /// "reconstruct", "robot", "post") into `out_dir`, all or none. Throws like
 /// the stages; a program with an unreachable waypoint is InputError.

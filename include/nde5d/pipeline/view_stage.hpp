@@ -17,7 +17,8 @@ struct ViewSummary {
 };
 
 /// Reads DIR's report.json and the files beside it (mesh.ply or the mesh
-/// the report names, obstacles, toolpath.csv, joints.csv, certificate.json,
+/// the report names, obstacles, toolpath.npy (or an older folder's
+/// toolpath.csv), joints.csv, certificate.json,
 /// nde_points.ply, nde_mesh.ply, the C-scans) into a scene. Throws
 /// FileError for a folder without report.json or a file that does not read.
 viz::Scene load_scene(const std::filesystem::path& dir, ViewSummary& summary);
