@@ -31,7 +31,7 @@ spec:
             - {name: NDE5D_MAX_MEMORY, value: 3.5GB}   # refused up front, not killed half way
             - {name: OMP_NUM_THREADS, value: "2"}      # Open3D's threads
           # docs/scaling.md: a 10M-triangle part with a 10^6-point grid peaks
-          # at 1.8 GB. Requests equal to limits (Guaranteed) with whole CPUs
+          # at 1.7 GB. Requests equal to limits (Guaranteed) with whole CPUs
           # let the kubelet's static CPU manager pin the pod to its cores,
           # which TBB reads to size its threads.
           resources:

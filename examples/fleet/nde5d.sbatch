@@ -8,7 +8,7 @@
 #
 # Size each task from docs/scaling.md: nde5d plan peaks at about 0.15 GB a
 # million triangles plus 0.2-0.35 GB a million grid points (the 10M-triangle
-# part with a 10^6-point grid: 1.8 GB, 13.5 s on 2 cores); --max-memory
+# part with a 10^6-point grid: 1.7 GB, 14 s on 2 cores); --max-memory
 # refuses a job over the task's share before any work.
 #SBATCH --job-name=nde5d
 #SBATCH --cpus-per-task=2
