@@ -24,16 +24,33 @@ namespace {
 // allocations with transparent huge pages when the tunable
 // glibc.malloc.hugetlb=1 is set, and it reads tunables only at start-up: so
 // the CLI sets it and executes itself once more (docs/scaling.md: the
-// 10M-triangle plan, 24.5 s -> 18.6 s). NDE5D_NO_HUGE_PAGES=1 leaves it out;
-// where exec fails, the command runs as it is.
+// 10M-triangle plan, 24.5 s -> 18.6 s). The re-executed process gives the
+// user's GLIBC_TUNABLES back to the programs it starts (Chromium).
+// NDE5D_NO_HUGE_PAGES=1 leaves it out; where exec fails, the command runs
+// as it is.
 void use_huge_pages(char** argv) {
+  constexpr const char* kWere = "NDE5D_GLIBC_TUNABLES_WERE";
+  if (const char* were = std::getenv(kWere)) {  // the re-executed process
+    if (*were != '\0')
+      setenv("GLIBC_TUNABLES", were, 1);
+    else
+      unsetenv("GLIBC_TUNABLES");
+    unsetenv(kWere);
+    return;
+  }
   if (std::getenv("NDE5D_NO_HUGE_PAGES") != nullptr) return;
   const char* given = std::getenv("GLIBC_TUNABLES");
-  std::string tunables = given != nullptr ? given : "";
-  if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;
-  tunables += tunables.empty() ? "glibc.malloc.hugetlb=1" : ":glibc.malloc.hugetlb=1";
-  if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
-  execv("/proc/self/exe", argv);
+  const std::string user = given != nullptr ? given : "";
+  if (user.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  const std::string tunables = user + (user.empty() ? "" : ":") + "glibc.malloc.hugetlb=1";
+  if (setenv(kWere, user.c_str(), 1) != 0) return;
+  if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) == 0) execv("/proc/self/exe", argv);
+  // Not re-executed: as it was.
+  if (given != nullptr)
+    setenv("GLIBC_TUNABLES", user.c_str(), 1);
+  else
+    unsetenv("GLIBC_TUNABLES");
+  unsetenv(kWere);
 }
 
 // One line per cause, outermost first (std::throw_with_nested chains).

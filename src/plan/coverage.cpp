@@ -3,10 +3,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
 
-#include <functional>
-
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 
 #include "nde5d/core/error.hpp"
