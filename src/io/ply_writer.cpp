@@ -79,8 +79,8 @@ void write_face_values_ply(const std::filesystem::path& path, const Mesh& mesh,
   // every viewer (most colour by vertex).
   std::string out = header(3 * nf, false, true, nf);
   out.insert(out.find("element face"), "property float " + value_name + "\n");
-  // A block of faces at a time: a 10M-face region is 630 MB of file.
-  constexpr size_t kBlock = size_t{1} << 16;
+  // A few MB at a time: a 10M-face region is 630 MB of file.
+  constexpr size_t kFlushBytes = size_t{4} << 20;
   const auto flush = [&] {
     file.write(out.data(), static_cast<std::streamsize>(out.size()));
     out.clear();
@@ -97,12 +97,12 @@ void write_face_values_ply(const std::filesystem::path& path, const Mesh& mesh,
         body.u8(static_cast<std::uint8_t>(std::clamp(colour[c], 0.0, 1.0) * 255.0 + 0.5));
       body.f32(face_values[f]);
     }
-    if (out.size() > kBlock * 57) flush();
+    if (out.size() > kFlushBytes) flush();
   }
   for (size_t f = 0; f < nf; ++f) {
     body.u8(3);
     for (int k = 0; k < 3; ++k) body.i32(static_cast<std::int32_t>(3 * f + static_cast<size_t>(k)));
-    if (out.size() > kBlock * 57) flush();
+    if (out.size() > kFlushBytes) flush();
   }
   flush();
   if (!file.flush()) throw FileError(path.string(), "write failed");

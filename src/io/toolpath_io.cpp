@@ -201,7 +201,8 @@ Toolpath toolpath_from_npy(std::string_view bytes, const std::string& source) {
                                 std::to_string(bytes.size()) + " bytes");
   Toolpath path;
   path.waypoints.resize(n);
-  static constexpr std::array<const char*, 3> kXyz = {"x", "y", "z"};
+  static constexpr std::array<const char*, kNpyDoubles> kField = {
+      "x", "y", "z", "qw", "qx", "qy", "qz", "nx", "ny", "nz", "u", "v"};
   for (size_t i = 0; i < n; ++i) {
     const char* r = bytes.data() + h.data_offset + i * kNpyRecord;
     std::array<double, kNpyDoubles> d{};
@@ -211,10 +212,12 @@ Toolpath toolpath_from_npy(std::string_view bytes, const std::string& source) {
     const auto kind = static_cast<unsigned char>(r[sizeof(d)]);
     const auto where = [&] { return source + ": waypoint " + std::to_string(i); };
     for (size_t k = 0; k < kNpyDoubles; ++k)
-      if (!std::isfinite(d[k])) throw FileError(where(), "a field is not a finite number");
+      if (!std::isfinite(d[k]))
+        throw FileError(where(), std::string("field '") + kField[k] + "' is not finite");
     for (size_t k = 0; k < 3; ++k)
       if (std::abs(d[k]) > kMaxCoordinate_m)
-        throw FileError(where(), std::string("field '") + kXyz[k] + "' is " + std::to_string(d[k]) +
+        throw FileError(where(), std::string("field '") + kField[k] + "' is " +
+                                     std::to_string(d[k]) +
                                      " m, beyond the 1000 m any cell lies within");
     if (kind >= kKindCodes.size())
       throw FileError(where(), "kind " + std::to_string(kind) + " is not 0 to 4");

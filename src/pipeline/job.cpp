@@ -101,6 +101,12 @@ void apply(Value& root, const Override& o) {
   node->set(last.key, std::move(value));
 }
 
+// `output:` (which toolpath files plan, order and run write), or its defaults.
+ToolpathFiles decode_output(const Value& root, const schema::Context& ctx) {
+  const Value* o = root.find("output");
+  return o ? output_section_schema().decode(*o, "output", ctx) : ToolpathFiles{};
+}
+
 // The sections `nde5d plan` reads; with `has_reconstruction`, `nde5d run`
 // plans on the reconstructed mesh when there is no mesh:.
 PlanJob decode_plan(const Value& root, const schema::Context& ctx, bool has_reconstruction) {
@@ -120,8 +126,7 @@ PlanJob decode_plan(const Value& root, const schema::Context& ctx, bool has_reco
                         "mesh (give region_mesh instead)");
   }
   job.obstacles = decode_obstacles(root, ctx);
-  if (const Value* o = root.find("output"))
-    job.files = output_section_schema().decode(*o, "output", ctx);
+  job.files = decode_output(root, ctx);
   if (const Value* m = root.find("motion")) {
     MotionJob motion;
     motion.link.safety.standoff_m = job.plan.standoff_m;  // the plan's, not a motion key
@@ -265,8 +270,7 @@ Job load_job(const std::optional<fs::path>& job_file, const std::vector<Override
     } else {
       schema::check_keys(root, "", {"reconstruct"});  // the other sections need a plan
     }
-    if (const Value* o = root.find("output"))
-      job.files = output_section_schema().decode(*o, "output", ctx);
+    job.files = decode_output(root, ctx);
     if (const Value* r = root.find("robot"))
       job.robot = robot_section_schema().decode(*r, "robot", ctx);
     if (const Value* p = root.find("post")) {
@@ -319,8 +323,7 @@ OrderJob load_order_job(const std::optional<fs::path>& job_file,
     if (!o || !o->has("toolpath"))
       throw OptionError("order.toolpath", "is required (the toolpath.npy or .csv to order)");
     OrderJob job = order_section_schema().decode(*o, "order", ctx);
-    if (const Value* out = root.find("output"))
-      job.files = output_section_schema().decode(*out, "output", ctx);
+    job.files = decode_output(root, ctx);
     refuse_time_weight(job.options);
     return job;
   });

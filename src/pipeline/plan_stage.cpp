@@ -270,29 +270,21 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
   return finish(outcome, planned, report);
 }
 
-std::vector<std::string> stage_toolpath_files(io::StagedOutput& out, const Toolpath& path,
-                                              const ToolpathFiles& files) {
-  std::vector<std::string> names = files.names(path.waypoints.size());
-  for (const std::string& name : names)
+void stage_toolpath_files(io::StagedOutput& out, const Toolpath& path, const ToolpathFiles& files) {
+  for (const std::string& name : files.names(path.waypoints.size()))
     out.stage(name, name == "toolpath.npy"   ? io::toolpath_to_npy(path)
                     : name == "toolpath.csv" ? io::toolpath_to_csv(path)
                                              : io::toolpath_to_json(path));
-  return names;
 }
 
-std::vector<std::string> stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned,
-                                        const ToolpathFiles& files, bool with_certificate) {
-  std::vector<std::string> names = stage_toolpath_files(out, planned.summary.path, files);
-  if (with_certificate && !planned.certificate_json.empty()) {
+void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned, const ToolpathFiles& files,
+                    bool with_certificate) {
+  stage_toolpath_files(out, planned.summary.path, files);
+  if (with_certificate && !planned.certificate_json.empty())
     out.stage("certificate.json", planned.certificate_json);
-    names.emplace_back("certificate.json");
-  }
-  if (planned.coverage_part) {
+  if (planned.coverage_part)
     io::write_face_values_ply(out.stage_path("coverage.ply"), *planned.coverage_part,
                               planned.face_coverage, "coverage", coverage_colour);
-    names.emplace_back("coverage.ply");
-  }
-  return names;
 }
 
 PlanSummary run_plan(const PlanJob& job, const std::filesystem::path& out_dir, Progress* progress) {

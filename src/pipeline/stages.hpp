@@ -72,14 +72,12 @@ motion::SafetyOptions safety_of(const PlanJob& job);
 
 /// toolpath.npy, with toolpath.csv and toolpath.json as `files` asks,
 /// certificate.json (when `with_certificate` and there is one) and
-/// coverage.ply (when there is one). Returns the names it staged.
-std::vector<std::string> stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned,
-                                        const ToolpathFiles& files, bool with_certificate = true);
+/// coverage.ply (when there is one).
+void stage_toolpath(io::StagedOutput& out, const PlanOutcome& planned, const ToolpathFiles& files,
+                    bool with_certificate = true);
 
-/// Stages the toolpath files `files` asks for (toolpath.npy always);
-/// returns their names.
-std::vector<std::string> stage_toolpath_files(io::StagedOutput& out, const Toolpath& path,
-                                              const ToolpathFiles& files);
+/// Stages the toolpath files `files.names` gives (toolpath.npy always).
+void stage_toolpath_files(io::StagedOutput& out, const Toolpath& path, const ToolpathFiles& files);
 
 struct ReconstructOutcome {
   ReconstructSummary summary;

@@ -115,7 +115,8 @@ TEST(ToolpathNpy, ErrorsNameTheSourceAndWaypoint) {
     std::memcpy(b.data() + header + waypoint * 113 + field * 8, &v, 8);
     return b;
   };
-  EXPECT_NE(message(with_double(1, 0, std::nan(""))).find("path.npy: waypoint 1: a field is not"),
+  EXPECT_NE(message(with_double(1, 0, std::nan("")))
+                .find("path.npy: waypoint 1: field 'x' is not finite"),
             std::string::npos);
   EXPECT_NE(message(with_double(2, 1, 2000.0)).find("waypoint 2: field 'y' is 2000"),
             std::string::npos);
