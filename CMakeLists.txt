@@ -22,6 +22,17 @@ if(NDE5D_FUZZ)
   add_link_options(-fsanitize=address,undefined)  # fuzz targets add libFuzzer's driver
 endif()
 
+# The Python module (python/, docs/python.md) links the static module
+# libraries into one shared object, so they are built position-independent.
+# Not in a sanitized build: an instrumented module needs the ASan runtime
+# loaded before the interpreter, which a plain `import` cannot do.
+include(CMakeDependentOption)
+cmake_dependent_option(NDE5D_BUILD_PYTHON "Build the Python module (pybind11)" ${NDE5D_TOP_LEVEL}
+                       "NOT NDE5D_FUZZ;NOT NDE5D_SANITIZE" OFF)
+if(NDE5D_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -133,9 +144,11 @@ nde5d_module(recon
           src/recon/options_schema.cpp src/recon/registration.cpp src/recon/surface.cpp
   PUBLIC nde5d::core nde5d::depth nde5d::raycast
   PRIVATE Open3D::Open3D TBB::tbb)
-# Every executable linking recon waits for OpenMP passively (see the file).
+# Every executable linking recon waits for OpenMP passively (see the file);
+# a shared object cannot have .preinit_array, so the Python module sets the
+# policy from nde5d/__init__.py before it loads libgomp.
 target_sources(nde5d_recon INTERFACE
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/recon/openmp_wait_policy.cpp>)
+  $<BUILD_INTERFACE:$<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:${PROJECT_SOURCE_DIR}/src/recon/openmp_wait_policy.cpp>>)
 find_package(ZLIB REQUIRED)  # the C-scan PNG's deflate stream
 pkg_check_modules(hdf5 REQUIRED IMPORTED_TARGET hdf5)  # libhdf5-dev: scan.nde
 # libxxhash-dev: the inputs' hashes in report.json (XXH3, gigabytes a second).
@@ -170,7 +183,7 @@ target_compile_definitions(nde5d_viz PRIVATE
 set_source_files_properties(src/viz/assets.cpp PROPERTIES OBJECT_DEPENDS "${NDE5D_VIEWER_FILES}")
 nde5d_module(pipeline
   SOURCES src/pipeline/certificate_report.cpp src/pipeline/check_stage.cpp src/pipeline/face_region.cpp
-          src/pipeline/job.cpp src/pipeline/memory_budget.cpp
+          src/pipeline/in_memory.cpp src/pipeline/job.cpp src/pipeline/memory_budget.cpp
           src/pipeline/job_schema.cpp src/pipeline/nde_stage.cpp src/pipeline/order_stage.cpp
           src/pipeline/plan_stage.cpp src/pipeline/reconstruct_stage.cpp src/pipeline/report.cpp
           src/pipeline/robot_stage.cpp src/pipeline/run_stage.cpp src/pipeline/solve_report.cpp
@@ -210,6 +223,9 @@ if(NDE5D_BUILD_TESTS OR NDE5D_BUILD_BENCH)
   # Scoring a reconstruction of a family scene against its part.
   add_library(nde5d_scene_score STATIC tests/fixtures/scene_score.cpp)
   target_link_libraries(nde5d_scene_score PUBLIC nde5d_scenes nde5d::recon PRIVATE nde5d_warnings)
+endif()
+if(NDE5D_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(NDE5D_BUILD_TESTS)
   enable_testing()

@@ -99,3 +99,18 @@ add_dependencies(motion_tests nde5d)
 # Regenerates examples/vice's capture and meshes (not a test).
 add_executable(make_vice_capture ${PROJECT_SOURCE_DIR}/examples/vice/make_capture.cpp)
 target_link_libraries(make_vice_capture PRIVATE nde5d_scenes nde5d::io nde5d_warnings)
+
+# The Python module's suite (tests/python, pytest): one CTest case a file,
+# with the built package first on the path and the CLI it is compared with.
+if(NDE5D_BUILD_PYTHON)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(file ${python_tests})
+    get_filename_component(name ${file} NAME_WE)
+    string(REPLACE "test_" "" name ${name})
+    add_test(NAME Python.${name}
+             COMMAND ${NDE5D_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(Python.${name} PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;NDE5D_CLI=$<TARGET_FILE:nde5d>;NDE5D_BUILD_DIR=${PROJECT_BINARY_DIR};MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

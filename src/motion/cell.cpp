@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <span>
 #include <utility>
+#include <vector>
 
 #include "nde5d/core/error.hpp"
 #include "nde5d/raycast/scene.hpp"
@@ -42,6 +44,7 @@ struct Cell::Impl {
   // degrees apart: a sharp crease or a face folded back over its neighbour).
   std::vector<VertexFaces> vertex_faces;
   std::vector<std::vector<char>> folded;
+  double round_off_m = 0.0;
 };
 
 namespace {
@@ -104,6 +107,12 @@ Cell::Cell(Mesh part, std::optional<raycast::Scene> part_scene, std::vector<Name
   }
   for (size_t i = 0; i < s.meshes.size(); ++i) {
     if (s.meshes[i].empty()) throw InputError(s.names[i] + ": mesh has no triangles");
+    if (i == 0) {
+      // Float round-off at the part's size, with a margin (Embree casts in float).
+      const auto [lo, hi] = bounding_box(s.meshes[0]);
+      s.round_off_m = 64.0 * std::numeric_limits<float>::epsilon() *
+                      std::max({lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff(), 1.0});
+    }
     if (i == 0 && part_scene) {
       NDE5D_ASSERT(part_scene->triangle_count() == s.meshes[0].triangles.size());
       s.scenes.push_back(std::move(*part_scene));
@@ -124,6 +133,7 @@ int Cell::body_count() const { return static_cast<int>(impl_->meshes.size()); }
 const std::string& Cell::name(int body) const { return impl_->names.at(body); }
 const Mesh& Cell::mesh(int body) const { return impl_->meshes.at(body); }
 const raycast::Scene& Cell::scene(int body) const { return impl_->scenes.at(body); }
+double Cell::round_off_m() const { return impl_->round_off_m; }
 
 Mesh Cell::release_part() && {
   Mesh part = std::move(impl_->meshes.at(0));
@@ -175,6 +185,49 @@ SignedDistance Cell::signed_distance(int body, const Eigen::Vector3d& p, double 
   // through a convex ridge.)
   if (out.side == 0 && c.distance > 1e-7)
     out.side = is_inside(body, p, (p - c.point) / c.distance) ? -1 : 1;
+  return out;
+}
+
+LineDepth Cell::line_depth(const Eigen::Vector3d& p, const Eigen::Vector3d& q, double limit,
+                           const Eigen::Vector3d& back, double radius_m, double min_span_m) const {
+  LineDepth out;
+  const auto signed_at = [&](const Eigen::Vector3d& x) {
+    const SignedDistance sd = signed_distance(0, x, radius_m);
+    ++out.queries;
+    int side = sd.side;
+    if (side == 0) {  // on the surface, or farther than the radius
+      if (sd.is_near) return sd.distance_m;
+      side = is_inside(0, x, back) ? -1 : 1;
+      ++out.queries;
+    }
+    return side * (sd.is_near ? sd.distance_m : radius_m);
+  };
+  struct Span {
+    Eigen::Vector3d a, b;
+    double sa, sb;
+  };
+  std::vector<Span> spans = {{p, q, signed_at(p), signed_at(q)}};
+  out.where = p;
+  while (!spans.empty()) {
+    const Span sp = spans.back();
+    spans.pop_back();
+    const double length = (sp.b - sp.a).norm();
+    const double bound = 0.5 * (sp.sa + sp.sb - length);
+    if (bound >= limit) continue;
+    const double end = std::min(sp.sa, sp.sb);
+    if (end < limit || length <= min_span_m) {
+      const double depth = end < limit ? end : bound;
+      if (depth < out.depth_m) {
+        out.depth_m = depth;
+        out.where = sp.sa <= sp.sb ? sp.a : sp.b;
+      }
+      continue;
+    }
+    const Eigen::Vector3d m = 0.5 * (sp.a + sp.b);
+    const double sm = signed_at(m);
+    spans.push_back({sp.a, m, sp.sa, sm});
+    spans.push_back({m, sp.b, sm, sp.sb});
+  }
   return out;
 }
 

@@ -116,10 +116,6 @@ class Checker {
         commanded_(commanded),
         is_on_surface_(is_on_surface) {
     if (commanded_) arm_.emplace(commanded_->arm, cell, o, commanded_->arm_spacing_m);
-    const auto [lo, hi] = bounding_box(cell.mesh(0));
-    // Float round-off at the part's size, with a margin (Embree casts in float).
-    round_off_m_ = 64.0 * std::numeric_limits<float>::epsilon() *
-                   std::max({lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff(), 1.0});
   }
 
   void check_waypoint_and_move(size_t i, Tally& t) const {
@@ -185,8 +181,8 @@ class Checker {
     // on the surface to float round-off, the exact ray hits there: on the
     // surface. Nothing farther from it counts.
     if (!(gap_error < -o_.standoff_tolerance_m) && std::abs(gap_error) > o_.standoff_tolerance_m) {
-      const raycast::ClosestPoint c =
-          cell_.scene(0).closest_point(ray.origin + o_.standoff_m * ray.direction, round_off_m_);
+      const raycast::ClosestPoint c = cell_.scene(0).closest_point(
+          ray.origin + o_.standoff_m * ray.direction, cell_.round_off_m());
       ++t.queries;
       if (c.face >= 0) gap_error = 0.0;
     }
@@ -388,57 +384,16 @@ class Checker {
       add(t, i, true, ViolationKind::segment_cuts_part, nearest, where, "part");
   }
 
-  // A contact probe's TCP line (standoff below its tolerance) joins two
-  // points on the surface, so on a convex stretch it dips into the part by
-  // the chord's sag: allowed down to standoff - tolerance, like the nose.
-  // The signed distance s is 1-Lipschitz, so over a span of length L with
-  // ends s_a, s_b it is at least (s_a + s_b - L) / 2: spans are halved until
-  // that bound clears the limit (one midpoint for a short scan move) or an
-  // end falls below it.
+  // A contact probe's TCP line dips into the part by a convex stretch's
+  // sag, allowed down to standoff - tolerance (Cell::line_depth).
   void contact_line_depth(size_t i, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
                           double limit, Tally& t) const {
     const Eigen::Vector3d back = -path_.waypoints[i].T_world_tool.linear().col(2);
-    const auto signed_at = [&](const Eigen::Vector3d& x) {
-      const SignedDistance sd = cell_.signed_distance(0, x, probe_.query_radius_m);
-      ++t.queries;
-      int side = sd.side;
-      if (side == 0) {  // on the surface, or farther than the radius
-        if (sd.is_near) return sd.distance_m;
-        side = cell_.is_inside(0, x, back) ? -1 : 1;
-        ++t.queries;
-      }
-      return side * (sd.is_near ? sd.distance_m : probe_.query_radius_m);
-    };
-    struct Span {
-      Eigen::Vector3d a, b;
-      double sa, sb;
-    };
-    // Shorter than this, a span's bound is taken as it is.
-    const double min_span = 0.0625 * o_.standoff_tolerance_m;
-    std::vector<Span> spans = {{p, q, signed_at(p), signed_at(q)}};
-    double deepest = raycast::kInfinity;
-    Eigen::Vector3d where = p;
-    while (!spans.empty()) {
-      const Span sp = spans.back();
-      spans.pop_back();
-      const double length = (sp.b - sp.a).norm();
-      const double bound = 0.5 * (sp.sa + sp.sb - length);
-      if (bound >= limit) continue;
-      const double end = std::min(sp.sa, sp.sb);
-      if (end < limit || length <= min_span) {
-        const double depth = end < limit ? end : bound;
-        if (depth < deepest) {
-          deepest = depth;
-          where = sp.sa <= sp.sb ? sp.a : sp.b;
-        }
-        continue;
-      }
-      const Eigen::Vector3d m = 0.5 * (sp.a + sp.b);
-      const double sm = signed_at(m);
-      spans.push_back({sp.a, m, sp.sa, sm});
-      spans.push_back({m, sp.b, sm, sp.sb});
-    }
-    if (deepest < limit) add(t, i, true, ViolationKind::segment_cuts_part, deepest, where, "part");
+    const LineDepth d = cell_.line_depth(p, q, limit, back, probe_.query_radius_m,
+                                         0.0625 * o_.standoff_tolerance_m);
+    t.queries += d.queries;
+    if (d.depth_m < limit)
+      add(t, i, true, ViolationKind::segment_cuts_part, d.depth_m, d.where, "part");
   }
 
   void emit_body(Tally& t, size_t i, bool is_move, const Worst& worst) const {
@@ -448,7 +403,7 @@ class Checker {
           cell_.name(worst.body));
     // The probe's nose ends exactly at the clearance from a flat surface
     // under it: a shortfall within float round-off is that, not a violation.
-    else if (worst.judged_m() < o_.clearance_m - round_off_m_)
+    else if (worst.judged_m() < o_.clearance_m - cell_.round_off_m())
       add(t, i, is_move, ViolationKind::clearance, worst.clearance_m, worst.where,
           cell_.name(worst.body));
   }
@@ -468,7 +423,6 @@ class Checker {
   const CommandedPath* commanded_;
   std::optional<ArmChecker> arm_;
   unsigned char* is_on_surface_;  // one flag per waypoint; each task writes its own
-  double round_off_m_ = 0.0;
 };
 
 }  // namespace

@@ -43,7 +43,7 @@ class ClearanceTest {
 
   /// The first body a pose collides with, or -1.
   [[nodiscard]] int pose_hits(const Pose& T, bool contact) const {
-    std::vector<char> inside = tcp_inside(T);
+    std::vector<char> inside = tcp_inside(T, contact);
     return pose_hits(T, contact, inside);
   }
 
@@ -52,7 +52,7 @@ class ClearanceTest {
   /// `ends_are_clear`: a and b were checked already (scan waypoints).
   [[nodiscard]] int move_hits(const Pose& a, const Pose& b, bool contact,
                               bool ends_are_clear = false) const {
-    std::vector<char> inside = tcp_inside(a);
+    std::vector<char> inside = tcp_inside(a, contact);
     for (int k = 0; k < cell_.body_count(); ++k)
       if (inside[k] != 0) return k;
     const int steps = move_steps(a, b, o_.probe, h_);
@@ -65,10 +65,17 @@ class ClearanceTest {
     return -1;
   }
 
-  /// A scan move's TCP line crosses the part or comes nearer than standoff - tolerance.
-  [[nodiscard]] bool line_cuts_part(const Eigen::Vector3d& p, const Eigen::Vector3d& q) const {
-    if (cell_.scene(0).occluded(p, q, 1e-9)) return true;
+  /// A scan move's TCP line crosses the part or comes nearer than standoff
+  /// - tolerance. A contact probe's line (that limit below 0) crosses the
+  /// part on every convex stretch, and cuts it only deeper than the
+  /// tolerance, as the certificate judges it.
+  [[nodiscard]] bool line_cuts_part(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                                    const Eigen::Vector3d& back) const {
     const double limit = o_.standoff_m - o_.standoff_tolerance_m;
+    if (cell_.scene(0).occluded(p, q, 1e-9))
+      return limit >= 0.0 ||
+             cell_.line_depth(p, q, limit, back, need_radius(), 0.0625 * o_.standoff_tolerance_m)
+                     .depth_m < limit;
     const int n = std::max(2, static_cast<int>(std::ceil((q - p).norm() / h_)));
     for (int j = 1; j < n; ++j) {
       const raycast::ClosestPoint c =
@@ -83,10 +90,23 @@ class ClearanceTest {
   const SafetyOptions& o_;
   const double h_;
   const double extra_m_;
-  [[nodiscard]] std::vector<char> tcp_inside(const Pose& T) const {
+  [[nodiscard]] double need_radius() const {
+    return std::max(h_, o_.probe.radius_m + o_.clearance_m + extra_m_ + h_);
+  }
+  // A contact probe's TCP on the part: inside it by no more than the
+  // standoff tolerance (float round-off, or the tolerance the rules give),
+  // which the certificate counts as on the surface.
+  [[nodiscard]] bool touches_part(const Eigen::Vector3d& p) const {
+    const SignedDistance sd = cell_.signed_distance(0, p, o_.standoff_tolerance_m);
+    return sd.is_near && sd.distance_m <= o_.standoff_tolerance_m;
+  }
+  [[nodiscard]] std::vector<char> tcp_inside(const Pose& T, bool contact) const {
     std::vector<char> inside(cell_.body_count());
     for (int b = 0; b < cell_.body_count(); ++b)
-      inside[b] = cell_.is_inside(b, T.translation(), -T.linear().col(2)) ? 1 : 0;
+      inside[b] = cell_.is_inside(b, T.translation(), -T.linear().col(2)) &&
+                          !(contact && b == 0 && touches_part(T.translation()))
+                      ? 1
+                      : 0;
     return inside;
   }
 
@@ -103,12 +123,16 @@ class ClearanceTest {
         // Radius >= h: no face lies unseen between two samples of the chain.
         const SignedDistance sd = cell_.signed_distance(b, axis_point(T, a), need_b + h_);
         if (sd.side != 0) state = sd.side < 0 ? 1 : 0;
+        if (k == 0 && near_part_ok && sd.side < 0 && sd.distance_m <= o_.standoff_tolerance_m)
+          state = 0;  // the TCP on the surface (touches_part)
         if (k == 0) inside[b] = state;
         if (a < o_.probe.tcp_offset_m) continue;  // TCP to face: not body
         if (state != 0) return b;                 // inside, however deep
         if (!sd.is_near) continue;
         const bool is_nose = near_part_ok && a < nose_end_m_;
-        if (!is_nose && sd.distance_m < need_b) return b;
+        // Short by float round-off is met (the nose's end sits exactly at
+        // the clearance above a flat part), as the certificate judges it.
+        if (!is_nose && sd.distance_m < need_b - cell_.round_off_m()) return b;
       }
     }
     return -1;
@@ -394,7 +418,8 @@ class Linker {
 
   // Scan moves between checked scan poses: the TCP line and the swept body.
   [[nodiscard]] bool scan_move_is_bad(const Waypoint& a, const Waypoint& b) const {
-    return scan_test_.line_cuts_part(a.T_world_tool.translation(), b.T_world_tool.translation()) ||
+    return scan_test_.line_cuts_part(a.T_world_tool.translation(), b.T_world_tool.translation(),
+                                     -a.T_world_tool.linear().col(2)) ||
            scan_test_.move_hits(a.T_world_tool, b.T_world_tool, true, true) >= 0;
   }
 

@@ -167,6 +167,17 @@ JobTree load_tree(const std::optional<fs::path>& job_file, const std::vector<Ove
   return {root, ctx};
 }
 
+std::vector<Override> job_text_overrides(const std::string& text, const std::string& source) {
+  const Value root = parse_yaml(text, source);
+  if (root.is_null()) return {};
+  if (!root.is_map())
+    throw OptionError("job", "is a mapping of sections, got '" + to_flow_text(root) + "'");
+  std::vector<Override> overrides;
+  for (const auto& [section, value] : root.entries())
+    overrides.push_back({section, to_json(value).dump()});
+  return overrides;
+}
+
 fs::path decode_toolpath(const Value& root, const schema::Context& ctx) {
   const Value* t = root.find("toolpath");
   if (!t) throw OptionError("toolpath", "is required (a toolpath.npy or .csv)");

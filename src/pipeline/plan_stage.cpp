@@ -162,6 +162,31 @@ motion::Cell part_cell(const PlanJob& job, Mesh part, Timings& timings,
   return motion::Cell(std::move(part), std::move(part_scene), std::move(obstacles));
 }
 
+Toolpath link_rows(const Toolpath& path, const motion::Cell& cell, const motion::LinkOptions& link,
+                   nlohmann::json& report) {
+  motion::LinkResult linked = motion::link_toolpath(path, cell, link);
+  const motion::LinkReport& l = linked.report;
+  report["link"] = {{"rows_entered", l.rows_entered},
+                    {"transits_direct", l.transits_direct},
+                    {"transits_retracted", l.transits_retracted},
+                    {"candidates_checked", l.candidates_checked},
+                    {"scan_moves_subdivided", l.scan_moves_subdivided},
+                    {"waypoints_inserted", l.waypoints_inserted},
+                    {"rows_split", l.rows_split},
+                    {"waypoints_unfit", l.waypoints_unfit},
+                    {"leads_lengthened", l.leads_lengthened},
+                    {"transits_deferred", l.transits_deferred},
+                    {"row_gaps", l.row_gaps},
+                    {"transit_length_m", l.transit_length_m}};
+  if (l.waypoints_unfit > 0)
+    report["warnings"].push_back(
+        fmt::format("{} surface waypoints left out: the probe body or its lead move does "
+                    "not fit there (motion.unfit_waypoints: drop); report.json coverage "
+                    "counts the holes",
+                    l.waypoints_unfit));
+  return std::move(linked.path);
+}
+
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
                       const TimeWeight& time_weight, Timings& timings, nlohmann::json& report,
                       bool certify) {
@@ -222,27 +247,7 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
       // alternative clears is left to the solve's joint-space planner.
       motion::LinkOptions link = job.motion->link;
       link.defer_blocked_transits = !certify;
-      motion::LinkResult linked = motion::link_toolpath(summary.path, cell, link);
-      summary.path = std::move(linked.path);
-      const motion::LinkReport& l = linked.report;
-      report["link"] = {{"rows_entered", l.rows_entered},
-                        {"transits_direct", l.transits_direct},
-                        {"transits_retracted", l.transits_retracted},
-                        {"candidates_checked", l.candidates_checked},
-                        {"scan_moves_subdivided", l.scan_moves_subdivided},
-                        {"waypoints_inserted", l.waypoints_inserted},
-                        {"rows_split", l.rows_split},
-                        {"waypoints_unfit", l.waypoints_unfit},
-                        {"leads_lengthened", l.leads_lengthened},
-                        {"transits_deferred", l.transits_deferred},
-                        {"row_gaps", l.row_gaps},
-                        {"transit_length_m", l.transit_length_m}};
-      if (l.waypoints_unfit > 0)
-        report["warnings"].push_back(
-            fmt::format("{} surface waypoints left out: the probe body or its lead move does "
-                        "not fit there (motion.unfit_waypoints: drop); report.json coverage "
-                        "counts the holes",
-                        l.waypoints_unfit));
+      summary.path = link_rows(summary.path, cell, link, report);
     }
     summary.is_linked = job.motion && job.motion->is_linked;
     // Coverage of the readings the path takes (after linking, which leaves

@@ -45,6 +45,11 @@ struct PlanOutcome {
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> mesh, const TimeWeight& time_weight,
                       Timings& timings, nlohmann::json& report, bool certify = true);
 
+/// Links the path around the cell, adding report.json's `link` (and a
+/// warning for waypoints the probe does not fit at) to `report`.
+Toolpath link_rows(const Toolpath& path, const motion::Cell& cell, const motion::LinkOptions& link,
+                   nlohmann::json& report);
+
 /// Whether an approach numbers faces of the mesh file (so read_mesh must
 /// keep MeshReport::face_in_file).
 bool needs_face_origins(const plan::PlanOptions& options);

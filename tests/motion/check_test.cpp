@@ -486,19 +486,8 @@ TEST(Check, FarCoordinatesAreRefusedAndLongMovesNotSampled) {
 // violation; a chord that dips deeper than the tolerance is.
 TEST(Check, AContactPathIsCleanWithinItsTolerance) {
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int trial = 0; trial < 6; ++trial) {
-    const double amplitude = 0.005 + 0.025 * unit(rng);
-    const double kx = 2.0 + 6.0 * unit(rng);
-    const double ky = 2.0 + 6.0 * unit(rng);
-    const double phase = 6.0 * unit(rng);
-    const Mesh mesh = trial % 3 == 2
-                          ? fixtures::cylinder_arc(0.1 + 0.4 * unit(rng), 0.6, 0.3, 120, 60)
-                          : fixtures::height_field(
-                                fixtures::lin(-0.2, 0.2, 160), fixtures::lin(-0.2, 0.2, 160),
-                                [&](double x, double y) {
-                                  return amplitude * std::sin(kx * x + phase) * std::cos(ky * y);
-                                });
+    const Mesh mesh = fixtures::curved_contact_part(trial, rng);
     plan::Approach a;
     a.T_world_approach = plan::look_at_frame({0, 0, 0.8}, {0, 0, 0}, {0, 1, 0}, "test");
     a.width_m = 0.1;

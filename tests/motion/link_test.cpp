@@ -12,7 +12,9 @@
 #include "nde5d/core/error.hpp"
 #include "nde5d/motion/check.hpp"
 #include "nde5d/motion/link.hpp"
+#include "nde5d/order/raster_order.hpp"
 #include "nde5d/plan/planner.hpp"
+#include "nde5d/raycast/scene.hpp"
 
 namespace nde5d::motion {
 namespace {
@@ -290,6 +292,37 @@ TEST(Link, SafePlaneAndSphereAreAlternatives) {
 // Pocket floor 2 mm from its wall: the 5 mm probe's shaft hits the rim. By
 // default that waypoint is left out and counted (the row has a hole there);
 // with unfit_waypoints: error the path is refused, naming it.
+// The default probe in contact (plan.standoff 0, the default) on seeded
+// curved sheets and cylinders: its TCP sits on the surface, inside it by
+// float round-off, and its scan lines dip by each convex stretch's sag.
+// Every waypoint is kept (none "does not fit"), no row is split, and the
+// linked path certifies clean.
+TEST(Link, AContactProbeKeepsEveryWaypointOfACurvedPart) {
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Mesh mesh = fixtures::curved_contact_part(trial, rng);
+    plan::Approach a;
+    a.T_world_approach = plan::look_at_frame({0, 0, 0.8}, {0, 0, 0}, {0, 1, 0}, "test");
+    a.width_m = 0.1;
+    a.height_m = 0.1;
+    a.resolution = std::array{12, 20};
+    plan::PlanOptions po;
+    po.approaches = {a};
+    const raycast::Scene scene(mesh);
+    const Toolpath path = order::order_rows(plan::plan_toolpath(&mesh, &scene, po).path, {});
+    ASSERT_EQ(path.waypoints.size(), 240u) << "trial " << trial;
+    const Cell cell(mesh, {});
+    LinkOptions o;  // every default; the standoff is the plan's
+    o.safety.standoff_m = po.standoff_m;
+    const LinkResult linked = link_toolpath(path, cell, o);
+    EXPECT_EQ(linked.report.waypoints_unfit, 0) << "trial " << trial;
+    EXPECT_EQ(linked.report.rows_split, 0) << "trial " << trial;
+    EXPECT_EQ(linked.report.rows_entered, 12) << "trial " << trial;
+    const Certificate c = check_path(linked.path, cell, o.safety);
+    EXPECT_TRUE(c.ok()) << "trial " << trial << "\n" << describe(c);
+  }
+}
+
 TEST(Link, ProbeThatDoesNotFitAtAWaypointIsLeftOutOrAnError) {
   const fixtures::RobotCell rc = fixtures::robot_cell();
   const Cell cell(rc.panel, {});

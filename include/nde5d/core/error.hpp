@@ -25,7 +25,12 @@ class InputError : public Error {
 /// The message starts with the path.
 class FileError : public InputError {
  public:
-  FileError(const std::string& path, const std::string& what) : InputError(path + ": " + what) {}
+  FileError(const std::string& path, const std::string& what)
+      : InputError(path + ": " + what), path_(path) {}
+  [[nodiscard]] const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
 };
 
 /// An option out of range or of the wrong type. It holds the option's dotted

@@ -31,6 +31,13 @@ struct SignedDistance {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< closest surface point when near
 };
 
+/// How deep a segment dips into the part below a limit (LineDepth).
+struct LineDepth {
+  double depth_m = raycast::kInfinity;  ///< least signed distance found below the limit, else +inf
+  Eigen::Vector3d where = Eigen::Vector3d::Zero();
+  size_t queries = 0;  ///< distance and inside queries made
+};
+
 /// The part and the obstacles, built once and queried from many threads.
 /// Meshes are in metres, world frame.
 class Cell {
@@ -50,6 +57,9 @@ class Cell {
   /// "part" for body 0, the obstacle's name otherwise.
   [[nodiscard]] const std::string& name(int body) const;
   [[nodiscard]] const Mesh& mesh(int body) const;
+  /// Float round-off of a distance at the part's size, with a margin
+  /// (Embree works in float): a clearance short by no more is met.
+  [[nodiscard]] double round_off_m() const;
   [[nodiscard]] const raycast::Scene& scene(int body) const;
   /// Moves the part's mesh out and frees the rest (scenes, indices): the
   /// cell answers no query after.
@@ -65,6 +75,20 @@ class Cell {
   /// makes closed ones so).
   [[nodiscard]] bool is_inside(int body, const Eigen::Vector3d& p,
                                const Eigen::Vector3d& direction) const;
+
+  /// Whether the segment p-q comes below `limit` (< 0: into the part) of
+  /// the part's signed distance, and how deep: a contact probe's TCP line
+  /// joins two surface points, so on a convex stretch it dips by the
+  /// chord's sag, which the rules allow down to standoff - tolerance. The
+  /// signed distance is 1-Lipschitz, so over a span of length L with ends
+  /// s_a, s_b it is at least (s_a + s_b - L) / 2: spans are halved until
+  /// that bound clears the limit (one midpoint for a short scan move), an
+  /// end falls below it, or a span is shorter than `min_span_m` (its bound
+  /// is then taken as the depth). `back` is the direction of the inside
+  /// test where no face lies within `radius_m`.
+  [[nodiscard]] LineDepth line_depth(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                                     double limit, const Eigen::Vector3d& back, double radius_m,
+                                     double min_span_m) const;
 
  private:
   struct Impl;

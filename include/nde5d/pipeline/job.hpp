@@ -85,6 +85,13 @@ struct Override {
   bool only_if_absent = false;
 };
 
+/// A job given as YAML (or JSON) text instead of a file (the Python
+/// module's `run`): each of its sections as an override, so every job loader
+/// reads it as it reads a job file, but with relative paths resolved against
+/// the working folder. Throws FileError naming `source` for malformed text,
+/// OptionError "job" for text that is not a mapping of sections.
+std::vector<Override> job_text_overrides(const std::string& text, const std::string& source);
+
 /// Reads the job file (if any), applies the overrides in order, and decodes.
 /// Setting `step` removes `resolution` from the same approach and vice
 /// versa; `look_at` and `rotation` likewise. Throws FileError for a missing
