@@ -12,7 +12,9 @@ find_package(pybind11 2.10 CONFIG REQUIRED)  # pybind11-dev
 
 set(NDE5D_PYTHON_EXECUTABLE ${Python_EXECUTABLE} CACHE INTERNAL "the interpreter the tests run")
 set(NDE5D_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/nde5d CACHE INTERNAL "")
-pybind11_add_module(nde5d_python MODULE
+# NO_EXTRAS: no link-time optimization (the bindings are thin; it made each
+# link 30 s, and clang-tidy cannot read g++'s LTO flags).
+pybind11_add_module(nde5d_python MODULE NO_EXTRAS
   src/module.cpp src/errors.cpp src/geometry.cpp src/stages.cpp)
 set_target_properties(nde5d_python PROPERTIES OUTPUT_NAME _nde5d
                       LIBRARY_OUTPUT_DIRECTORY ${NDE5D_PYTHON_DIR})

@@ -46,17 +46,19 @@ void bind_errors(py::module_& m) {
   file_error = new_class(m, "FileError", file_bases.ptr(),
                          "A file that cannot be read, is malformed, or cannot be written; "
                          "`filename` names it.");
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const OptionError& e) {
-      raise(option_error, e.what(), {{"field", e.field()}});
-    } catch (const FileError& e) {
-      raise(file_error, e.what(), {{"filename", e.path()}});
-    } catch (const InputError& e) {
-      raise(input_error, e.what(), {});
-    }
-  });
+  // pybind11 takes a function pointer of this exact signature.
+  py::register_exception_translator(
+      [](std::exception_ptr p) {  // NOLINT(performance-unnecessary-value-param)
+        try {
+          if (p) std::rethrow_exception(p);
+        } catch (const OptionError& e) {
+          raise(option_error, e.what(), {{"field", e.field()}});
+        } catch (const FileError& e) {
+          raise(file_error, e.what(), {{"filename", e.path()}});
+        } catch (const InputError& e) {
+          raise(input_error, e.what(), {});
+        }
+      });
 }
 
 void CallbackProgress::update(std::string_view step, size_t done, size_t total) {

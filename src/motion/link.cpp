@@ -130,9 +130,12 @@ class ClearanceTest {
         if (state != 0) return b;                 // inside, however deep
         if (!sd.is_near) continue;
         const bool is_nose = near_part_ok && a < nose_end_m_;
-        // Short by float round-off is met (the nose's end sits exactly at
-        // the clearance above a flat part), as the certificate judges it.
-        if (!is_nose && sd.distance_m < need_b - cell_.round_off_m()) return b;
+        // As the certificate judges it: short by float round-off is met (the
+        // nose's end sits exactly at the clearance above a flat part), and
+        // in contact the body may come the standoff tolerance nearer the
+        // part, as its TCP may sit that far into it.
+        const double slack = near_part_ok ? o_.standoff_tolerance_m : 0.0;
+        if (!is_nose && sd.distance_m < need_b - slack - cell_.round_off_m()) return b;
       }
     }
     return -1;

@@ -109,3 +109,34 @@ def test_run_takes_a_path_yaml_text_or_a_dict(tmp_path, monkeypatch):
     assert report["waypoints"] == from_text["waypoints"] == from_dict["waypoints"] > 0
     a, b = (np.load(tmp_path / d / "toolpath.npy") for d in "ab")
     np.testing.assert_array_equal(a, b)
+
+
+def test_a_stage_releases_the_gil_while_it_runs():
+    import threading
+    v, t, size = sheet(7, n=120)
+    mesh = nde5d.Mesh(v, t)
+    options = top_down(size, step="1 mm")
+    done = threading.Event()
+    result = {}
+
+    def work():
+        result["path"] = nde5d.plan(mesh, options)
+        done.set()
+
+    worker = threading.Thread(target=work)
+    ticks = 0
+    worker.start()
+    while not done.is_set():  # runs only while the plan does not hold the GIL
+        ticks += 1
+    worker.join()
+    assert len(result["path"]) > 10_000
+    assert ticks > 1000, "the main thread did not run while the stage did"
+
+
+def test_an_empty_toolpath_and_an_empty_mesh():
+    empty = nde5d.Toolpath(np.zeros((0, 3)), np.zeros((0, 4)))
+    assert len(empty) == 0 and empty.positions.shape == (0, 3) and empty.kinds.shape == (0,)
+    assert empty.quaternions.shape == (0, 4)
+    mesh = nde5d.Mesh(np.zeros((0, 3)), np.zeros((0, 3), int))
+    with pytest.raises(nde5d.InputError):
+        nde5d.plan(mesh, top_down((0.1, 0.1)))
