@@ -84,6 +84,14 @@ Mesh.from_open3d = staticmethod(_mesh_from_open3d)
 
 # ---- toolpaths ----------------------------------------------------------------
 
+def _floats(name, value):
+    """An array of float64, or InputError naming it."""
+    try:
+        return _np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected numbers") from None
+
+
 class Toolpath:
     """An ordered list of waypoints: tool poses the robot visits, in metres.
 
@@ -97,7 +105,7 @@ class Toolpath:
 
     def __init__(self, positions, quaternions, normals=None, kinds=None, segments=None,
                  rows=None, cols=None, u=None, v=None, faces=None):
-        positions = _np.asarray(positions, dtype=float)
+        positions = _floats("positions", positions)
         if positions.ndim != 2 or positions.shape[1] != 3:
             raise InputError(f"positions: expected an N x 3 array, got shape {positions.shape}")
         n = len(positions)
@@ -114,11 +122,11 @@ class Toolpath:
 
         for i, f in enumerate("xyz"):
             record[f] = positions[:, i]
-        q = column("quaternions", quaternions, 4).astype(float)
+        q = _floats("quaternions", column("quaternions", quaternions, 4))
         for i, f in enumerate(("qw", "qx", "qy", "qz")):
             record[f] = q[:, i]
         if normals is not None:
-            nrm = column("normals", normals, 3).astype(float)
+            nrm = _floats("normals", column("normals", normals, 3))
             for i, f in enumerate(("nx", "ny", "nz")):
                 record[f] = nrm[:, i]
         if kinds is not None:
@@ -136,7 +144,7 @@ class Toolpath:
                 record[name] = a
         for name, value in (("u", u), ("v", v)):
             if value is not None:
-                record[name] = column(name, value, 1)
+                record[name] = _floats(name, column(name, value, 1))
         buffer = _io.BytesIO()
         _np.save(buffer, record)
         self._c = _nde5d._Toolpath.from_npy(buffer.getvalue(), "Toolpath arrays")

@@ -109,6 +109,8 @@ def test_kinds_may_be_given_by_name():
     (dict(kinds=[0, 1, 9, 0]), "kinds: expected codes 0 to 4"),
     (dict(kinds=["surface", "fly", "home", "home"]), "kinds: expected codes 0 to 4"),
     (dict(rows=[0.5, 1, 2, 3]), "rows: expected 32-bit integers"),
+    (dict(positions=[["a", "b", "c"]] * 4), "positions: expected numbers"),
+    (dict(u=["x", 1, 2, 3]), "u: expected numbers"),
 ])
 def test_bad_toolpath_arrays_raise_input_errors(change, says):
     a = random_path(4)

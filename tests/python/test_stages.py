@@ -140,3 +140,28 @@ def test_an_empty_toolpath_and_an_empty_mesh():
     mesh = nde5d.Mesh(np.zeros((0, 3)), np.zeros((0, 3), int))
     with pytest.raises(nde5d.InputError):
         nde5d.plan(mesh, top_down((0.1, 0.1)))
+
+
+def test_simulate_and_fuse_write_what_the_cli_writes(tmp_path, monkeypatch, cli):
+    job = load_job("scan")
+    monkeypatch.chdir(EXAMPLES / "scan")  # the job's relative paths, as from its folder
+    mesh = nde5d.read_mesh(job["mesh"]["path"])
+    nde5d.plan(mesh, job["plan"]).write(tmp_path / "toolpath.npy")
+    path = str(tmp_path / "toolpath.npy")
+    report = nde5d.simulate(tmp_path / "sim", mesh=job["mesh"], toolpath=path,
+                            simulate=job["simulate"], robot=job["robot"])
+    assert report["simulate"]["defects"] == 3
+    fuse = dict(job["fuse"], poses=str(tmp_path / "sim" / "poses.csv"),
+                readings=str(tmp_path / "sim" / "readings.csv"))
+    image = nde5d.fuse(tmp_path / "image", mesh=job["mesh"], toolpath=path, fuse=fuse)
+    assert image["nde"]["imaged"] > 1000
+    code, err = cli("simulate", "--job", "job.yaml", "--toolpath", path, "--out", tmp_path / "cli")
+    assert code == 0, err
+    for name in ("poses.csv", "readings.csv", "truth.json"):
+        assert (tmp_path / "sim" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    code, err = cli("fuse", "--job", "job.yaml", "--toolpath", path, "--poses",
+                    tmp_path / "cli" / "poses.csv", "--readings", tmp_path / "cli" / "readings.csv",
+                    "--out", tmp_path / "cli-image")
+    assert code == 0, err
+    assert (tmp_path / "image" / "nde_points.ply").read_bytes() == \
+        (tmp_path / "cli-image" / "nde_points.ply").read_bytes()
