@@ -31,7 +31,8 @@ from ._options import to_json as _to_json
 __all__ = [
     "KINDS", "Certificate", "FileError", "InputError", "Mesh", "OptionError", "Reconstruction",
     "Solution", "Toolpath", "check", "fuse", "link", "order", "plan", "post", "read_mesh",
-    "read_depth", "read_toolpath", "reconstruct", "run", "simulate", "solve", "write_mesh", "__version__",
+    "options", "read_depth", "read_toolpath", "reconstruct", "run", "simulate", "solve", "view",
+    "write_mesh", "__version__",
 ]
 
 # The message names the file already; OSError's own str would print
@@ -400,6 +401,25 @@ def run(job, out, *, from_stage=None, progress=None):
     else:
         report = _nde5d._run(None, _sections(job), _os.fspath(out), from_stage, progress)
     return _json.loads(report)
+
+
+def view(folder, *, max_triangles=3_000_000, max_points=2_000_000):
+    """`nde5d view`: an output folder drawn into folder/scene.html (docs/viewer.md).
+    Returns {"layers": {layer: count}, "warnings": [...]}."""
+    layers, warnings = _nde5d._view(_os.fspath(folder), int(max_triangles), int(max_points))
+    return {"layers": dict(layers), "warnings": list(warnings)}
+
+
+def options(section=None):
+    """`nde5d options`: every job-file option, section by section, as
+    {section: [{key, kind, default, range, help}, ...]} (one section's list
+    when `section` is given)."""
+    table = _nde5d._options()
+    if section is None:
+        return table
+    if section not in table:
+        raise _option_error(section, "no such job section")
+    return table[section]
 
 
 def fuse(out, *, progress=None, **sections):

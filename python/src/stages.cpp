@@ -21,6 +21,7 @@
 #include "nde5d/pipeline/in_memory.hpp"
 #include "nde5d/pipeline/nde_stage.hpp"
 #include "nde5d/pipeline/run_stage.hpp"
+#include "nde5d/pipeline/view_stage.hpp"
 
 namespace py = pybind11;
 
@@ -323,6 +324,36 @@ void bind_stages(py::module_& m) {
       },
       py::arg("job_file").none(true), py::arg("sections"), py::arg("out"),
       py::arg("from_stage").none(true), py::arg("progress").none(true));
+  m.def(
+      "_view",
+      [](const std::string& dir, size_t triangles, size_t points) {
+        if (triangles == 0 || points == 0)
+          throw OptionError(triangles == 0 ? "max_triangles" : "max_points", "must be > 0");
+        pipeline::ViewSummary s;
+        {
+          const py::gil_scoped_release release;
+          s = pipeline::run_view(dir, {triangles, points});
+        }
+        return py::make_tuple(s.layers, s.warnings);
+      },
+      py::arg("dir"), py::arg("max_triangles"), py::arg("max_points"));
+  m.def("_options", [] {
+    py::dict out;
+    for (const auto& [section, rows] : pipeline::job_options()) {
+      py::list list;
+      for (const schema::Doc& d : rows) {
+        py::dict row;
+        row["key"] = d.key;
+        row["kind"] = d.kind;
+        row["default"] = d.default_text;
+        row["range"] = d.range;
+        row["help"] = d.help;
+        list.append(row);
+      }
+      out[py::str(section)] = list;
+    }
+    return out;
+  });
   m.def(
       "_fuse",
       [](const std::string& sections, const std::string& out, py::object progress) {

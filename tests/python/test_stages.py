@@ -109,6 +109,17 @@ def test_run_takes_a_path_yaml_text_or_a_dict(tmp_path, monkeypatch):
     assert report["waypoints"] == from_text["waypoints"] == from_dict["waypoints"] > 0
     a, b = (np.load(tmp_path / d / "toolpath.npy") for d in "ab")
     np.testing.assert_array_equal(a, b)
+    drawn = nde5d.view(tmp_path / "a", max_triangles=1000)
+    assert drawn["layers"] and (tmp_path / "a" / "scene.html").stat().st_size > 100_000
+
+
+def test_options_are_the_job_files():
+    table = nde5d.options()
+    assert {"plan", "order", "motion", "robot", "post", "reconstruct"} <= set(table)
+    standoff = next(r for r in nde5d.options("plan") if r["key"] == "plan.standoff")
+    assert standoff["kind"].startswith("length") and standoff["help"]
+    with pytest.raises(nde5d.OptionError, match="no such job section"):
+        nde5d.options("lunch")
 
 
 def test_a_stage_releases_the_gil_while_it_runs():
