@@ -1,8 +1,7 @@
-// Mesh and Toolpath. A Mesh's arrays are read-only views of its memory (no
-// copy); a Toolpath's are views where a waypoint holds the value (its
-// position, normal, row, ...) and computed for the quaternions. A toolpath
-// built from arrays goes through the toolpath.npy reader, so it is checked
-// exactly as a file is.
+// Mesh and Toolpath, neither changed once made. A Mesh's arrays are
+// read-only views of its memory (no copy); a Toolpath's are views where a waypoint holds the value
+// (its position, normal, row, ...) and computed for the quaternions. A toolpath built from arrays
+// goes through the toolpath.npy reader, so it is checked exactly as a file is.
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -100,8 +99,8 @@ void bind_geometry(py::module_& m) {
                                           R"(A triangle mesh in metres.
 
 `vertices` (N x 3 float64) and `triangles` (M x 3 int32, counter-clockwise
-seen from outside) are read-only views of the mesh's memory; assign new
-arrays to change them.)")
+seen from outside) are read-only views of the mesh's memory. A mesh does not
+change once made (so a view never outlives its memory): make a new one.)")
       .def(py::init([](const py::array& vertices, const py::array& triangles) {
              auto mesh = std::make_shared<Mesh>();
              mesh->vertices = vertices_from(vertices);
@@ -109,32 +108,18 @@ arrays to change them.)")
              return mesh;
            }),
            py::arg("vertices"), py::arg("triangles"))
-      .def_property(
-          "vertices",
-          [](const py::object& self) {
-            return vectors_view(self.cast<const Mesh&>().vertices, self);
-          },
-          [](Mesh& mesh, const py::array& a) {
-            std::vector<Eigen::Vector3d> v = vertices_from(a);
-            for (const Eigen::Vector3i& t : mesh.triangles)
-              if (t.maxCoeff() >= static_cast<int>(v.size()))
-                throw InputError("vertices: " + std::to_string(v.size()) +
-                                 " are fewer than the triangles index");
-            mesh.vertices = std::move(v);
-            mesh.vertex_normals.clear();
-          })
-      .def_property(
-          "triangles",
-          [](const py::object& self) {
-            const Mesh& mesh = self.cast<const Mesh&>();
-            const auto n = static_cast<py::ssize_t>(mesh.triangles.size());
-            return view(mesh.triangles.empty() ? nullptr : mesh.triangles[0].data(), {n, 3},
-                        {sizeof(Eigen::Vector3i), sizeof(int)}, self);
-          },
-          [](Mesh& mesh, const py::array& a) {
-            mesh.triangles = triangles_from(a, mesh.vertices.size());
-            mesh.vertex_normals.clear();
-          })
+      .def_property_readonly("vertices",
+                             [](const py::object& self) {
+                               return vectors_view(self.cast<const Mesh&>().vertices, self);
+                             })
+      .def_property_readonly("triangles",
+                             [](const py::object& self) {
+                               const Mesh& mesh = self.cast<const Mesh&>();
+                               const auto n = static_cast<py::ssize_t>(mesh.triangles.size());
+                               return view(
+                                   mesh.triangles.empty() ? nullptr : mesh.triangles[0].data(),
+                                   {n, 3}, {sizeof(Eigen::Vector3i), sizeof(int)}, self);
+                             })
       .def_property_readonly(
           "vertex_normals",
           [](const py::object& self) {

@@ -33,19 +33,13 @@ using MeshPtr = std::shared_ptr<Mesh>;
 using ToolpathPtr = std::shared_ptr<Toolpath>;
 using Obstacles = std::vector<std::pair<std::string, MeshPtr>>;
 
-// The part, then the obstacles, copied with the GIL held (another thread
-// may assign a mesh's arrays while the stage runs).
-std::vector<motion::NamedMesh> named_meshes(const Mesh& part, const Obstacles& obstacles) {
-  std::vector<motion::NamedMesh> named = {{"part", part}};
+// The part and the obstacles, copied for the cell (it owns its meshes and
+// scenes); with the GIL released, as a Mesh does not change once made.
+motion::Cell make_cell(const Mesh& part, const Obstacles& obstacles) {
+  std::vector<motion::NamedMesh> named;
+  named.reserve(obstacles.size());
   for (const auto& [name, mesh] : obstacles) named.push_back({name, *mesh});
-  return named;
-}
-
-// The cell of named_meshes: it owns its meshes and builds their scenes.
-motion::Cell make_cell(std::vector<motion::NamedMesh> meshes) {
-  Mesh part = std::move(meshes.front().mesh);
-  meshes.erase(meshes.begin());
-  return {std::move(part), std::move(meshes)};
+  return {part, std::move(named)};
 }
 
 // An N x 6 array of joints in radians (NaN rows: unreachable) as a solution.
@@ -133,13 +127,10 @@ void bind_stages(py::module_& m) {
       [](const MeshPtr& mesh, const std::string& options, py::object progress) {
         const pipeline::PlanJob job = pipeline::plan_section(options, mesh != nullptr);
         CallbackProgress p(std::move(progress));
-        // Copied with the GIL held: another thread may assign its arrays.
-        std::optional<Mesh> part;
-        if (mesh) part = *mesh;
         pipeline::PathResult r;
         {
-          const py::gil_scoped_release release;
-          r = pipeline::plan_path(job, std::move(part), &p);
+          const py::gil_scoped_release release;  // a Mesh does not change once made
+          r = pipeline::plan_path(job, mesh ? std::optional<Mesh>(*mesh) : std::nullopt, &p);
         }
         return py::make_tuple(std::make_shared<Toolpath>(std::move(r.path)), r.report,
                               job.plan.standoff_m);
@@ -166,11 +157,10 @@ void bind_stages(py::module_& m) {
         const pipeline::MotionJob motion =
             pipeline::motion_section(options, standoff_from(standoff));
         if (!motion.is_linked) return py::make_tuple(path, std::string("{}"));
-        std::vector<motion::NamedMesh> meshes = named_meshes(*part, obstacles);
         pipeline::PathResult r;
         {
           const py::gil_scoped_release release;
-          const motion::Cell cell = make_cell(std::move(meshes));
+          const motion::Cell cell = make_cell(*part, obstacles);
           r = pipeline::link_path(*path, cell, motion.link);
         }
         return py::make_tuple(std::make_shared<Toolpath>(std::move(r.path)), r.report);
@@ -195,11 +185,10 @@ void bind_stages(py::module_& m) {
           if (!r) throw OptionError("joints", "needs a robot: section (the arm they move)");
           solution = solution_from(*joints, path->waypoints.size());
         }
-        std::vector<motion::NamedMesh> meshes = named_meshes(*part, obstacles);
         pipeline::CheckResult c;
         {
           const py::gil_scoped_release release;
-          const motion::Cell cell = make_cell(std::move(meshes));
+          const motion::Cell cell = make_cell(*part, obstacles);
           c = pipeline::check_motion(*path, cell, motion.link.safety, r ? &*r : nullptr,
                                      p ? &*p : nullptr, solution ? &*solution : nullptr);
         }

@@ -19,8 +19,11 @@ def test_a_mesh_from_arrays_is_viewed_not_copied():
     assert not mesh.vertices.flags.writeable and not mesh.triangles.flags.writeable
     with pytest.raises(ValueError):
         mesh.vertices[0, 0] = 1.0
-    mesh.vertices = v * 2  # assigning replaces (and is checked)
-    np.testing.assert_array_equal(mesh.vertices, v * 2)
+    with pytest.raises(AttributeError):  # a mesh does not change: a view never dangles
+        mesh.vertices = v * 2
+    held = mesh.vertices
+    del mesh
+    np.testing.assert_array_equal(held, v)  # the view keeps the mesh alive
 
 
 @pytest.mark.parametrize("vertices, triangles, says", [
@@ -127,3 +130,15 @@ def test_a_large_toolpath_crosses_without_a_python_loop():
     assert positions.base is not None and positions.strides[0] > 3 * 8
     assert path.rows.strides[0] == positions.strides[0]
     assert path.quaternions.shape == (100_000, 4)
+
+
+def test_the_type_stubs_declare_every_public_name():
+    import ast
+    import pathlib
+    stub = pathlib.Path(nde5d.__file__).with_name("__init__.pyi")
+    tree = ast.parse(stub.read_text())
+    declared = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    declared |= {t.id for n in tree.body if isinstance(n, (ast.AnnAssign, ast.Assign))
+                 for t in ([n.target] if isinstance(n, ast.AnnAssign) else n.targets)
+                 if isinstance(t, ast.Name)}
+    assert set(nde5d.__all__) <= declared, set(nde5d.__all__) - declared
