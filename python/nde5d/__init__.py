@@ -216,10 +216,10 @@ def plan(mesh, options=None, /, *, progress=None, **keys):
     return Toolpath._wrap(c, _json.loads(report), standoff)
 
 
-def order(toolpath, options=None, /, **keys):
+def order(toolpath, options=None, /, *, progress=None, **keys):
     """`nde5d order`: the `order:` section's organizer (the same waypoints,
     reordered); `report` has every candidate's cost."""
-    c, report = _nde5d._order(toolpath._c, _section_json("order", options, keys))
+    c, report = _nde5d._order(toolpath._c, _section_json("order", options, keys), progress)
     return Toolpath._wrap(c, _json.loads(report), toolpath.standoff)
 
 
@@ -243,12 +243,14 @@ def _standoff(toolpath, standoff):
     return _length_text(standoff, "plan.standoff")
 
 
-def link(toolpath, mesh, options=None, /, *, obstacles=(), standoff=None, **keys):
+def link(toolpath, mesh, options=None, /, *, obstacles=(), standoff=None, progress=None,
+         **keys):
     """The `motion:` section's linker: home, lead, retract and transit moves that
     keep the probe clear of the part and the obstacles (meshes, (name, mesh)
     pairs, or mesh files). `standoff` is plan.standoff (default: the plan's)."""
     c, report = _nde5d._link(toolpath._c, mesh, _obstacles(obstacles),
-                             _section_json("motion", options, keys), _standoff(toolpath, standoff))
+                             _section_json("motion", options, keys), _standoff(toolpath, standoff),
+                             progress)
     return Toolpath._wrap(c, _json.loads(report), toolpath.standoff)
 
 
@@ -282,7 +284,7 @@ class Certificate:
 
 
 def check(toolpath, mesh, options=None, /, *, obstacles=(), standoff=None, robot=None,
-          post=None, joints=None, **keys):
+          post=None, joints=None, progress=None, **keys):
     """`nde5d check`: certifies the path against the part and the obstacles with
     the `motion:` section's probe and rules. With `robot` (the `robot:`
     section), the motion its program commands is certified, the arm included
@@ -294,7 +296,8 @@ def check(toolpath, mesh, options=None, /, *, obstacles=(), standoff=None, robot
     text, columns = _nde5d._check(toolpath._c, mesh, _obstacles(obstacles),
                                   _section_json("motion", options, keys),
                                   _standoff(toolpath, standoff), robot_json, post_json,
-                                  None if joints is None else _np.asarray(joints, dtype=float))
+                                  None if joints is None else _np.asarray(joints, dtype=float),
+                                  progress)
     return Certificate(text, columns)
 
 
@@ -316,20 +319,20 @@ class Solution:
                 f"scan {self.scan_time:.1f} s)")
 
 
-def solve(toolpath, options=None, /, **keys):
+def solve(toolpath, options=None, /, *, progress=None, **keys):
     """`nde5d solve`: the `robot:` section (model, base, tool, ...) solved along
     the path, one configuration per segment, and the scan time."""
-    return Solution(*_nde5d._solve(toolpath._c, _section_json("robot", options, keys)))
+    return Solution(*_nde5d._solve(toolpath._c, _section_json("robot", options, keys), progress))
 
 
-def post(toolpath, robot, options=None, /, *, joints=None, **keys):
+def post(toolpath, robot, options=None, /, *, joints=None, progress=None, **keys):
     """`nde5d post`: the robot program (the `post:` section) of the path solved
     for `robot` (the `robot:` section), or of `joints`. Returns {file name: text}."""
     if isinstance(joints, Solution):
         joints = joints.joints
     files = _nde5d._post(toolpath._c, _section_json("robot", robot, {}),
                          _section_json("post", options, keys),
-                         None if joints is None else _np.asarray(joints, dtype=float))
+                         None if joints is None else _np.asarray(joints, dtype=float), progress)
     return {name: data.decode("utf-8") for name, data in files.items()}
 
 

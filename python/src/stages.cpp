@@ -42,6 +42,14 @@ motion::Cell make_cell(const Mesh& part, const Obstacles& obstacles) {
   return {part, std::move(named)};
 }
 
+// make_cell as a step of the stage's progress.
+motion::Cell cell_of(const Mesh& part, const Obstacles& obstacles, Progress& progress) {
+  progress.update("cell", 0, 1);
+  motion::Cell cell = make_cell(part, obstacles);
+  progress.update("cell", 1, 1);
+  return cell;
+}
+
 // An N x 6 array of joints in radians (NaN rows: unreachable) as a solution.
 kin::PathSolution solution_from(const py::array& joints, size_t waypoints) {
   const auto q = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(joints);
@@ -139,41 +147,43 @@ void bind_stages(py::module_& m) {
 
   m.def(
       "_order",
-      [](const ToolpathPtr& path, const std::string& options) {
+      [](const ToolpathPtr& path, const std::string& options, py::object progress) {
         const order::OrderOptions o = pipeline::order_section(options);
+        CallbackProgress p(std::move(progress));
         pipeline::PathResult r;
         {
           const py::gil_scoped_release release;
-          r = pipeline::order_path(*path, o);
+          r = pipeline::order_path(*path, o, &p);
         }
         return py::make_tuple(std::make_shared<Toolpath>(std::move(r.path)), r.report);
       },
-      py::arg("toolpath"), py::arg("options"));
+      py::arg("toolpath"), py::arg("options"), py::arg("progress").none(true));
 
   m.def(
       "_link",
       [](const ToolpathPtr& path, const MeshPtr& part, const Obstacles& obstacles,
-         const std::string& options, const std::string& standoff) {
+         const std::string& options, const std::string& standoff, py::object progress) {
         const pipeline::MotionJob motion =
             pipeline::motion_section(options, standoff_from(standoff));
         if (!motion.is_linked) return py::make_tuple(path, std::string("{}"));
+        CallbackProgress p(std::move(progress));
         pipeline::PathResult r;
         {
           const py::gil_scoped_release release;
-          const motion::Cell cell = make_cell(*part, obstacles);
-          r = pipeline::link_path(*path, cell, motion.link);
+          const motion::Cell cell = cell_of(*part, obstacles, p);
+          r = pipeline::link_path(*path, cell, motion.link, &p);
         }
         return py::make_tuple(std::make_shared<Toolpath>(std::move(r.path)), r.report);
       },
       py::arg("toolpath"), py::arg("mesh"), py::arg("obstacles"), py::arg("options"),
-      py::arg("standoff"));
+      py::arg("standoff"), py::arg("progress").none(true));
 
   m.def(
       "_check",
       [](const ToolpathPtr& path, const MeshPtr& part, const Obstacles& obstacles,
          const std::string& options, const std::string& standoff,
          const std::optional<std::string>& robot, const std::optional<std::string>& post,
-         const std::optional<py::array>& joints) {
+         const std::optional<py::array>& joints, py::object progress) {
         const pipeline::MotionJob motion =
             pipeline::motion_section(options, standoff_from(standoff));
         std::optional<pipeline::RobotJob> r;
@@ -185,53 +195,57 @@ void bind_stages(py::module_& m) {
           if (!r) throw OptionError("joints", "needs a robot: section (the arm they move)");
           solution = solution_from(*joints, path->waypoints.size());
         }
+        CallbackProgress report(std::move(progress));
         pipeline::CheckResult c;
         {
           const py::gil_scoped_release release;
-          const motion::Cell cell = make_cell(*part, obstacles);
+          const motion::Cell cell = cell_of(*part, obstacles, report);
           c = pipeline::check_motion(*path, cell, motion.link.safety, r ? &*r : nullptr,
-                                     p ? &*p : nullptr, solution ? &*solution : nullptr);
+                                     p ? &*p : nullptr, solution ? &*solution : nullptr, &report);
         }
         return py::make_tuple(c.json, violation_columns(c.certificate));
       },
       py::arg("toolpath"), py::arg("mesh"), py::arg("obstacles"), py::arg("options"),
       py::arg("standoff"), py::arg("robot").none(true), py::arg("post").none(true),
-      py::arg("joints").none(true));
+      py::arg("joints").none(true), py::arg("progress").none(true));
 
   m.def(
       "_solve",
-      [](const ToolpathPtr& path, const std::string& robot) {
+      [](const ToolpathPtr& path, const std::string& robot, py::object progress) {
         const pipeline::RobotJob r = pipeline::robot_section(robot);
+        CallbackProgress p(std::move(progress));
         pipeline::SolveResult s;
         {
           const py::gil_scoped_release release;
-          s = pipeline::solve_robot_path(*path, r);
+          s = pipeline::solve_robot_path(*path, r, &p);
         }
         py::array_t<bool> reachable(static_cast<py::ssize_t>(s.solution.waypoints.size()));
         for (size_t i = 0; i < s.solution.waypoints.size(); ++i)
           reachable.mutable_at(static_cast<py::ssize_t>(i)) = s.solution.waypoints[i].is_reachable;
         return py::make_tuple(joints_array(s.solution), reachable, s.solve_json, s.joints_csv);
       },
-      py::arg("toolpath"), py::arg("robot"));
+      py::arg("toolpath"), py::arg("robot"), py::arg("progress").none(true));
 
   m.def(
       "_post",
       [](const ToolpathPtr& path, const std::string& robot, const std::string& post,
-         const std::optional<py::array>& joints) {
+         const std::optional<py::array>& joints, py::object progress) {
         const pipeline::RobotJob r = pipeline::robot_section(robot);
         const post::PostOptions p = pipeline::post_section(post);
+        CallbackProgress report(std::move(progress));
         std::optional<kin::PathSolution> solution;
         if (joints) solution = solution_from(*joints, path->waypoints.size());
         post::ProgramFiles files;
         {
           const py::gil_scoped_release release;
-          files = pipeline::post_program(*path, r, p, solution ? &*solution : nullptr);
+          files = pipeline::post_program(*path, r, p, solution ? &*solution : nullptr, &report);
         }
         py::dict out;
         for (const auto& [name, text] : files) out[py::str(name)] = py::bytes(text);
         return out;
       },
-      py::arg("toolpath"), py::arg("robot"), py::arg("post"), py::arg("joints").none(true));
+      py::arg("toolpath"), py::arg("robot"), py::arg("post"), py::arg("joints").none(true),
+      py::arg("progress").none(true));
 
   m.def(
       "_reconstruct",

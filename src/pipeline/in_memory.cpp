@@ -71,12 +71,15 @@ PathResult plan_path(const PlanJob& job, std::optional<Mesh> mesh, Progress* pro
   return {std::move(outcome.summary.path), report.dump()};
 }
 
-PathResult order_path(Toolpath path, const order::OrderOptions& options) {
+PathResult order_path(Toolpath path, const order::OrderOptions& options, Progress* progress) {
   if (options.weight == order::Weight::time)
     throw OptionError("order.weight",
                       "time needs the job's robot: section; run the job with `nde5d run`");
+  Timings timings(progress);
+  timings.start("order");
   order::OrderReport order_report;
   PathResult out{order::organize(std::move(path), options, &order_report), ""};
+  timings.finish();
   const PathLength length = path_length(out.path);
   const nlohmann::json report = {{"order", order_report_json(order_report)},
                                  {"waypoints", out.path.waypoints.size()},
@@ -89,44 +92,64 @@ PathResult order_path(Toolpath path, const order::OrderOptions& options) {
 }
 
 PathResult link_path(const Toolpath& path, const motion::Cell& cell,
-                     const motion::LinkOptions& link) {
+                     const motion::LinkOptions& link, Progress* progress) {
+  Timings timings(progress);
+  timings.start("link");
   nlohmann::json report = nlohmann::json::object();
   Toolpath linked = link_rows(path, cell, link, report);
+  report["timings"] = timings.finish();
   return {std::move(linked), report.dump()};
 }
 
 CheckResult check_motion(const Toolpath& path, const motion::Cell& cell,
                          const motion::SafetyOptions& safety, const RobotJob* robot,
-                         const post::PostOptions* post, const kin::PathSolution* solution) {
+                         const post::PostOptions* post, const kin::PathSolution* solution,
+                         Progress* progress) {
+  Timings timings(progress);
   std::optional<motion::CommandedPath> commanded;
   if (robot) {
     kin::PathSolution solved;
     if (!solution) {
+      timings.start("solve");
       solved = kin::solve_path(robot->robot, robot->cell, path, robot->solve);
       solution = &solved;
     }
     commanded = commanded_path(*robot, post ? *post : post::PostOptions{}, path, *solution, safety);
   }
   CheckResult out;
+  timings.start("check");
   out.certificate = motion::check_path(path, cell, safety, commanded ? &*commanded : nullptr);
+  timings.finish();
   out.json = certificate_json(out.certificate, safety).dump(2) + "\n";
   return out;
 }
 
-SolveResult solve_robot_path(const Toolpath& path, const RobotJob& robot) {
+SolveResult solve_robot_path(const Toolpath& path, const RobotJob& robot, Progress* progress) {
+  Timings timings(progress);
+  timings.start("solve");
   SolveResult out;
   out.solution = kin::solve_path(robot.robot, robot.cell, path, robot.solve);
   out.time = kin::estimate_time(robot.robot, path, out.solution, robot.timing);
   out.solve_json = solve_json(path, robot.robot, out.solution, out.time).dump(2) + "\n";
   out.joints_csv = joints_csv(path, robot.robot, out.solution);
+  timings.finish();
   return out;
 }
 
 post::ProgramFiles post_program(const Toolpath& path, const RobotJob& robot,
-                                const post::PostOptions& post, const kin::PathSolution* solution) {
-  if (solution) return write_robot_program(path, *solution, robot, post);
-  return write_robot_program(path, kin::solve_path(robot.robot, robot.cell, path, robot.solve),
-                             robot, post);
+                                const post::PostOptions& post, const kin::PathSolution* solution,
+                                Progress* progress) {
+  Timings timings(progress);
+  kin::PathSolution solved;
+  if (!solution) {
+    timings.start("solve");
+    solved = kin::solve_path(robot.robot, robot.cell, path, robot.solve);
+    solution = &solved;
+  }
+  timings.start("post");
+  post::ProgramFiles files = write_robot_program(path, *solution, robot, post);
+  timings.finish();
+  return files;
 }
 
 ReconstructResult reconstruct_capture(const ReconstructJob& job, Progress* progress) {

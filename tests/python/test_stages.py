@@ -23,9 +23,11 @@ def test_plan_link_check_on_a_family_of_sheets_with_defaults(seed):
     assert np.allclose(np.einsum("ij,ij->i", tool_z, path.normals), -1, atol=1e-6)
     ordered = nde5d.order(path)
     assert sorted(map(tuple, ordered.positions)) == sorted(map(tuple, path.positions))
-    linked = nde5d.link(ordered, mesh)
+    steps = []
+    linked = nde5d.link(ordered, mesh, progress=lambda step, done, total: steps.append(step))
     assert {nde5d.KINDS[k] for k in linked.kinds} >= {"surface", "approach", "retract"}
-    certificate = nde5d.check(linked, mesh)
+    certificate = nde5d.check(linked, mesh, progress=lambda step, *_: steps.append(step))
+    assert {"cell", "link", "check"} <= set(steps)
     assert certificate.ok, certificate.violations[:5]
     assert certificate.report["waypoints"] == len(linked)
 

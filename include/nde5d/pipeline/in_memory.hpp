@@ -45,6 +45,7 @@ post::PostOptions post_section(const std::string& text);
 ReconstructJob reconstruct_section(const std::string& text);
 
 // ---- the stages -------------------------------------------------------------
+// Each reports its steps to `progress` (the CLI's progress lines).
 
 struct PathResult {
   Toolpath path;
@@ -58,12 +59,13 @@ PathResult plan_path(const PlanJob& job, std::optional<Mesh> mesh, Progress* pro
 
 /// `nde5d order`'s organizer. order.weight: time needs a robot to time the
 /// moves, which only `nde5d run` has, and is refused as there.
-PathResult order_path(Toolpath path, const order::OrderOptions& options);
+PathResult order_path(Toolpath path, const order::OrderOptions& options,
+                      Progress* progress = nullptr);
 
 /// The linker of a job's motion: section: home, lead, retract and transit
 /// moves around the cell's part and obstacles.
 PathResult link_path(const Toolpath& path, const motion::Cell& cell,
-                     const motion::LinkOptions& link);
+                     const motion::LinkOptions& link, Progress* progress = nullptr);
 
 struct CheckResult {
   motion::Certificate certificate;
@@ -77,7 +79,7 @@ struct CheckResult {
 CheckResult check_motion(const Toolpath& path, const motion::Cell& cell,
                          const motion::SafetyOptions& safety, const RobotJob* robot = nullptr,
                          const post::PostOptions* post = nullptr,
-                         const kin::PathSolution* solution = nullptr);
+                         const kin::PathSolution* solution = nullptr, Progress* progress = nullptr);
 
 struct SolveResult {
   kin::PathSolution solution;
@@ -87,14 +89,16 @@ struct SolveResult {
 };
 
 /// `nde5d solve`: one configuration per segment, and the scan time.
-SolveResult solve_robot_path(const Toolpath& path, const RobotJob& robot);
+SolveResult solve_robot_path(const Toolpath& path, const RobotJob& robot,
+                             Progress* progress = nullptr);
 
 /// `nde5d post`: the program's files, from `solution` or (without one) the
 /// path solved as `nde5d post` solves it. Throws InputError naming the
 /// first unreachable waypoint.
 post::ProgramFiles post_program(const Toolpath& path, const RobotJob& robot,
                                 const post::PostOptions& post,
-                                const kin::PathSolution* solution = nullptr);
+                                const kin::PathSolution* solution = nullptr,
+                                Progress* progress = nullptr);
 
 struct ReconstructResult {
   Mesh mesh;
