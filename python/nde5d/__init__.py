@@ -29,7 +29,7 @@ from ._options import section_json as _section_json
 from ._options import to_json as _to_json
 
 __all__ = [
-    "KINDS", "Certificate", "FileError", "InputError", "Mesh", "OptionError", "Reconstruction",
+    "KINDS", "Cell", "Certificate", "FileError", "InputError", "Mesh", "OptionError", "Reconstruction",
     "Solution", "Toolpath", "check", "fuse", "link", "order", "plan", "post", "read_mesh",
     "options", "read_depth", "read_toolpath", "reconstruct", "run", "simulate", "solve", "view",
     "write_mesh", "__version__",
@@ -236,6 +236,33 @@ def _obstacles(obstacles):
     return out
 
 
+class Cell:
+    """The part and the obstacles (meshes, (name, mesh) pairs or mesh files)
+    with their BVHs and indices, built once: give it to link and check in
+    place of the mesh, so a large part's scene is built once for both, as the
+    CLI's plan does. `bodies` names them ("part" first)."""
+
+    def __init__(self, mesh, obstacles=(), *, progress=None):
+        self._c = _nde5d._Cell(mesh, _obstacles(obstacles), progress)
+        self.mesh = mesh
+
+    @property
+    def bodies(self):
+        return self._c.bodies
+
+    def __repr__(self):
+        return f"nde5d.Cell({', '.join(self.bodies)})"
+
+
+def _cell(mesh, obstacles, progress):
+    """The Cell given, or one of the mesh and the obstacles."""
+    if isinstance(mesh, Cell):
+        if obstacles:
+            raise _option_error("obstacles", "are the Cell's: build the Cell with them")
+        return mesh._c
+    return _nde5d._Cell(mesh, _obstacles(obstacles), progress)
+
+
 def _standoff(toolpath, standoff):
     """plan.standoff: given, else the plan's that made the path, else 0."""
     if standoff is None:
@@ -247,8 +274,9 @@ def link(toolpath, mesh, options=None, /, *, obstacles=(), standoff=None, progre
          **keys):
     """The `motion:` section's linker: home, lead, retract and transit moves that
     keep the probe clear of the part and the obstacles (meshes, (name, mesh)
-    pairs, or mesh files). `standoff` is plan.standoff (default: the plan's)."""
-    c, report = _nde5d._link(toolpath._c, mesh, _obstacles(obstacles),
+    pairs, or mesh files), or of a Cell given for `mesh`. `standoff` is
+    plan.standoff (default: the plan's)."""
+    c, report = _nde5d._link(toolpath._c, _cell(mesh, obstacles, progress),
                              _section_json("motion", options, keys), _standoff(toolpath, standoff),
                              progress)
     return Toolpath._wrap(c, _json.loads(report), toolpath.standoff)
@@ -293,7 +321,7 @@ def check(toolpath, mesh, options=None, /, *, obstacles=(), standoff=None, robot
     post_json = None if post is None else _section_json("post", post, {})
     if isinstance(joints, Solution):
         joints = joints.joints
-    text, columns = _nde5d._check(toolpath._c, mesh, _obstacles(obstacles),
+    text, columns = _nde5d._check(toolpath._c, _cell(mesh, obstacles, progress),
                                   _section_json("motion", options, keys),
                                   _standoff(toolpath, standoff), robot_json, post_json,
                                   None if joints is None else _np.asarray(joints, dtype=float),

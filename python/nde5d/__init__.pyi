@@ -73,6 +73,13 @@ class Toolpath:
 
 def read_toolpath(path: PathLike) -> Toolpath: ...
 
+class Cell:
+    mesh: Mesh
+    def __init__(self, mesh: Mesh, obstacles: Iterable[Obstacle] = (), *,
+                 progress: Progress = None) -> None: ...
+    @property
+    def bodies(self) -> list[str]: ...
+
 class Certificate:
     ok: bool
     report: dict[str, Any]
@@ -99,10 +106,10 @@ def plan(mesh: Mesh | None, options: Options = None, /, *, progress: Progress = 
          **keys: Any) -> Toolpath: ...
 def order(toolpath: Toolpath, options: Options = None, /, *, progress: Progress = None,
           **keys: Any) -> Toolpath: ...
-def link(toolpath: Toolpath, mesh: Mesh, options: Options = None, /, *,
+def link(toolpath: Toolpath, mesh: Mesh | Cell, options: Options = None, /, *,
          obstacles: Iterable[Obstacle] = (), standoff: float | str | None = None,
          progress: Progress = None, **keys: Any) -> Toolpath: ...
-def check(toolpath: Toolpath, mesh: Mesh, options: Options = None, /, *,
+def check(toolpath: Toolpath, mesh: Mesh | Cell, options: Options = None, /, *,
           obstacles: Iterable[Obstacle] = (), standoff: float | str | None = None,
           robot: Options = None, post: Options = None,
           joints: Solution | npt.ArrayLike | None = None, progress: Progress = None,

@@ -32,20 +32,17 @@ namespace {
 using MeshPtr = std::shared_ptr<Mesh>;
 using ToolpathPtr = std::shared_ptr<Toolpath>;
 using Obstacles = std::vector<std::pair<std::string, MeshPtr>>;
+using CellPtr = std::shared_ptr<motion::Cell>;
 
 // The part and the obstacles, copied for the cell (it owns its meshes and
-// scenes); with the GIL released, as a Mesh does not change once made.
-motion::Cell make_cell(const Mesh& part, const Obstacles& obstacles) {
+// scenes), as a step of the stage's progress; with the GIL released, as a
+// Mesh does not change once made.
+motion::Cell make_cell(const Mesh& part, const Obstacles& obstacles, Progress& progress) {
+  progress.update("cell", 0, 1);
   std::vector<motion::NamedMesh> named;
   named.reserve(obstacles.size());
   for (const auto& [name, mesh] : obstacles) named.push_back({name, *mesh});
-  return {part, std::move(named)};
-}
-
-// make_cell as a step of the stage's progress.
-motion::Cell cell_of(const Mesh& part, const Obstacles& obstacles, Progress& progress) {
-  progress.update("cell", 0, 1);
-  motion::Cell cell = make_cell(part, obstacles);
+  motion::Cell cell(part, std::move(named));
   progress.update("cell", 1, 1);
   return cell;
 }
@@ -130,6 +127,19 @@ std::string read_file(const std::filesystem::path& path) {
 }  // namespace
 
 void bind_stages(py::module_& m) {
+  py::class_<motion::Cell, CellPtr>(m, "_Cell")
+      .def(py::init([](const MeshPtr& part, const Obstacles& obstacles, py::object progress) {
+             CallbackProgress p(std::move(progress));
+             const py::gil_scoped_release release;
+             return std::make_shared<motion::Cell>(make_cell(*part, obstacles, p));
+           }),
+           py::arg("mesh"), py::arg("obstacles"), py::arg("progress").none(true))
+      .def_property_readonly("bodies", [](const motion::Cell& cell) {
+        std::vector<std::string> names;
+        for (int b = 0; b < cell.body_count(); ++b) names.push_back(cell.name(b));
+        return names;
+      });
+
   m.def(
       "_plan",
       [](const MeshPtr& mesh, const std::string& options, py::object progress) {
@@ -161,8 +171,8 @@ void bind_stages(py::module_& m) {
 
   m.def(
       "_link",
-      [](const ToolpathPtr& path, const MeshPtr& part, const Obstacles& obstacles,
-         const std::string& options, const std::string& standoff, py::object progress) {
+      [](const ToolpathPtr& path, const CellPtr& cell, const std::string& options,
+         const std::string& standoff, py::object progress) {
         const pipeline::MotionJob motion =
             pipeline::motion_section(options, standoff_from(standoff));
         if (!motion.is_linked) return py::make_tuple(path, std::string("{}"));
@@ -170,20 +180,19 @@ void bind_stages(py::module_& m) {
         pipeline::PathResult r;
         {
           const py::gil_scoped_release release;
-          const motion::Cell cell = cell_of(*part, obstacles, p);
-          r = pipeline::link_path(*path, cell, motion.link, &p);
+          r = pipeline::link_path(*path, *cell, motion.link, &p);
         }
         return py::make_tuple(std::make_shared<Toolpath>(std::move(r.path)), r.report);
       },
-      py::arg("toolpath"), py::arg("mesh"), py::arg("obstacles"), py::arg("options"),
-      py::arg("standoff"), py::arg("progress").none(true));
+      py::arg("toolpath"), py::arg("cell"), py::arg("options"), py::arg("standoff"),
+      py::arg("progress").none(true));
 
   m.def(
       "_check",
-      [](const ToolpathPtr& path, const MeshPtr& part, const Obstacles& obstacles,
-         const std::string& options, const std::string& standoff,
-         const std::optional<std::string>& robot, const std::optional<std::string>& post,
-         const std::optional<py::array>& joints, py::object progress) {
+      [](const ToolpathPtr& path, const CellPtr& cell, const std::string& options,
+         const std::string& standoff, const std::optional<std::string>& robot,
+         const std::optional<std::string>& post, const std::optional<py::array>& joints,
+         py::object progress) {
         const pipeline::MotionJob motion =
             pipeline::motion_section(options, standoff_from(standoff));
         std::optional<pipeline::RobotJob> r;
@@ -199,15 +208,14 @@ void bind_stages(py::module_& m) {
         pipeline::CheckResult c;
         {
           const py::gil_scoped_release release;
-          const motion::Cell cell = cell_of(*part, obstacles, report);
-          c = pipeline::check_motion(*path, cell, motion.link.safety, r ? &*r : nullptr,
+          c = pipeline::check_motion(*path, *cell, motion.link.safety, r ? &*r : nullptr,
                                      p ? &*p : nullptr, solution ? &*solution : nullptr, &report);
         }
         return py::make_tuple(c.json, violation_columns(c.certificate));
       },
-      py::arg("toolpath"), py::arg("mesh"), py::arg("obstacles"), py::arg("options"),
-      py::arg("standoff"), py::arg("robot").none(true), py::arg("post").none(true),
-      py::arg("joints").none(true), py::arg("progress").none(true));
+      py::arg("toolpath"), py::arg("cell"), py::arg("options"), py::arg("standoff"),
+      py::arg("robot").none(true), py::arg("post").none(true), py::arg("joints").none(true),
+      py::arg("progress").none(true));
 
   m.def(
       "_solve",

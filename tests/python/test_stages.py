@@ -76,16 +76,29 @@ def test_solve_and_post_on_the_cell_example():
     arm = nde5d.check(path, mesh, job["motion"], obstacles=[EXAMPLES / "cell" / "table.ply"],
                       robot=job["robot"], post=job["post"], joints=solution)
     assert arm.report["commanded_motion"]
+    # One cell for both: the same path and certificate as with the meshes.
+    cell = nde5d.Cell(mesh, [EXAMPLES / "cell" / "table.ply"])
+    assert cell.bodies == ["part", "table.ply"]
+    again = nde5d.link(nde5d.plan(mesh, job["plan"]), cell, job["motion"])
+    np.testing.assert_array_equal(again.to_numpy(), path.to_numpy())
+    assert nde5d.check(again, cell, job["motion"], robot=job["robot"], post=job["post"],
+                       joints=solution).json == arm.json
+    with pytest.raises(nde5d.OptionError, match="obstacles"):
+        nde5d.link(path, cell, obstacles=[mesh])
     unreachable = nde5d.solve(path, job["robot"], base={"xyz": [-5, 0, 0]})
     assert not unreachable.reachable.any() and np.isnan(unreachable.joints).all()
     with pytest.raises(nde5d.InputError, match="unreachable|reach"):
         nde5d.post(path, dict(job["robot"], base={"xyz": [-5, 0, 0]}), job["post"])
 
 
-def test_reconstruct_from_the_capture_folder_and_from_arrays_agree():
+def test_reconstruct_from_the_capture_folder_and_from_arrays_agree(tmp_path, cli):
     capture = EXAMPLES / "vice" / "capture"
     folder = nde5d.reconstruct(capture=capture)
     assert len(folder.mesh.triangles) > 1000 and len(folder.points) > 1000
+    code, err = cli("reconstruct", "--capture", capture, "--out", tmp_path / "cli")
+    assert code == 0, err
+    nde5d.write_mesh(folder.mesh, tmp_path / "mesh.ply")  # the CLI's mesh, byte for byte
+    assert (tmp_path / "mesh.ply").read_bytes() == (tmp_path / "cli" / "mesh.ply").read_bytes()
     import yaml
     with open(capture / "capture.yaml", encoding="utf-8") as f:
         spec = yaml.safe_load(f)
