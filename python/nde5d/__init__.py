@@ -29,9 +29,9 @@ from ._options import section_json as _section_json
 from ._options import to_json as _to_json
 
 __all__ = [
-    "KINDS", "Cell", "Certificate", "FileError", "InputError", "Mesh", "OptionError", "Reconstruction",
-    "Solution", "Toolpath", "check", "fuse", "link", "order", "plan", "post", "read_mesh",
-    "options", "read_depth", "read_toolpath", "reconstruct", "run", "simulate", "solve", "view",
+    "Cell", "Certificate", "check", "FileError", "fuse", "InputError", "KINDS", "link", "Mesh",
+    "OptionError", "options", "order", "plan", "post", "read_depth", "read_mesh", "read_toolpath",
+    "reconstruct", "Reconstruction", "run", "simulate", "Solution", "solve", "Toolpath", "view",
     "write_mesh", "__version__",
 ]
 
@@ -58,7 +58,8 @@ def read_mesh(path, units="m"):
 
 
 def write_mesh(mesh, path):
-    """Writes the mesh as a binary PLY (metres)."""
+    """Writes the mesh as the CLI writes mesh.ply: binary PLY, metres, float32
+    coordinates."""
     _nde5d._write_mesh(mesh, _os.fspath(path))
 
 
