@@ -210,10 +210,14 @@ def read_toolpath(path):
 # ---- the stages -----------------------------------------------------------------
 
 def plan(mesh, options=None, /, *, progress=None, **keys):
-    """`nde5d plan`: the `plan:` section's options over `mesh` (None for gantry
-    approaches only). Returns the rows in plan.order, not organized, linked or
+    """`nde5d plan`: the `plan:` section's options over `mesh` (a Cell: its
+    part, on the scene it built; None: gantry approaches only). Returns the rows in plan.order, not organized, linked or
     certified (see order, link, check); `report` has the counts and coverage."""
-    c, report, standoff = _nde5d._plan(mesh, _section_json("plan", options, keys), progress)
+    text = _section_json("plan", options, keys)
+    if isinstance(mesh, Cell):  # its scene is the planner's too
+        c, report, standoff = _nde5d._plan_cell(mesh._c, text, progress)
+    else:
+        c, report, standoff = _nde5d._plan(mesh, text, progress)
     return Toolpath._wrap(c, _json.loads(report), standoff)
 
 

@@ -102,7 +102,7 @@ class Reconstruction:
     colors: npt.NDArray[np.float64]
     report: dict[str, Any]
 
-def plan(mesh: Mesh | None, options: Options = None, /, *, progress: Progress = None,
+def plan(mesh: Mesh | Cell | None, options: Options = None, /, *, progress: Progress = None,
          **keys: Any) -> Toolpath: ...
 def order(toolpath: Toolpath, options: Options = None, /, *, progress: Progress = None,
           **keys: Any) -> Toolpath: ...

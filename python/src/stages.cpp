@@ -156,6 +156,21 @@ void bind_stages(py::module_& m) {
       py::arg("mesh").none(true), py::arg("options"), py::arg("progress").none(true));
 
   m.def(
+      "_plan_cell",
+      [](const CellPtr& cell, const std::string& options, py::object progress) {
+        const pipeline::PlanJob job = pipeline::plan_section(options, true);
+        CallbackProgress p(std::move(progress));
+        pipeline::PathResult r;
+        {
+          const py::gil_scoped_release release;
+          r = pipeline::plan_path(job, *cell, &p);
+        }
+        return py::make_tuple(std::make_shared<Toolpath>(std::move(r.path)), r.report,
+                              job.plan.standoff_m);
+      },
+      py::arg("cell"), py::arg("options"), py::arg("progress").none(true));
+
+  m.def(
       "_order",
       [](const ToolpathPtr& path, const std::string& options, py::object progress) {
         const order::OrderOptions o = pipeline::order_section(options);

@@ -71,6 +71,14 @@ PathResult plan_path(const PlanJob& job, std::optional<Mesh> mesh, Progress* pro
   return {std::move(outcome.summary.path), report.dump()};
 }
 
+PathResult plan_path(const PlanJob& job, const motion::Cell& cell, Progress* progress) {
+  Timings timings(progress);
+  nlohmann::json report = nlohmann::json::object();
+  PlanOutcome outcome = plan_in_cell(job, cell, timings, report);
+  report["timings"] = timings.finish();
+  return {std::move(outcome.summary.path), report.dump()};
+}
+
 PathResult order_path(Toolpath path, const order::OrderOptions& options, Progress* progress) {
   if (options.weight == order::Weight::time)
     throw OptionError("order.weight",

@@ -116,7 +116,40 @@ PlanOutcome finish(PlanOutcome& outcome, const plan::PlanResult& planned, nlohma
   return std::move(outcome);
 }
 
+// Coverage of the path's readings on the part (when every approach casts
+// rays and the options allow measuring it): into report.json and the
+// outcome, with each face's covered share for coverage.ply.
+void measure_plan_coverage(const PlanJob& job, const plan::PlanOptions& options, const Mesh& part,
+                           const raycast::Scene& scene, PlanOutcome& outcome, Timings& timings,
+                           nlohmann::json& report) {
+  const bool all_raycast =
+      std::all_of(job.plan.approaches.begin(), job.plan.approaches.end(),
+                  [](const plan::Approach& a) { return a.mode == plan::ApproachMode::raycast; });
+  if (!all_raycast || !plan::can_measure_coverage(job.plan)) return;
+  timings.start("coverage");
+  plan::CoverageReport coverage = plan::measure_coverage(
+      part, scene, options.approaches, outcome.summary.path, job.plan.standoff_m, job.plan.coverage,
+      job.plan.back_faces == plan::BackFaces::keep);
+  report["coverage"] = coverage_json(coverage, job.plan.coverage);
+  outcome.summary.coverage = coverage.fraction;
+  outcome.summary.min_coverage = job.plan.coverage.min_fraction;
+  outcome.face_coverage = std::move(coverage.face_coverage);
+}
+
 }  // namespace
+
+PlanOutcome plan_in_cell(const PlanJob& job, const motion::Cell& cell, Timings& timings,
+                         nlohmann::json& report) {
+  PlanOutcome outcome;
+  plan::PlanOptions options = job.plan;
+  resolve_face_regions(options, cell.mesh(0), nullptr);
+  timings.start("raycast");
+  plan::PlanResult planned = plan::plan_toolpath(&cell.mesh(0), &cell.scene(0), options);
+  timings.start("order");
+  outcome.summary.path = order::order_rows(std::move(planned.path), job.order);
+  measure_plan_coverage(job, options, cell.mesh(0), cell.scene(0), outcome, timings, report);
+  return finish(outcome, planned, report);
+}
 
 void record_certificate(const motion::Certificate& c, const PlanJob& job, PlanOutcome& outcome,
                         nlohmann::json& report) {
@@ -252,19 +285,7 @@ PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> given_mesh,
     summary.is_linked = job.motion && job.motion->is_linked;
     // Coverage of the readings the path takes (after linking, which leaves
     // out waypoints the probe does not fit at and inserts others).
-    const bool all_raycast =
-        std::all_of(job.plan.approaches.begin(), job.plan.approaches.end(),
-                    [](const plan::Approach& a) { return a.mode == plan::ApproachMode::raycast; });
-    if (all_raycast && plan::can_measure_coverage(job.plan)) {
-      timings.start("coverage");
-      plan::CoverageReport coverage = plan::measure_coverage(
-          cell.mesh(0), cell.scene(0), options.approaches, summary.path, job.plan.standoff_m,
-          job.plan.coverage, job.plan.back_faces == plan::BackFaces::keep);
-      report["coverage"] = coverage_json(coverage, job.plan.coverage);
-      summary.coverage = coverage.fraction;
-      summary.min_coverage = job.plan.coverage.min_fraction;
-      outcome.face_coverage = std::move(coverage.face_coverage);
-    }
+    measure_plan_coverage(job, options, cell.mesh(0), cell.scene(0), outcome, timings, report);
     if (certify) {
       timings.start("check");
       record_certificate(motion::check_path(summary.path, cell, safety), job, outcome, report);

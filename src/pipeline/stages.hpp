@@ -45,6 +45,12 @@ struct PlanOutcome {
 PlanOutcome plan_part(const PlanJob& job, std::optional<Mesh> mesh, const TimeWeight& time_weight,
                       Timings& timings, nlohmann::json& report, bool certify = true);
 
+/// plan_part on the part of a cell already built, whose scene the planner
+/// casts on: planned, rows ordered and coverage measured (neither organized,
+/// linked nor certified).
+PlanOutcome plan_in_cell(const PlanJob& job, const motion::Cell& cell, Timings& timings,
+                         nlohmann::json& report);
+
 /// Links the path around the cell, adding report.json's `link` (and a
 /// warning for waypoints the probe does not fit at) to `report`.
 Toolpath link_rows(const Toolpath& path, const motion::Cell& cell, const motion::LinkOptions& link,

@@ -79,7 +79,10 @@ def test_solve_and_post_on_the_cell_example():
     # One cell for both: the same path and certificate as with the meshes.
     cell = nde5d.Cell(mesh, [EXAMPLES / "cell" / "table.ply"])
     assert cell.bodies == ["part", "table.ply"]
-    again = nde5d.link(nde5d.plan(mesh, job["plan"]), cell, job["motion"])
+    planned = nde5d.plan(cell, job["plan"])  # on the cell's scene: the same path
+    np.testing.assert_array_equal(planned.to_numpy(), nde5d.plan(mesh, job["plan"]).to_numpy())
+    assert planned.report["coverage"] == nde5d.plan(mesh, job["plan"]).report["coverage"]
+    again = nde5d.link(planned, cell, job["motion"])
     np.testing.assert_array_equal(again.to_numpy(), path.to_numpy())
     assert nde5d.check(again, cell, job["motion"], robot=job["robot"], post=job["post"],
                        joints=solution).json == arm.json

@@ -57,6 +57,10 @@ struct PathResult {
 /// organized, linked nor certified (order_path, link_path, check_motion).
 PathResult plan_path(const PlanJob& job, std::optional<Mesh> mesh, Progress* progress = nullptr);
 
+/// The same on the part of a cell already built (its scene is the
+/// planner's too): one scene for the plan, the linker and the certificate.
+PathResult plan_path(const PlanJob& job, const motion::Cell& cell, Progress* progress = nullptr);
+
 /// `nde5d order`'s organizer. order.weight: time needs a robot to time the
 /// moves, which only `nde5d run` has, and is refused as there.
 PathResult order_path(Toolpath path, const order::OrderOptions& options,
