@@ -211,8 +211,9 @@ def read_toolpath(path):
 
 def plan(mesh, options=None, /, *, progress=None, **keys):
     """`nde5d plan`: the `plan:` section's options over `mesh` (a Cell: its
-    part, on the scene it built; None: gantry approaches only). Returns the rows in plan.order, not organized, linked or
-    certified (see order, link, check); `report` has the counts and coverage."""
+    part, on the scene it built; None: gantry approaches only). Returns the
+    rows in plan.order, not organized, linked or certified (see order, link,
+    check); `report` has the counts and the coverage."""
     text = _section_json("plan", options, keys)
     if isinstance(mesh, Cell):  # its scene is the planner's too
         c, report, standoff = _nde5d._plan_cell(mesh._c, text, progress)
@@ -243,9 +244,9 @@ def _obstacles(obstacles):
 
 class Cell:
     """The part and the obstacles (meshes, (name, mesh) pairs or mesh files)
-    with their BVHs and indices, built once: give it to link and check in
-    place of the mesh, so a large part's scene is built once for both, as the
-    CLI's plan does. `bodies` names them ("part" first)."""
+    with their BVHs and indices, built once: give it to plan, link and check
+    in place of the mesh, so a large part's scene is built once for all
+    three, as the CLI's plan does. `bodies` names them ("part" first)."""
 
     def __init__(self, mesh, obstacles=(), *, progress=None):
         self._c = _nde5d._Cell(mesh, _obstacles(obstacles), progress)
