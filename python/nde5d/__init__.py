@@ -388,12 +388,13 @@ def read_depth(path, depth_scale=1000.0):
     return _nde5d._read_depth(_os.fspath(path), float(depth_scale))
 
 
-def reconstruct(options=None, /, *, depth=None, intrinsics=None, poses=None, depth_scale=1000.0,
-                progress=None, **keys):
+def reconstruct(options=None, /, *, depth=None, intrinsics=None, poses=None, colors=None,
+                depth_scale=1000.0, progress=None, **keys):
     """`nde5d reconstruct`: the `reconstruct:` section, from its `capture` folder
     or from frames in memory: `depth` (H x W uint16 arrays, `depth_scale` raw
-    units a metre), `intrinsics` ({width, height, fx, fy, cx, cy}) and `poses`
-    (4 x 4 T_world_camera arrays, one a frame, None where unknown)."""
+    units a metre), `intrinsics` ({width, height, fx, fy, cx, cy}), `poses`
+    (4 x 4 T_world_camera arrays, one a frame, None where unknown) and, if
+    given, `colors` (H x W x 3 uint8 RGB registered to each depth frame)."""
     section = dict(options or {}, **keys)
     if depth is None:
         return Reconstruction(*_nde5d._reconstruct(_to_json("reconstruct", section), progress))
@@ -401,6 +402,8 @@ def reconstruct(options=None, /, *, depth=None, intrinsics=None, poses=None, dep
         raise _option_error("reconstruct.capture", "give a capture folder or depth frames, not both")
     if intrinsics is None or poses is None or len(poses) != len(depth):
         raise InputError("reconstruct: depth frames need intrinsics and one pose (or None) each")
+    if colors is not None and len(colors) != len(depth):
+        raise InputError("reconstruct: colors need one frame a depth frame")
     with _tempfile.TemporaryDirectory(prefix="nde5d-capture-") as folder:
         frames = []
         for i, (d, pose) in enumerate(zip(depth, poses)):
@@ -408,6 +411,10 @@ def reconstruct(options=None, /, *, depth=None, intrinsics=None, poses=None, dep
             _nde5d._write_depth_png(_np.ascontiguousarray(d), float(depth_scale),
                                     _os.path.join(folder, name))
             frame = {"depth": name}
+            if colors is not None:
+                frame["color"] = f"color_{i:04d}.png"
+                _nde5d._write_color_png(_np.ascontiguousarray(colors[i]),
+                                        _os.path.join(folder, frame["color"]))
             if pose is not None:
                 frame["T_world_camera"] = _np.asarray(pose, dtype=float).reshape(16).tolist()
             frames.append(frame)

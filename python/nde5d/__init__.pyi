@@ -122,7 +122,8 @@ def post(toolpath: Toolpath, robot: Options, options: Options = None, /, *,
 def read_depth(path: PathLike, depth_scale: float = 1000.0) -> npt.NDArray[np.uint16]: ...
 def reconstruct(options: Options = None, /, *, depth: Iterable[npt.ArrayLike] | None = None,
                 intrinsics: Mapping[str, float] | None = None,
-                poses: Iterable[npt.ArrayLike | None] | None = None, depth_scale: float = 1000.0,
+                poses: Iterable[npt.ArrayLike | None] | None = None,
+                colors: Iterable[npt.ArrayLike] | None = None, depth_scale: float = 1000.0,
                 progress: Progress = None, **keys: Any) -> Reconstruction: ...
 def run(job: PathLike | str | Mapping[str, Any], out: PathLike, *,
         from_stage: Literal["reconstruct", "plan", "solve", "post", "simulate", "fuse", "view"]

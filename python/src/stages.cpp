@@ -308,6 +308,24 @@ void bind_stages(py::module_& m) {
       },
       py::arg("raw"), py::arg("depth_scale"), py::arg("path"));
 
+  // A colour frame registered to a depth frame: H x W x 3 uint8 RGB.
+  m.def(
+      "_write_color_png",
+      [](const py::array& rgb, const std::string& path) {
+        const auto c = py::array_t<std::uint8_t, py::array::c_style>::ensure(rgb);
+        if (!c || c.ndim() != 3 || c.shape(2) != 3 || rgb.dtype().kind() != 'u' ||
+            rgb.itemsize() != 1)
+          throw InputError("colors: expected H x W x 3 arrays of uint8 RGB, got dtype " +
+                           py::str(rgb.dtype()).cast<std::string>() + " and " +
+                           std::to_string(rgb.ndim()) + " dimensions");
+        ColorImage image;
+        image.height = static_cast<int>(c.shape(0));
+        image.width = static_cast<int>(c.shape(1));
+        image.rgb.assign(c.data(), c.data() + c.size());
+        io::write_color_png(image, path);
+      },
+      py::arg("rgb"), py::arg("path"));
+
   m.def(
       "_read_depth",
       [](const std::string& path, double depth_scale) {

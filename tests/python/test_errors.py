@@ -95,3 +95,6 @@ def test_bad_depth_frames_are_refused():
         nde5d.reconstruct(depth=[np.zeros((4, 4))], intrinsics={}, poses=[None])
     with pytest.raises(nde5d.InputError, match="one pose"):
         nde5d.reconstruct(depth=[np.zeros((4, 4), np.uint16)], intrinsics={}, poses=[])
+    with pytest.raises(nde5d.InputError, match="colors: expected H x W x 3"):
+        nde5d.reconstruct(depth=[np.zeros((4, 4), np.uint16)], intrinsics={}, poses=[None],
+                          colors=[np.zeros((4, 4), np.uint8)])

@@ -116,6 +116,13 @@ def test_reconstruct_from_the_capture_folder_and_from_arrays_agree(tmp_path, cli
                                depth_scale=spec.get("depth_scale", 1000))
     np.testing.assert_allclose(arrays.points, folder.points)
     np.testing.assert_array_equal(arrays.mesh.triangles, folder.mesh.triangles)
+    assert len(folder.colors) == 0
+    # Colour frames registered to the depth frames colour the cloud.
+    orange = [np.full((d.shape[0], d.shape[1], 3), (255, 128, 0), np.uint8) for d in depth]
+    coloured = nde5d.reconstruct(depth=depth, intrinsics=intrinsics, poses=poses,
+                                 colors=orange, depth_scale=spec.get("depth_scale", 1000))
+    assert coloured.colors.shape == coloured.points.shape
+    np.testing.assert_allclose(coloured.colors.mean(axis=0), [1.0, 128 / 255, 0.0], atol=0.01)
 
 
 def test_run_takes_a_path_yaml_text_or_a_dict(tmp_path, monkeypatch):
