@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "contact_raster.hpp"
 #include "fixtures/cell.hpp"
 #include "fixtures/shapes.hpp"
 #include "nde5d/core/error.hpp"
@@ -488,19 +489,11 @@ TEST(Check, AContactPathIsCleanWithinItsTolerance) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 6; ++trial) {
     const Mesh mesh = fixtures::curved_contact_part(trial, rng);
-    plan::Approach a;
-    a.T_world_approach = plan::look_at_frame({0, 0, 0.8}, {0, 0, 0}, {0, 1, 0}, "test");
-    a.width_m = 0.1;
-    a.height_m = 0.1;
-    a.resolution = std::array{25, 25};
-    plan::PlanOptions po;
-    po.approaches = {a};
-    const raycast::Scene scene(mesh);
-    const Toolpath path = order::order_rows(plan::plan_toolpath(&mesh, &scene, po).path, {});
+    const Toolpath path = contact_raster(mesh, 25, 25);
     ASSERT_EQ(path.waypoints.size(), 625u) << "trial " << trial;
     const Cell cell(mesh, {});
     SafetyOptions safety;
-    safety.standoff_m = po.standoff_m;
+    safety.standoff_m = 0.0;  // plan.standoff's default
     const Certificate c = check_path(path, cell, safety);
     EXPECT_TRUE(c.ok()) << "trial " << trial << "\n" << describe(c);
     EXPECT_EQ(c.on_surface, path.waypoints.size()) << "trial " << trial;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <random>
 
+#include "contact_raster.hpp"
 #include "fixtures/cell.hpp"
 #include "fixtures/shapes.hpp"
 #include "nde5d/core/error.hpp"
@@ -301,19 +302,11 @@ TEST(Link, AContactProbeKeepsEveryWaypointOfACurvedPart) {
   std::mt19937 rng(23);
   for (int trial = 0; trial < 6; ++trial) {
     const Mesh mesh = fixtures::curved_contact_part(trial, rng);
-    plan::Approach a;
-    a.T_world_approach = plan::look_at_frame({0, 0, 0.8}, {0, 0, 0}, {0, 1, 0}, "test");
-    a.width_m = 0.1;
-    a.height_m = 0.1;
-    a.resolution = std::array{12, 20};
-    plan::PlanOptions po;
-    po.approaches = {a};
-    const raycast::Scene scene(mesh);
-    const Toolpath path = order::order_rows(plan::plan_toolpath(&mesh, &scene, po).path, {});
+    const Toolpath path = contact_raster(mesh, 12, 20);
     ASSERT_EQ(path.waypoints.size(), 240u) << "trial " << trial;
     const Cell cell(mesh, {});
-    LinkOptions o;  // every default; the standoff is the plan's
-    o.safety.standoff_m = po.standoff_m;
+    LinkOptions o;              // every default; the standoff is the plan's
+    o.safety.standoff_m = 0.0;  // plan.standoff's default
     const LinkResult linked = link_toolpath(path, cell, o);
     EXPECT_EQ(linked.report.waypoints_unfit, 0) << "trial " << trial;
     EXPECT_EQ(linked.report.rows_split, 0) << "trial " << trial;

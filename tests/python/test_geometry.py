@@ -135,8 +135,8 @@ def test_a_large_toolpath_crosses_without_a_python_loop():
 def test_the_type_stubs_declare_every_public_name():
     import ast
     import pathlib
-    stub = pathlib.Path(nde5d.__file__).with_name("__init__.pyi")
-    tree = ast.parse(stub.read_text())
+    stubs_file = pathlib.Path(nde5d.__file__).with_name("__init__.pyi")  # the type stubs
+    tree = ast.parse(stubs_file.read_text())
     declared = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
     declared |= {t.id for n in tree.body if isinstance(n, (ast.AnnAssign, ast.Assign))
                  for t in ([n.target] if isinstance(n, ast.AnnAssign) else n.targets)
